@@ -25,7 +25,7 @@ _EXPORTS = {
     "AdmittanceParams": "vfdrake.params",
     "AddCooperativeController": "vfdrake.controller",
     "AddPA10": "vfdrake.pa10",
-    "PA10Frames": "vfdrake.pa10",
+    "PA10Model": "vfdrake.pa10",
     "SolveStartConfiguration": "vfdrake.pa10",
     "MakePA10Station": "vfdrake.station",
 }
