@@ -1,0 +1,215 @@
+"""Tests of vfdrake.sweep: variants, overrides, the executors (local processes and a Dask
+LocalCluster give equal results for equal seeds), failure reporting, outputs and the command.
+
+The trial here is a small picklable stand-in (``toy_trial`` on ``ToyScenario``), so that the
+sweep machinery is tested apart from the cost of a simulation.
+"""
+
+import argparse
+import concurrent.futures
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from vfdrake import sweep
+
+TOY_TRIAL = f"{__name__}:toy_trial"
+TOY_SCENARIO = f"{__name__}:ToyScenario"
+
+
+@dataclasses.dataclass
+class ToyGains:
+    k_d: float = 0.5
+    k_V: float = 5.0
+
+
+@dataclasses.dataclass
+class ToyScenario:
+    seed: int = 0
+    controller: ToyGains = dataclasses.field(default_factory=ToyGains)
+    noise_std: float = 0.01
+    steps: int = 10
+
+    def __post_init__(self):
+        if self.noise_std < 0:
+            raise ValueError("ToyScenario.noise_std: expected a non-negative float")
+
+
+def toy_trial(scenario):
+    """A deterministic stand-in for run_trial: error falls with k_d, grows with noise; k_d
+    above 1 fails like a diverging simulation."""
+    if scenario.controller.k_d > 1.0:
+        raise RuntimeError(f"diverged at k_d={scenario.controller.k_d}")
+    rng = np.random.default_rng(scenario.seed)
+    noise = scenario.noise_std * rng.standard_normal(scenario.steps)
+    error = (1.0 - scenario.controller.k_d) + np.abs(noise).mean()
+    return {"mean_position_error_mm": 10.0 * error, "max_noise": float(np.abs(noise).max())}
+
+
+def write_sweep(tmp_path, grid, seeds=(0, 1), extra=""):
+    (tmp_path / "base.yaml").write_text("noise_std: 0.02\ncontroller:\n  k_V: 4.0\n")
+    grid_yaml = "".join(f"  {k}: {list(v)}\n" for k, v in grid.items())
+    path = tmp_path / "sweep.yaml"
+    path.write_text(
+        f"scenario: base.yaml\nseeds: {list(seeds)}\ntrial: {TOY_TRIAL}\n"
+        f"scenario_type: {TOY_SCENARIO}\ngrid:\n{grid_yaml}{extra}")
+    return path
+
+
+def test_with_overrides_sets_nested_fields_and_keeps_the_base():
+    base = ToyScenario()
+    changed = sweep.with_overrides(base, {"controller.k_d": 0.9, "seed": 3.0, "noise_std": 1})
+    assert changed.controller.k_d == 0.9 and changed.controller.k_V == 5.0
+    assert changed.seed == 3 and isinstance(changed.seed, int)
+    assert isinstance(changed.noise_std, float)
+    assert base.controller.k_d == 0.5 and base.seed == 0
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"controller.kd": 1.0}, "'controller.kd': ToyGains has no field 'kd'"),
+    ({"seed.x": 1.0}, "int has no field 'x'"),
+    ({"seed": 1.5}, "'seed': expected an integer"),
+    ({"controller": 1.0}, "expected a numeric field, found ToyGains"),
+    ({"noise_std": -1.0}, "ToyScenario.noise_std"),
+])
+def test_with_overrides_rejects_bad_paths_and_values(overrides, message):
+    with pytest.raises(ValueError, match=message.replace(".", r"\.").replace("(", r"\(")):
+        sweep.with_overrides(ToyScenario(), overrides)
+
+
+def test_make_variants_is_the_grid_product_times_the_seeds(tmp_path):
+    config = sweep.load_sweep(write_sweep(
+        tmp_path, {"controller.k_d": [0.1, 0.9], "noise_std": [0.0, 0.1, 0.2]}, seeds=(4, 5)))
+    variants = sweep.make_variants(config, ToyScenario())
+    assert len(variants) == 2 * 3 * 2
+    assert len({v.name for v in variants}) == len(variants)
+    first = variants[0]
+    assert first.name == "controller.k_d=0.1 noise_std=0 seed=4"
+    assert (first.scenario.controller.k_d, first.scenario.noise_std, first.scenario.seed) == (
+        0.1, 0.0, 4)
+    assert variants[-1].scenario.seed == 5 and variants[-1].scenario.noise_std == 0.2
+
+
+def test_load_sweep_resolves_the_scenario_next_to_the_sweep_file(tmp_path):
+    config = sweep.load_sweep(write_sweep(tmp_path, {"controller.k_d": [0.5]}))
+    assert config.scenario == str(tmp_path / "base.yaml")
+    assert config.seeds == [0, 1]
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("typo: 1\n", "unknown"),
+    ("metrics: []\nseeds: []\n", "SweepConfig.seeds"),
+])
+def test_load_sweep_rejects_bad_files(tmp_path, extra, message):
+    path = write_sweep(tmp_path, {"controller.k_d": [0.5]})
+    path.write_text(path.read_text().replace("seeds: [0, 1]\n", "") + extra)
+    with pytest.raises(ValueError, match=message):
+        sweep.load_sweep(path)
+
+
+def test_load_sweep_rejects_a_missing_file_and_bad_references(tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        sweep.load_sweep(tmp_path / "nope.yaml")
+    with pytest.raises(ValueError, match="SweepConfig.trial: expected 'module:attribute'"):
+        sweep.SweepConfig(scenario="x.yaml", trial="no_colon")
+    with pytest.raises(ValueError, match=r"SweepConfig.grid\['k'\]"):
+        sweep.SweepConfig(scenario="x.yaml", grid={"k": []})
+
+
+def run_toy_sweep(tmp_path, executor):
+    config = sweep.load_sweep(write_sweep(
+        tmp_path, {"controller.k_d": [0.0, 0.9, 1.5], "noise_std": [0.0, 0.05]}, seeds=(0, 1)))
+    lines = []
+    return config, sweep.run_sweep(config, executor, progress=lines.append), lines
+
+
+def metrics_of(rows):
+    return [{k: v for k, v in row.items() if k != "wall_s"} for row in rows]
+
+
+def test_failed_variants_are_reported_and_the_others_kept(tmp_path):
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as executor:
+        config, rows, lines = run_toy_sweep(tmp_path, executor)
+    assert len(rows) == 3 * 2 * 2 == len(lines)
+    failed = [row for row in rows if row["status"] == "failed"]
+    assert {row["controller.k_d"] for row in failed} == {1.5} and len(failed) == 4
+    assert all("RuntimeError: diverged at k_d=1.5" == row["error"] for row in failed)
+    ok = [row for row in rows if row["status"] == "ok"]
+    expected = toy_trial(sweep.with_overrides(
+        ToyScenario(), {"controller.k_d": 0.9, "noise_std": 0.05, "seed": 1}))
+    match = [row for row in ok if row["variant"] == "controller.k_d=0.9 noise_std=0.05 seed=1"]
+    assert match[0]["mean_position_error_mm"] == expected["mean_position_error_mm"]
+    assert [row["variant"] for row in rows] == [
+        v.name for v in sweep.make_variants(config, ToyScenario(noise_std=0.02))]
+
+
+def test_dask_local_cluster_gives_the_local_executors_results(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as executor:
+        _, local_rows, _ = run_toy_sweep(tmp_path, executor)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        with sweep.make_executor(dask_address=cluster.scheduler_address) as executor:
+            _, dask_rows, _ = run_toy_sweep(tmp_path, executor)
+    assert metrics_of(dask_rows) == metrics_of(local_rows)
+    assert sum(row["status"] == "ok" for row in dask_rows) == 8
+
+
+def test_write_results_writes_table_json_and_one_plot_per_grid_field(tmp_path):
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as executor:
+        config, rows, _ = run_toy_sweep(tmp_path, executor)
+    paths = sweep.write_results(config, rows, tmp_path / "out")
+    names = sorted(p.name for p in paths)
+    assert names == ["results.json", "results.md", "sweep_controller_k_d.png",
+                     "sweep_noise_std.png"]
+    assert all(p.stat().st_size > 0 for p in paths)
+    saved = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert len(saved["rows"]) == 12 and len(saved["failed"]) == 4
+    table = (tmp_path / "out" / "results.md").read_text()
+    assert table.splitlines()[0] == (
+        "| controller.k_d | noise_std | seed | mean_position_error_mm | max_noise | status |")
+    assert "4 of 12 variants failed:" in table
+
+
+def test_metrics_field_selects_and_orders_the_table_columns(tmp_path):
+    config = sweep.load_sweep(write_sweep(
+        tmp_path, {"controller.k_d": [0.5]}, extra="metrics: [max_noise]\n"))
+    with concurrent.futures.ThreadPoolExecutor(max_workers=1) as executor:
+        rows = sweep.run_sweep(config, executor)
+    assert sweep.markdown_table(config, rows).splitlines()[0] == (
+        "| controller.k_d | seed | max_noise | status |")
+
+
+def parse(argv):
+    parser = argparse.ArgumentParser(prog="vfdrake")
+    sweep.add_sweep_command(parser.add_subparsers(dest="command"))
+    return parser.parse_args(argv)
+
+
+def test_sweep_command_writes_outputs_and_exit_code_says_whether_all_succeeded(
+        tmp_path, capsys):
+    path = write_sweep(tmp_path, {"controller.k_d": [0.2, 0.8]}, seeds=(0,))
+    args = parse(["sweep", str(path), "--out", str(tmp_path / "ok"), "--workers", "2"])
+    assert args.func is sweep.run_sweep_command
+    assert args.func(args) == 0
+    assert (tmp_path / "ok" / "results.md").is_file()
+    assert "| 0.8 | 0 |" in capsys.readouterr().out
+
+    path = write_sweep(tmp_path, {"controller.k_d": [0.2, 1.2]}, seeds=(0,))
+    args = parse(["sweep", str(path), "--out", str(tmp_path / "some_failed")])
+    assert sweep.run_sweep_command(args) == 1
+    assert "diverged at k_d=1.2" in capsys.readouterr().err
+
+
+def test_sweep_command_reports_configuration_errors(tmp_path, capsys):
+    path = write_sweep(tmp_path, {"controller.k_d": [0.5]})
+    args = parse(["sweep", str(path), "--dask", "tcp://127.0.0.1:1", "--workers", "2"])
+    assert sweep.run_sweep_command(args) == 2
+    assert "--workers: applies to local processes only" in capsys.readouterr().err
+    args = parse(["sweep", str(path), "--workers", "0"])
+    assert sweep.run_sweep_command(args) == 2
+    args = parse(["sweep", str(tmp_path / "missing.yaml")])
+    assert sweep.run_sweep_command(args) == 2
+    assert "does not exist" in capsys.readouterr().err
