@@ -1,0 +1,153 @@
+"""SimulatedSurgeon and the hand's motion/noise models (vfdrake.hand_motion)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.math import SpatialVelocity
+
+from vfdrake.hand_motion import BandLimitedNoise, VoluntaryMotion, back_and_forth
+from vfdrake.scenario import HandConfig
+from vfdrake.systems.surgeon import SimulatedSurgeon
+
+QUIET_HAND = HandConfig(tremor_force_rms=0.0, tremor_torque_rms=0.0, off_axis_force_rms=0.0,
+                        wrist_torque_rms=0.0)
+P_BG = np.array([0.0, 0.0, 0.07])
+
+
+def make_surgeon(X_WB, V_WB=None, motion=None, config=QUIET_HAND, seed=0):
+    """A surgeon grasping body 1 (body 0 is the world) at P_BG, its inputs fixed."""
+    X_WG0 = RigidTransform(X_WB.rotation(), X_WB @ P_BG)
+    motion = motion or VoluntaryMotion("hold", X_WG0)
+    surgeon = SimulatedSurgeon(1, P_BG, motion, config, seed=seed)
+    context = surgeon.CreateDefaultContext()
+    surgeon.GetInputPort("body_poses").FixValue(context, [RigidTransform(), X_WB])
+    V_WB = V_WB or SpatialVelocity.Zero()
+    surgeon.GetInputPort("body_spatial_velocities").FixValue(
+        context, [SpatialVelocity.Zero(), V_WB])
+    return surgeon, context
+
+
+def settle(surgeon, context, steps=400):
+    """Runs the surgeon's periodic update ``steps`` times at fixed inputs."""
+    for _ in range(steps):
+        state = surgeon.EvalUniquePeriodicDiscreteUpdate(context)
+        context.SetDiscreteState(state)
+        context.SetTime(context.get_time() + QUIET_HAND.period)
+    return surgeon.GetOutputPort("F_H_W").Eval(context)
+
+
+def test_spring_pulls_grasp_point_toward_hand_target():
+    X_WB = RigidTransform([0.5, 0.0, 0.5])
+    motion = VoluntaryMotion("hold", RigidTransform([0.51, -0.02, 0.57]))
+    surgeon, context = make_surgeon(X_WB, motion=motion)
+    F = settle(surgeon, context)
+    # Target minus grasp point: [0.01, -0.02, 0] m.
+    np.testing.assert_allclose(F, [0, 0, 0, 3.0, -6.0, 0.0], atol=1e-6)
+
+
+def test_hand_mass_lags_the_force_by_mass_over_damping():
+    X_WB = RigidTransform([0.5, 0.0, 0.5])
+    motion = VoluntaryMotion("hold", RigidTransform([0.51, 0.0, 0.57]))
+    surgeon, context = make_surgeon(X_WB, motion=motion)
+    F_one_tau = settle(surgeon, context, steps=25)  # 25 * 2 ms = mass / damping = 50 ms
+    assert F_one_tau[3] == pytest.approx(3.0 * (1.0 - np.exp(-1.0)), rel=1e-9)
+
+
+def test_wrist_spring_turns_the_handle_toward_the_target_orientation():
+    X_WB = RigidTransform([0.5, 0.0, 0.5])
+    R_WH = RotationMatrix.MakeZRotation(0.1)
+    motion = VoluntaryMotion("hold", RigidTransform(R_WH, X_WB @ P_BG))
+    surgeon, context = make_surgeon(X_WB, motion=motion)
+    F = settle(surgeon, context)
+    np.testing.assert_allclose(F, [0, 0, 0.1 * QUIET_HAND.rotational_stiffness, 0, 0, 0],
+                               atol=1e-6)
+
+
+def test_damper_resists_the_grasp_point_velocity_including_rotation():
+    X_WB = RigidTransform([0.5, 0.0, 0.5])
+    V_WB = SpatialVelocity(w=[0.0, 1.0, 0.0], v=[0.0, 0.0, 0.1])
+    surgeon, context = make_surgeon(X_WB, V_WB)
+    F = settle(surgeon, context)
+    # v_WG = v_WB + w x p_BG = [0.07, 0, 0.1].
+    np.testing.assert_allclose(F, [0, -QUIET_HAND.rotational_damping, 0,
+                                   -20.0 * 0.07, 0.0, -20.0 * 0.1], atol=1e-6)
+
+
+def test_applied_spatial_force_matches_logged_wrench():
+    X_WB = RigidTransform(RollPitchYaw(0.3, -0.2, 0.1), [0.5, 0.1, 0.4])
+    surgeon, context = make_surgeon(X_WB, config=HandConfig(), seed=3)
+    F = settle(surgeon, context, steps=50)
+    (force,) = surgeon.GetOutputPort("applied_spatial_force").Eval(context)
+    assert int(force.body_index) == 1
+    np.testing.assert_array_equal(force.p_BoBq_B, P_BG)
+    np.testing.assert_allclose(force.F_Bq_W.get_coeffs(), F)
+    assert np.linalg.norm(F) > 0.0
+
+
+def test_same_seed_repeats_and_other_seed_differs():
+    X_WB = RigidTransform([0.5, 0.0, 0.5])
+    runs = [settle(*make_surgeon(X_WB, config=HandConfig(), seed=s), steps=100)
+            for s in (7, 7, 8)]
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.allclose(runs[0], runs[2])
+
+
+def test_tremor_is_band_limited_with_the_requested_rms():
+    noise = BandLimitedNoise(0.2, [8.0, 12.0], 3, np.random.default_rng(0))
+    t = np.arange(0.0, 20.0, 1e-3)
+    signal = np.array([noise(ti) for ti in t])
+    np.testing.assert_allclose(np.sqrt(np.mean(signal**2, axis=0)), 0.2, rtol=0.15)
+    power = np.abs(np.fft.rfft(signal, axis=0)) ** 2
+    freq = np.fft.rfftfreq(len(t), 1e-3)
+    in_band = (freq >= 7.9) & (freq <= 12.1)
+    assert power[in_band].sum() / power.sum() > 0.95
+
+
+def test_linear_motion_goes_out_and_back_along_the_axis():
+    X_WH0 = RigidTransform([0.6, 0.0, 0.5])
+    motion = VoluntaryMotion("linear", X_WH0, axis_W=[0, 2, 0], amplitude=0.1, period=4.0)
+    X_half, V_half = motion.pose_and_twist(2.0)
+    np.testing.assert_allclose(X_half.translation(), [0.6, 0.1, 0.5], atol=1e-12)
+    np.testing.assert_allclose(V_half, 0.0, atol=1e-12)
+    X_end, _ = motion.pose_and_twist(4.0)
+    np.testing.assert_allclose(X_end.translation(), [0.6, 0.0, 0.5], atol=1e-12)
+
+
+def test_pivot_keeps_the_pivot_point_fixed_and_twist_matches_pose_derivative():
+    X_WH0 = RigidTransform(RollPitchYaw(0.0, np.pi / 4, 0.0), [0.7, 0.0, 0.4])
+    point = [0.6, 0.0, 0.3]
+    motion = VoluntaryMotion("pivot", X_WH0, axis_W=[0, 0, 1], point_W=point,
+                             amplitude=2 * np.pi, period=10.0)
+    p_HP_H = X_WH0.inverse() @ np.array(point)
+    for t in (1.0, 3.3, 5.0, 8.1):
+        X, V = motion.pose_and_twist(t)
+        np.testing.assert_allclose(X @ p_HP_H, point, atol=1e-12)
+        h = 1e-6
+        X_next, _ = motion.pose_and_twist(t + h)
+        v_fd = (X_next.translation() - X.translation()) / h
+        np.testing.assert_allclose(V[3:], v_fd, atol=1e-5)
+    X_half, _ = motion.pose_and_twist(5.0)  # a full turn: back at the start pose
+    assert X_half.IsNearlyEqualTo(X_WH0, 1e-9)
+    assert back_and_forth(2.5, 2 * np.pi, 10.0)[0] == pytest.approx(np.pi)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(stiffness=-1.0), "hand.stiffness"),
+    (dict(mass=0.0), "hand.mass"),
+    (dict(tremor_band_hz=[12.0, 8.0]), "hand.tremor_band_hz"),
+])
+def test_bad_hand_config_names_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        dataclasses.replace(HandConfig(), **kwargs)
+
+
+def test_bad_constructor_arguments_are_clear_errors():
+    motion = VoluntaryMotion("hold", RigidTransform())
+    with pytest.raises(ValueError, match="p_BG"):
+        SimulatedSurgeon(1, [0.0, 0.1], motion)
+    with pytest.raises(TypeError, match="HandConfig"):
+        SimulatedSurgeon(1, P_BG, motion, config={"stiffness": 1.0})
+    with pytest.raises(ValueError, match="motion kind"):
+        VoluntaryMotion("circle", RigidTransform())

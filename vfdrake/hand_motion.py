@@ -1,0 +1,107 @@
+"""What the simulated surgeon's hand intends: voluntary motion, tremor and imprecision.
+
+Pure math (numpy + RigidTransform), no systems; ``vfdrake.systems.surgeon`` turns it into
+a wrench. Every function of time here is deterministic once constructed from a seed, so a
+simulation can be re-run from any context and gives the same numbers.
+
+Spatial vectors in Drake order, rotational first: twist ``[w; v]``, wrench ``[tau; f]``.
+"""
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+MOTION_KINDS = ("hold", "linear", "pivot")
+
+
+def back_and_forth(t, amplitude, period):
+    """Smooth out-and-back profile s(t) = amplitude * (1 - cos(2 pi t / period)) / 2.
+
+    Starts and ends each period at rest at 0, reaching ``amplitude`` at half period.
+
+    Returns:
+        (s, s_dot) at time t (s).
+    """
+    phase = 2.0 * np.pi * t / period
+    return (0.5 * amplitude * (1.0 - np.cos(phase)),
+            0.5 * amplitude * (2.0 * np.pi / period) * np.sin(phase))
+
+
+class VoluntaryMotion:
+    """The hand target's rigid motion X_WH(t) = M(t) * X_WH0 about a fixed axis in W.
+
+    ``kind`` is "hold" (no motion), "linear" (translation by s(t) along ``axis_W``) or
+    "pivot" (rotation by s(t) about the line through ``point_W`` along ``axis_W``), with s(t)
+    the back-and-forth profile of ``amplitude`` (m, or rad for a pivot) and ``period`` (s).
+    """
+
+    def __init__(self, kind, X_WH0, axis_W=(0.0, 0.0, 1.0), point_W=(0.0, 0.0, 0.0),
+                 amplitude=0.0, period=1.0):
+        if kind not in MOTION_KINDS:
+            raise ValueError(f"motion kind must be one of {MOTION_KINDS}, got {kind!r}")
+        axis_W = np.asarray(axis_W, dtype=float)
+        norm = np.linalg.norm(axis_W)
+        if axis_W.shape != (3,) or not norm > 0.0:
+            raise ValueError(f"motion axis must be a non-zero 3-vector, got {axis_W!r}")
+        if not period > 0.0:
+            raise ValueError(f"motion period must be > 0 s, got {period!r}")
+        self.kind = kind
+        self.X_WH0 = RigidTransform(X_WH0)
+        self.axis_W = axis_W / norm
+        self.point_W = np.asarray(point_W, dtype=float).reshape(3)
+        self.amplitude = float(amplitude)
+        self.period = float(period)
+
+    def pose_and_twist(self, t):
+        """Returns (X_WH, V_WH) at time t: the target pose and its twist [w; v] in W."""
+        if self.kind == "hold":
+            return self.X_WH0, np.zeros(6)
+        s, s_dot = back_and_forth(t, self.amplitude, self.period)
+        p_WH0 = self.X_WH0.translation()
+        if self.kind == "linear":
+            X_WH = RigidTransform(self.X_WH0.rotation(), p_WH0 + s * self.axis_W)
+            return X_WH, np.concatenate([np.zeros(3), s_dot * self.axis_W])
+        R_M = _axis_rotation(self.axis_W, s)
+        p_PH = R_M @ (p_WH0 - self.point_W)
+        X_WH = RigidTransform(RotationMatrix(R_M) @ self.X_WH0.rotation(), self.point_W + p_PH)
+        w_WH = s_dot * self.axis_W
+        return X_WH, np.concatenate([w_WH, cross3(w_WH, p_PH)])
+
+
+def _axis_rotation(axis, angle):
+    """Rotation matrix (3x3) of ``angle`` rad about the unit vector ``axis`` (Rodrigues)."""
+    x, y, z = axis
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+
+
+def cross3(a, b):
+    """a x b for 3-vectors, written out (np.cross is slow on hot paths)."""
+    return np.array([a[1] * b[2] - a[2] * b[1],
+                     a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+class BandLimitedNoise:
+    """A seeded, band-limited random signal in R^n as a deterministic function of time.
+
+    A sum of ``components`` sinusoids per channel, frequencies drawn uniformly in
+    ``band_hz`` and phases uniformly in [0, 2 pi), amplitudes scaled so that each channel's
+    rms is ``rms`` (a scalar or an n-vector, in the signal's units). Its spectrum lies in
+    the band, as physiological tremor (8-12 Hz) or the slow drift of a hand's off-axis push.
+    """
+
+    def __init__(self, rms, band_hz, size, rng, components=12):
+        band_hz = np.asarray(band_hz, dtype=float)
+        if band_hz.shape != (2,) or not 0.0 <= band_hz[0] <= band_hz[1]:
+            raise ValueError(f"band_hz must be [low, high] with 0 <= low <= high, got {band_hz!r}")
+        rms = np.broadcast_to(np.asarray(rms, dtype=float), (size,))
+        if np.any(rms < 0.0):
+            raise ValueError(f"rms must be >= 0, got {rms!r}")
+        self._omega = 2.0 * np.pi * rng.uniform(band_hz[0], band_hz[1], (size, components))
+        self._phase = rng.uniform(0.0, 2.0 * np.pi, (size, components))
+        # Each sinusoid of amplitude a has mean square a^2 / 2.
+        self._amplitude = (rms * np.sqrt(2.0 / components))[:, np.newaxis]
+
+    def __call__(self, t):
+        """Returns the signal (size,) at time t (s)."""
+        return np.sum(self._amplitude * np.sin(self._omega * t + self._phase), axis=1)
