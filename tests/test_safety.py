@@ -1,0 +1,158 @@
+"""Unit tests of vfdrake.safety: configs, wall geometry and profile, fault rules."""
+
+import numpy as np
+import pytest
+from pydrake.common.yaml import yaml_load_typed
+
+from vfdrake.safety import (BoxWall, ControllerFault, PlaneWall, SafetyParams, WallSet,
+                            approach_speed_limit, cap_correction, latch_fault, limit_twist,
+                            status_fault, wrench_fault)
+from vfdrake.status import WrenchStatus
+
+PERIOD = 0.005
+
+
+def test_params_load_from_yaml_with_walls():
+    params = yaml_load_typed(schema=SafetyParams, data="""
+max_linear_speed: 0.1
+planes: [{point: [0, 0, 0.1], normal: [0, 0, -1]}]
+boxes: [{lower: [0.3, -0.1, 0], upper: [0.5, 0.1, 0.2], keep: outside}]
+stale_cycles: 4
+""")
+    assert params.max_linear_speed == 0.1 and params.stale_cycles == 4
+    assert params.planes[0].point == [0.0, 0.0, 0.1] and params.boxes[0].keep == "outside"
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    (dict(max_linear_speed=-1.0), "max_linear_speed"),
+    (dict(max_force=float("nan")), "max_force"),
+    (dict(correction_max_linear_speed=0.0), "correction_max_linear_speed"),
+    (dict(stale_cycles=-2), "stale_cycles"),
+    (dict(wall_slow_zone=0.001), "wall_slow_zone"),
+    (dict(planes=[{"point": [0, 0, 0]}]), "planes"),
+])
+def test_params_validation_names_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=f"SafetyParams.{field}"):
+        SafetyParams(**kwargs)
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: PlaneWall(point=[0, 0]), "PlaneWall.point must be a list of 3"),
+    (lambda: PlaneWall(normal=[0, 0, 0]), "PlaneWall.normal must be a non-zero"),
+    (lambda: BoxWall(lower=[0, 0, 1], upper=[1, 1, 1]), "BoxWall.upper must exceed"),
+    (lambda: BoxWall(keep="around"), "BoxWall.keep must be 'inside' or 'outside'"),
+    (lambda: BoxWall(lower=["a", 0, 0]), "BoxWall.lower must be a list of 3"),
+])
+def test_wall_validation_names_the_field(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_check_period_rejects_a_slow_zone_crossable_in_one_tick():
+    params = SafetyParams(max_linear_speed=1.0, max_linear_acceleration=100.0,
+                          wall_slow_zone=0.01)
+    params.check_period(0.005)
+    with pytest.raises(ValueError, match="wall_slow_zone"):
+        params.check_period(0.02)
+    with pytest.raises(ValueError, match="joint_limit_time_constant"):
+        SafetyParams(joint_limit_time_constant=0.001).check_period(0.005)
+
+
+def test_approach_speed_is_zero_at_and_beyond_the_wall_and_ramps_continuously():
+    s = np.array([-0.01, 0.0, 0.005, 0.01, 0.03, 0.1])
+    np.testing.assert_allclose(approach_speed_limit(s, 0.25, 0.1),
+                               [0.0, 0.0, 0.05, 0.1, 0.25, 0.25])
+
+
+def test_plane_wall_passes_sliding_motion_and_stops_approach_at_the_wall():
+    walls = WallSet(SafetyParams(planes=[PlaneWall(point=[0, 0, 0], normal=[0, 0, -1])]))
+    on_wall = np.zeros(3)
+    np.testing.assert_allclose(walls.limit(on_wall, [0.1, 0.0, -0.2]), [0.1, 0.0, 0.0])
+    np.testing.assert_allclose(walls.limit(on_wall, [0.0, 0.0, 0.2]), [0.0, 0.0, 0.2])
+    far = np.array([0.0, 0.0, 1.0])
+    np.testing.assert_allclose(walls.limit(far, [0.0, 0.0, -0.2]), [0.0, 0.0, -0.2])
+
+
+def test_box_outside_geometry_outside_and_inside():
+    walls = WallSet(SafetyParams(boxes=[BoxWall(lower=[0, 0, 0], upper=[1, 1, 1],
+                                                keep="outside")]))
+    normals, distances = walls.constraints(np.array([1.5, 0.5, 0.5]))
+    np.testing.assert_allclose(normals, [[-1, 0, 0]])
+    np.testing.assert_allclose(distances, [0.5])
+    normals, distances = walls.constraints(np.array([0.9, 0.5, 0.5]))  # 0.1 deep, +x face
+    np.testing.assert_allclose(normals, [[-1, 0, 0]])
+    np.testing.assert_allclose(distances, [-0.1])
+    np.testing.assert_allclose(walls.limit([0.9, 0.5, 0.5], [-0.1, 0.0, 0.0]), 0.0)
+    np.testing.assert_allclose(walls.limit([0.9, 0.5, 0.5], [0.1, 0.0, 0.0]), [0.1, 0, 0])
+
+
+def test_box_inside_is_six_walls():
+    walls = WallSet(SafetyParams(boxes=[BoxWall(lower=[-1, -2, -3], upper=[1, 2, 3])]))
+    np.testing.assert_allclose(walls.signed_distances([0, 0, 0]), [1, 1, 2, 2, 3, 3])
+
+
+def test_straight_approach_at_full_speed_brakes_within_the_acceleration_cap():
+    """limit_twist then the wall, as the controller applies them: the TCP stops short of the
+    wall without crossing it, and the commanded acceleration never exceeds the cap."""
+    params = SafetyParams(planes=[PlaneWall(point=[0, 0, -0.1], normal=[0, 0, -1])])
+    walls = WallSet(params)
+    p, V = np.zeros(3), np.zeros(6)
+    accelerations = []
+    for _ in range(600):
+        V_new = limit_twist([0, 0, 0, 0, 0, -1.0], V, params, PERIOD)
+        V_new[3:] = walls.limit(p, V_new[3:])
+        accelerations.append(np.linalg.norm(V_new - V) / PERIOD)
+        V = V_new
+        p = p + PERIOD * V[3:]
+        assert p[2] >= -0.1
+    assert max(accelerations) <= params.max_linear_acceleration * (1 + 1e-9)
+    assert -0.1 < p[2] < -0.0999  # it got to the wall
+
+
+def test_far_target_correction_ramps_up_and_is_capped():
+    params = SafetyParams()
+    V, speeds = np.zeros(6), []
+    for _ in range(100):
+        V = cap_correction([0, 0, 0, 10.0, 0, 0], V, params, PERIOD)  # k_V e_V of a far target
+        speeds.append(V[3])
+    assert speeds[0] == pytest.approx(params.correction_max_linear_acceleration * PERIOD)
+    assert max(speeds) == pytest.approx(params.correction_max_linear_speed)
+    assert np.all(np.diff(speeds) >= 0)
+
+
+@pytest.mark.parametrize("wrench, previous, repeats, expected", [
+    ([0, 0, 0, 1, 2, 3], None, 0, ControllerFault.OK),
+    ([0, 0, np.nan, 1, 2, 3], None, 0, ControllerFault.NON_FINITE),
+    ([0, 0, 0, np.inf, 2, 3], None, 0, ControllerFault.NON_FINITE),
+    ([0, 0, 0, 150, 0, 0], None, 0, ControllerFault.SATURATED),
+    ([6, 0, 0, 0, 0, 0], None, 0, ControllerFault.SATURATED),
+    ([0, 0, 0, 30, 0, 0], [0, 0, 0, 0, 0, 0], 0, ControllerFault.IMPLAUSIBLE_JUMP),
+    ([0, 0, 0, 20, 0, 0], [0, 0, 0, 0, 0, 0], 0, ControllerFault.OK),
+    ([2, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0], 0, ControllerFault.IMPLAUSIBLE_JUMP),
+    ([0, 0, 0, 1, 2, 3], [0, 0, 0, 1, 2, 3], 5, ControllerFault.STALE),
+    ([0, 0, 0, 1, 2, 3], [0, 0, 0, 1, 2, 3], 4, ControllerFault.OK),
+])
+def test_wrench_fault_rules(wrench, previous, repeats, expected):
+    params = SafetyParams(stale_cycles=4)
+    assert wrench_fault(wrench, previous, repeats, params, PERIOD) == expected
+
+
+def test_stale_check_is_off_by_default():
+    assert wrench_fault(np.ones(6), np.ones(6), 10**6, SafetyParams(), PERIOD) == 0
+
+
+@pytest.mark.parametrize("status, expected", [
+    (0.0, ControllerFault.OK), (float(WrenchStatus.STALE), ControllerFault.STALE),
+    (4.0, ControllerFault.IMPLAUSIBLE_JUMP), (9.0, ControllerFault.UNKNOWN_STATUS),
+    (np.nan, ControllerFault.UNKNOWN_STATUS), (1.5, ControllerFault.UNKNOWN_STATUS),
+])
+def test_status_fault(status, expected):
+    assert status_fault(status) == expected
+
+
+def test_latch_keeps_the_first_reason():
+    latched = latch_fault(ControllerFault.OK, ControllerFault.OK)
+    latched = latch_fault(latched, ControllerFault.STALE)
+    latched = latch_fault(latched, ControllerFault.NON_FINITE)
+    latched = latch_fault(latched, ControllerFault.OK)
+    assert latched == ControllerFault.STALE

@@ -1,0 +1,164 @@
+"""Property tests of vfdrake.safety: no NaN/inf ever leaves, limits always hold, walls are
+never crossed, autonomous correction never increases the deviation (ideal kinematics)."""
+
+import math
+
+import numpy as np
+from hypothesis import given, strategies as st
+
+from vfdrake.safety import (BoxWall, PlaneWall, SafetyParams, WallSet, cap_correction,
+                            limit_twist, scale_joint_velocity)
+
+PERIOD = 0.005
+PARAMS = SafetyParams()
+TOL = 1e-9
+
+any_float = st.floats(allow_nan=True, allow_infinity=True, width=64)
+reasonable = st.floats(-10.0, 10.0)
+vec3 = st.lists(reasonable, min_size=3, max_size=3).map(np.array)
+twist = st.lists(reasonable, min_size=6, max_size=6).map(np.array)
+wild_twist = st.lists(any_float, min_size=6, max_size=6).map(np.array)
+unit3 = vec3.filter(lambda v: np.linalg.norm(v) > 1e-3).map(lambda v: v / np.linalg.norm(v))
+
+
+def norms(V):
+    return np.linalg.norm(V[:3]), np.linalg.norm(V[3:])
+
+
+def within_caps(V, angular, linear):
+    w, v = norms(V)
+    return w <= angular * (1 + TOL) + TOL and v <= linear * (1 + TOL) + TOL
+
+
+@st.composite
+def previous_twists(draw, angular, linear):
+    """A twist already within the given caps (what the previous tick commanded)."""
+    V = draw(twist)
+    w, v = norms(V)
+    scale_w = min(1.0, angular / w) if w > 0 else 1.0
+    scale_v = min(1.0, linear / v) if v > 0 else 1.0
+    return np.concatenate([V[:3] * scale_w, V[3:] * scale_v])
+
+
+@given(wild_twist, wild_twist)
+def test_limit_twist_never_returns_non_finite(V, V_prev):
+    assert np.all(np.isfinite(limit_twist(V, V_prev, PARAMS, PERIOD)))
+
+
+@given(twist, previous_twists(PARAMS.max_angular_speed, PARAMS.max_linear_speed))
+def test_limit_twist_holds_speed_and_acceleration(V, V_prev):
+    V_out = limit_twist(V, V_prev, PARAMS, PERIOD)
+    assert within_caps(V_out, PARAMS.max_angular_speed, PARAMS.max_linear_speed)
+    assert within_caps(V_out - V_prev, PARAMS.max_angular_acceleration * PERIOD,
+                       PARAMS.max_linear_acceleration * PERIOD)
+
+
+@given(wild_twist, wild_twist)
+def test_cap_correction_never_returns_non_finite(V, V_prev):
+    assert np.all(np.isfinite(cap_correction(V, V_prev, PARAMS, PERIOD)))
+
+
+@given(twist, previous_twists(PARAMS.correction_max_angular_speed,
+                              PARAMS.correction_max_linear_speed))
+def test_cap_correction_holds_caps_and_keeps_direction(V, V_prev):
+    V_out = cap_correction(V, V_prev, PARAMS, PERIOD)
+    assert within_caps(V_out, PARAMS.correction_max_angular_speed,
+                       PARAMS.correction_max_linear_speed)
+    rise_w, rise_v = np.subtract(norms(V_out), norms(V_prev))
+    assert rise_w <= PARAMS.correction_max_angular_acceleration * PERIOD + TOL
+    assert rise_v <= PARAMS.correction_max_linear_acceleration * PERIOD + TOL
+    for part in (slice(0, 3), slice(3, 6)):  # a non-negative multiple of the request
+        scale = np.linalg.norm(V_out[part]) / max(np.linalg.norm(V[part]), 1e-300)
+        np.testing.assert_allclose(V_out[part], scale * V[part], atol=1e-12)
+        assert scale <= 1 + TOL
+
+
+@st.composite
+def wall_sets(draw):
+    """Random planes and boxes, all at least 2 cm from the origin (where the TCP starts)."""
+    planes = [PlaneWall(point=list(n * draw(st.floats(0.02, 0.5))), normal=list(n))
+              for n in draw(st.lists(unit3, max_size=4))]
+    boxes = []
+    for keep in draw(st.lists(st.sampled_from(["inside", "outside"]), max_size=3)):
+        center = draw(vec3) * 0.05
+        half = np.array(draw(st.lists(st.floats(0.01, 0.3), min_size=3, max_size=3)))
+        if keep == "inside":  # contains the origin with 2 cm to spare
+            lower, upper = np.minimum(center - half, -0.02), np.maximum(center + half, 0.02)
+        else:  # keeps 2 cm off the origin
+            lower = center - half
+            if np.all(np.abs(np.clip(0.0, lower, lower + 2 * half)) < 0.02):
+                lower = lower + np.sign(center + 1e-9) * (np.abs(lower).max() + 0.02)
+            upper = lower + 2 * half
+        boxes.append(BoxWall(lower=list(lower), upper=list(upper), keep=keep))
+    return SafetyParams(planes=planes, boxes=boxes)
+
+
+@given(wall_sets(), vec3, wild_twist.map(lambda V: V[3:]))
+def test_wall_limit_is_finite_and_never_speeds_up(params, p, v):
+    v_out = WallSet(params).limit(p, v)
+    assert np.all(np.isfinite(v_out))
+    if np.all(np.isfinite(v)):
+        assert math.hypot(*v_out) <= math.hypot(*v) * (1 + TOL) + TOL
+
+
+@given(wall_sets(), st.lists(vec3, min_size=1, max_size=40))
+def test_tcp_moving_with_limited_velocity_never_crosses_a_wall(params, pushes):
+    """Any push sequence, each held for many ticks, scaled to the speed cap: the TCP
+    integrating the limited velocity stays on the allowed side of every wall."""
+    walls = WallSet(params)
+    p = np.zeros(3)
+    assert np.all(walls.signed_distances(p) > 0)
+    for push in pushes:
+        for _ in range(25):
+            v = WallSet.limit(walls, p, push * (params.max_linear_speed / 10.0))
+            allowed = walls.signed_distances(p) / (params.wall_slow_zone /
+                                                   params.max_linear_speed)
+            normals, _ = walls.constraints(p)
+            assert np.all(normals @ v <= np.maximum(allowed, 0) + TOL)
+            p = p + PERIOD * v
+            assert np.all(walls.signed_distances(p) >= -1e-12)
+
+
+joint_vectors = st.lists(reasonable, min_size=6, max_size=6).map(np.array)
+
+
+@given(joint_vectors, joint_vectors, st.lists(joint_vectors, min_size=1, max_size=10))
+def test_joint_scaling_holds_limits_keeps_direction_never_crosses(v_max_raw, q0_raw, pushes):
+    v_max = np.abs(v_max_raw) + 0.1
+    q_lower, q_upper = -np.full(6, 2.0), np.full(6, 2.0)
+    q = np.clip(q0_raw / 6.0, -1.9, 1.9)
+    for push in pushes:
+        for _ in range(20):
+            v = scale_joint_velocity(push, q, q_lower, q_upper, v_max, 0.1)
+            assert np.all(np.abs(v) <= v_max * (1 + TOL))
+            scale = np.linalg.norm(v) / max(np.linalg.norm(push), 1e-300)
+            np.testing.assert_allclose(v, scale * push, atol=1e-12)
+            q = q + PERIOD * v
+            assert np.all(q <= q_upper + 1e-12) and np.all(q >= q_lower - 1e-12)
+
+
+@given(st.lists(any_float, min_size=6, max_size=6), st.lists(any_float, min_size=6, max_size=6))
+def test_joint_scaling_never_returns_non_finite(v, q):
+    out = scale_joint_velocity(np.array(v), np.array(q), -np.ones(6), np.ones(6),
+                               np.full(6, np.inf), 0.1)
+    assert np.all(np.isfinite(out))
+
+
+@given(st.lists(unit3, min_size=0, max_size=2), vec3, st.floats(0.5, 200.0))
+def test_capped_autonomous_correction_never_increases_deviation(preferred, p_T, k_V):
+    """Ideal kinematic TCP (p integrates v), no force, linear fixture along `preferred`:
+    the deviation |P_V (p_T - p)| never grows, whatever the gain and distance."""
+    D = np.array(preferred).reshape(-1, 3).T
+    P_U = D @ np.linalg.solve(D.T @ D, D.T) if D.shape[1] and np.linalg.matrix_rank(D) == D.shape[1] \
+        else np.zeros((3, 3))
+    P_V = np.eye(3) - P_U
+    k_V = min(k_V, 1.0 / PERIOD)
+    p, V_prev = np.zeros(3), np.zeros(6)
+    deviation = np.linalg.norm(P_V @ p_T)
+    for _ in range(200):
+        V_prev = cap_correction(np.concatenate([np.zeros(3), k_V * P_V @ (p_T - p)]), V_prev,
+                                PARAMS, PERIOD)
+        p = p + PERIOD * V_prev[3:]
+        new_deviation = np.linalg.norm(P_V @ (p_T - p))
+        assert new_deviation <= deviation + 1e-12
+        deviation = new_deviation

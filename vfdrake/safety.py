@@ -1,0 +1,398 @@
+"""Safety math for the cooperative controller: limits, walls, caps and fault latching.
+
+Pure numpy (no Drake systems), so that every rule can be tested alone and reused by any
+controller. Conventions as everywhere in vfdrake: twists in Drake order ``[w; v]``
+(rad/s, m/s) of the TCP C in the world W; positions of C in W (m); wrenches ``[tau; f]``
+(N*m, N). Every limiting function fails safe: non-finite input gives a zero command,
+so no NaN or inf ever leaves it.
+
+The rules, in the order the controller applies them each tick:
+
+1. Faults: a non-OK ``status`` from the F/T chain, or a non-finite, saturated, stale or
+   implausibly jumping wrench, or a non-finite target or robot state, latch a
+   :class:`ControllerFault` with its reason; the command is zero until re-armed.
+2. Autonomous correction (the ``k_V e_V`` term of eq. 18): speed capped, and its speed
+   rises by at most ``acceleration * period`` per tick (:func:`cap_correction`), so a far
+   or mistaken target never makes the robot jump (the paper's Discussion). The cap keeps
+   the direction of ``e_V``, so on an ideal kinematic robot the deviation never grows.
+3. Cartesian speed and acceleration limits on the whole twist (:func:`limit_twist`).
+4. Virtual walls (planes and boxes in W): the TCP's speed toward a wall is at most
+   ``distance / time_constant``, falling smoothly (linearly) to zero at the wall, so that
+   a TCP moving with the limited velocity never crosses a wall (:class:`WallSet`).
+   Walls win over the acceleration limit; with ``wall_slow_zone >= v_max**2 / a_max``
+   (validated) the braking a straight approach needs stays within the limit.
+5. Joint limits: the joint velocity is scaled as a whole (direction preserving, so the
+   TCP stays on its commanded direction) so that no joint exceeds its velocity limit and
+   no joint approaches a position limit faster than ``distance / time_constant``
+   (:func:`scale_joint_velocity`).
+"""
+
+import dataclasses
+import enum
+import math
+
+import numpy as np
+
+from vfdrake.status import WrenchStatus
+
+
+class ControllerFault(enum.IntEnum):
+    """Why the controller latched a stop. Codes 0-4 are the F/T chain's WrenchStatus."""
+
+    OK = WrenchStatus.OK
+    SATURATED = WrenchStatus.SATURATED
+    NON_FINITE = WrenchStatus.NON_FINITE
+    STALE = WrenchStatus.STALE
+    IMPLAUSIBLE_JUMP = WrenchStatus.IMPLAUSIBLE_JUMP
+    NON_FINITE_TARGET = 5  # NaN or inf in the target pose X_WT
+    NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
+    UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
+
+
+def _check_positive(owner, name, value):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ValueError(f"{owner}.{name} must be a finite number > 0 (SI units), got {value!r}")
+
+
+def _check_vector3(owner, name, value):
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.shape != (3,) or not np.all(np.isfinite(array)):
+        raise ValueError(f"{owner}.{name} must be a list of 3 finite numbers [x, y, z] in m, "
+                         f"got {value!r}")
+    return array
+
+
+@dataclasses.dataclass
+class PlaneWall:
+    """A plane in W that the TCP may not cross.
+
+    Args:
+        point: a point on the plane, in W (m), ``[x, y, z]``.
+        normal: the plane's normal in W, pointing into the forbidden side (any non-zero
+            length; it is normalised).
+    """
+
+    point: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    normal: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, -1.0])
+
+    def __post_init__(self):
+        _check_vector3("PlaneWall", "point", self.point)
+        normal = _check_vector3("PlaneWall", "normal", self.normal)
+        if not np.linalg.norm(normal) > 1e-9:
+            raise ValueError(f"PlaneWall.normal must be a non-zero 3-vector, got {self.normal!r}")
+
+
+@dataclasses.dataclass
+class BoxWall:
+    """An axis-aligned box in W: the TCP stays inside it (a workspace) or outside it (an
+    obstacle).
+
+    Args:
+        lower: the box's minimum corner in W (m), ``[x, y, z]``.
+        upper: the box's maximum corner in W (m), each component > lower's.
+        keep: ``"inside"`` (the TCP may not leave the box) or ``"outside"`` (the TCP may
+            not enter it).
+    """
+
+    lower: list[float] = dataclasses.field(default_factory=lambda: [-1.0, -1.0, -1.0])
+    upper: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
+    keep: str = "inside"
+
+    def __post_init__(self):
+        lower = _check_vector3("BoxWall", "lower", self.lower)
+        upper = _check_vector3("BoxWall", "upper", self.upper)
+        if not np.all(upper > lower):
+            raise ValueError(f"BoxWall.upper must exceed BoxWall.lower in every component, "
+                             f"got lower={self.lower!r}, upper={self.upper!r}")
+        if self.keep not in ("inside", "outside"):
+            raise ValueError(f"BoxWall.keep must be 'inside' or 'outside', got {self.keep!r}")
+
+
+@dataclasses.dataclass
+class SafetyParams:
+    """Limits, walls and fault thresholds of the cooperative controller (SI units).
+
+    Args:
+        max_linear_speed: cap on the TCP's speed (m/s); 0.25 m/s is the reduced speed of
+            ISO 10218-1 for hand guiding.
+        max_angular_speed: cap on the TCP's angular speed (rad/s) (est).
+        max_linear_acceleration: cap on the commanded TCP acceleration (m/s^2) (est).
+        max_angular_acceleration: cap on the commanded angular acceleration (rad/s^2) (est).
+        correction_max_linear_speed: cap on the speed of the autonomous correction
+            ``k_V e_V`` (m/s) (est).
+        correction_max_angular_speed: cap on its angular speed (rad/s) (est).
+        correction_max_linear_acceleration: how fast the correction's speed may rise
+            (m/s^2) (est).
+        correction_max_angular_acceleration: how fast its angular speed may rise
+            (rad/s^2) (est).
+        wall_slow_zone: distance from a wall (m) within which the speed toward it falls
+            linearly to zero at the wall; at least ``max_linear_speed**2 /
+            max_linear_acceleration`` so that braking stays within the acceleration cap.
+        planes: the plane walls.
+        boxes: the box walls.
+        joint_limit_time_constant: a joint approaches a position limit at most at
+            ``distance / joint_limit_time_constant`` (s); at least the controller period.
+        max_force: wrench force magnitude (N) above which the sensor counts as saturated;
+            145 N is the mini45 SI-145-5 Fx/Fy range (ATI).
+        max_torque: wrench torque magnitude (N*m) counted as saturated; 5 N*m is the
+            SI-145-5 torque range (ATI).
+        max_force_rate: fastest plausible change of the hand's force (N/s); a faster change
+            between ticks is an implausible jump (est: 50 N peaks at 5 Hz is ~1600 N/s).
+        max_torque_rate: fastest plausible change of the hand's torque (N*m/s) (est).
+        stale_cycles: a wrench bit-for-bit identical for more than this many controller
+            ticks is stale; 0 disables this check (then only the F/T chain's ``status``
+            reports staleness: a noiseless simulated sensor repeats values legitimately).
+    """
+
+    max_linear_speed: float = 0.25
+    max_angular_speed: float = 1.0
+    max_linear_acceleration: float = 2.5
+    max_angular_acceleration: float = 10.0
+    correction_max_linear_speed: float = 0.02
+    correction_max_angular_speed: float = 0.1
+    correction_max_linear_acceleration: float = 0.1
+    correction_max_angular_acceleration: float = 0.5
+    wall_slow_zone: float = 0.03
+    planes: list[PlaneWall] = dataclasses.field(default_factory=list)
+    boxes: list[BoxWall] = dataclasses.field(default_factory=list)
+    joint_limit_time_constant: float = 0.1
+    max_force: float = 145.0
+    max_torque: float = 5.0
+    max_force_rate: float = 5000.0
+    max_torque_rate: float = 250.0
+    stale_cycles: int = 0
+
+    def __post_init__(self):
+        for field in dataclasses.fields(self):
+            if field.type is float or field.type == "float":
+                _check_positive("SafetyParams", field.name, getattr(self, field.name))
+        if not (isinstance(self.stale_cycles, int) and self.stale_cycles >= 0):
+            raise ValueError(f"SafetyParams.stale_cycles must be an integer >= 0 (0 disables), "
+                             f"got {self.stale_cycles!r}")
+        braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
+        if self.wall_slow_zone < braking_distance:
+            raise ValueError(
+                f"SafetyParams.wall_slow_zone must be at least max_linear_speed**2 / "
+                f"max_linear_acceleration = {braking_distance:.4g} m, got {self.wall_slow_zone!r}")
+        for name in ("planes", "boxes"):
+            expected = PlaneWall if name == "planes" else BoxWall
+            walls = getattr(self, name)
+            if not (isinstance(walls, list) and all(isinstance(w, expected) for w in walls)):
+                raise ValueError(f"SafetyParams.{name} must be a list of {expected.__name__}, "
+                                 f"got {walls!r}")
+
+    def check_period(self, period):
+        """Raises ValueError unless the limits are consistent with the controller period (s)."""
+        _check_positive("controller", "period", period)
+        if self.wall_slow_zone < self.max_linear_speed * period:
+            raise ValueError(f"SafetyParams.wall_slow_zone must be at least max_linear_speed * "
+                             f"period = {self.max_linear_speed * period:.4g} m")
+        if self.joint_limit_time_constant < period:
+            raise ValueError(f"SafetyParams.joint_limit_time_constant must be at least the "
+                             f"controller period {period} s, got {self.joint_limit_time_constant}")
+
+
+def approach_speed_limit(distance, max_speed, time_constant):
+    """The fastest allowed approach toward a limit at ``distance`` (>= 0): ramps linearly
+    from 0 at the limit to ``max_speed``; 0 at or beyond the limit. Vectorised."""
+    return np.clip(np.asarray(distance, dtype=float) / time_constant, 0.0, max_speed)
+
+
+def _cap_norm(vector, max_norm):
+    norm = math.hypot(*vector)
+    return vector * (max_norm / norm) if norm > max_norm else vector
+
+
+def _step_toward(previous, desired, max_step):
+    step = desired - previous
+    return previous + _cap_norm(step, max_step)
+
+
+def limit_twist(V_desired, V_previous, params, period):
+    """Caps the speed and acceleration of a TCP twist ``[w; v]``.
+
+    Each part (angular, linear) is capped in norm (direction preserving), then moved from
+    the previous command by at most ``acceleration * period``. Non-finite input gives zero.
+
+    Args:
+        V_desired: the twist asked for, (6,), rad/s and m/s.
+        V_previous: the twist commanded at the previous tick, (6,), within the limits.
+        params: SafetyParams.
+        period: controller period (s).
+    """
+    V_desired = np.asarray(V_desired, dtype=float)
+    V_previous = np.asarray(V_previous, dtype=float)
+    if not (np.all(np.isfinite(V_desired)) and np.all(np.isfinite(V_previous))):
+        return np.zeros(6)
+    w = _step_toward(V_previous[:3], _cap_norm(V_desired[:3], params.max_angular_speed),
+                     params.max_angular_acceleration * period)
+    v = _step_toward(V_previous[3:], _cap_norm(V_desired[3:], params.max_linear_speed),
+                     params.max_linear_acceleration * period)
+    return np.concatenate([w, v])
+
+
+def _cap_rising_speed(desired, previous, max_speed, max_rise):
+    norm = math.hypot(*desired)
+    allowed = min(norm, max_speed, math.hypot(*previous) + max_rise)
+    return desired * (allowed / norm) if norm > allowed else desired
+
+
+def cap_correction(V_correction, V_previous, params, period):
+    """Caps the autonomous correction ``k_V e_V`` (a twist ``[w; v]``).
+
+    Each part keeps its direction (along ``e_V``); its norm is at most the cap and rises
+    by at most ``acceleration * period`` per tick above the previous tick's norm. It may
+    fall at once (stopping the correction is always safe). Non-finite input gives zero.
+    """
+    V_correction = np.asarray(V_correction, dtype=float)
+    V_previous = np.asarray(V_previous, dtype=float)
+    if not (np.all(np.isfinite(V_correction)) and np.all(np.isfinite(V_previous))):
+        return np.zeros(6)
+    w = _cap_rising_speed(V_correction[:3], V_previous[:3], params.correction_max_angular_speed,
+                          params.correction_max_angular_acceleration * period)
+    v = _cap_rising_speed(V_correction[3:], V_previous[3:], params.correction_max_linear_speed,
+                          params.correction_max_linear_acceleration * period)
+    return np.concatenate([w, v])
+
+
+class WallSet:
+    """The walls of a SafetyParams, ready to limit the TCP's linear velocity.
+
+    A wall contributes, at the TCP position p, a unit normal n toward the forbidden side and
+    the distance s to it (negative once beyond); the velocity must satisfy
+    ``n . v <= approach_speed_limit(s)``. Plane and box-inside walls are half-spaces; a
+    box-outside wall uses the distance to the box, whose convexity guarantees that one tick
+    of a limited velocity never brings the TCP closer than ``s - period * limit(s) >= 0``.
+    """
+
+    def __init__(self, params):
+        normals, offsets = [], []
+        for plane in params.planes:
+            n = np.asarray(plane.normal, dtype=float)
+            n /= np.linalg.norm(n)
+            normals.append(n)
+            offsets.append(n @ np.asarray(plane.point, dtype=float))
+        for box in (b for b in params.boxes if b.keep == "inside"):
+            for axis in range(3):
+                normals += [np.eye(3)[axis], -np.eye(3)[axis]]
+                offsets += [box.upper[axis], -box.lower[axis]]
+        self._normals = np.array(normals).reshape(-1, 3)
+        self._offsets = np.array(offsets, dtype=float)
+        self._obstacles = [(np.asarray(b.lower, float), np.asarray(b.upper, float))
+                           for b in params.boxes if b.keep == "outside"]
+        self._max_speed = params.max_linear_speed
+        self._time_constant = params.wall_slow_zone / params.max_linear_speed
+
+    @property
+    def empty(self):
+        return len(self._offsets) == 0 and not self._obstacles
+
+    def constraints(self, p_WC):
+        """Returns (normals (m, 3) toward the forbidden sides, signed distances (m,))."""
+        normals, distances = [self._normals], [self._offsets - self._normals @ p_WC]
+        for lower, upper in self._obstacles:
+            n, s = _box_outside_normal_and_distance(p_WC, lower, upper)
+            normals.append(n[None, :])
+            distances.append(np.array([s]))
+        return np.concatenate(normals), np.concatenate(distances)
+
+    def signed_distances(self, p_WC):
+        """Distances (m) from p_WC to each wall; negative means beyond the wall."""
+        return self.constraints(np.asarray(p_WC, dtype=float))[1]
+
+    def limit(self, p_WC, v_WC):
+        """Returns the linear velocity of C closest to ``v_WC`` (one clipping pass, then a
+        uniform scaling that guarantees every wall constraint) with no norm increase."""
+        p_WC = np.asarray(p_WC, dtype=float)
+        v = np.asarray(v_WC, dtype=float).copy()
+        if not (np.all(np.isfinite(p_WC)) and np.all(np.isfinite(v))):
+            return np.zeros(3)
+        if self.empty:
+            return v
+        normals, distances = self.constraints(p_WC)
+        allowed = approach_speed_limit(distances, self._max_speed, self._time_constant)
+        for n, limit in zip(normals, allowed):
+            excess = n @ v - limit
+            if excess > 0:
+                v -= excess * n
+        approach = normals @ v
+        violated = approach > allowed
+        if np.any(violated):
+            v *= np.min(allowed[violated] / approach[violated])
+        return v
+
+
+def _box_outside_normal_and_distance(p, lower, upper):
+    """Unit normal from p toward the box and the signed distance (negative inside)."""
+    closest = np.clip(p, lower, upper)
+    offset = closest - p
+    distance = math.hypot(*offset)
+    if distance > 0:
+        return offset / distance, distance
+    depths = np.concatenate([p - lower, upper - p])  # distance to each face, inside
+    face = int(np.argmin(depths))
+    normal = np.zeros(3)
+    normal[face % 3] = 1.0 if face < 3 else -1.0  # deeper into the box from that face
+    return normal, -depths[face]
+
+
+def scale_joint_velocity(v, q, q_lower, q_upper, v_max, time_constant):
+    """Scales the joint velocity ``v`` as a whole (direction preserving) so that every
+    ``|v_i| <= v_max_i`` and no joint approaches its position limit faster than
+    ``distance / time_constant``. Non-finite v or q gives zero; infinite limits are fine.
+    """
+    v = np.asarray(v, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(q))):
+        return np.zeros_like(v)
+    distance = np.where(v > 0, q_upper - q, q - q_lower)
+    allowed = np.minimum(v_max, np.maximum(distance, 0.0) / time_constant)
+    speed = np.abs(v)
+    moving = speed > allowed
+    if not np.any(moving):
+        return v
+    return v * np.min(allowed[moving] / speed[moving])
+
+
+def wrench_fault(wrench, previous_wrench, repeats, params, period):
+    """The fault a measured wrench ``[tau; f]`` shows, or ControllerFault.OK.
+
+    Args:
+        wrench: this tick's wrench (6,), N*m and N.
+        previous_wrench: last tick's wrench (6,), or None at the first tick.
+        repeats: for how many ticks before this one the wrench has been bit-identical.
+        params: SafetyParams.
+        period: controller period (s).
+    """
+    wrench = np.asarray(wrench, dtype=float)
+    if not np.all(np.isfinite(wrench)):
+        return ControllerFault.NON_FINITE
+    tau, f = wrench[:3], wrench[3:]
+    if f @ f > params.max_force**2 or tau @ tau > params.max_torque**2:
+        return ControllerFault.SATURATED
+    if params.stale_cycles and repeats > params.stale_cycles:
+        return ControllerFault.STALE
+    if previous_wrench is not None and np.all(np.isfinite(previous_wrench)):
+        d_tau, d_f = tau - previous_wrench[:3], f - previous_wrench[3:]
+        if (d_f @ d_f > (params.max_force_rate * period)**2
+                or d_tau @ d_tau > (params.max_torque_rate * period)**2):
+            return ControllerFault.IMPLAUSIBLE_JUMP
+    return ControllerFault.OK
+
+
+def status_fault(status):
+    """The ControllerFault for an F/T chain ``status`` value (a float holding a code)."""
+    if not math.isfinite(status) or status != int(status):
+        return ControllerFault.UNKNOWN_STATUS
+    try:
+        return ControllerFault(WrenchStatus(int(status)))
+    except ValueError:
+        return ControllerFault.UNKNOWN_STATUS
+
+
+def latch_fault(latched, detected):
+    """Fault latching: a latched fault stays (with its first reason) until re-armed."""
+    return ControllerFault(latched) if latched != ControllerFault.OK else ControllerFault(detected)
