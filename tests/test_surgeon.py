@@ -12,7 +12,7 @@ from vfdrake.scenario import HandConfig
 from vfdrake.systems.surgeon import SimulatedSurgeon
 
 QUIET_HAND = HandConfig(tremor_force_rms=0.0, tremor_torque_rms=0.0, off_axis_force_rms=0.0,
-                        wrist_torque_rms=0.0)
+                        wrist_torque_rms=0.0, grasp_time=0.0)
 P_BG = np.array([0.0, 0.0, 0.07])
 
 
@@ -77,7 +77,7 @@ def test_damper_resists_the_grasp_point_velocity_including_rotation():
 
 def test_applied_spatial_force_matches_logged_wrench():
     X_WB = RigidTransform(RollPitchYaw(0.3, -0.2, 0.1), [0.5, 0.1, 0.4])
-    surgeon, context = make_surgeon(X_WB, config=HandConfig(), seed=3)
+    surgeon, context = make_surgeon(X_WB, config=HandConfig(grasp_time=0.0), seed=3)
     F = settle(surgeon, context, steps=50)
     (force,) = surgeon.GetOutputPort("applied_spatial_force").Eval(context)
     assert int(force.body_index) == 1
@@ -86,9 +86,17 @@ def test_applied_spatial_force_matches_logged_wrench():
     assert np.linalg.norm(F) > 0.0
 
 
+def test_no_wrench_before_the_grasp():
+    X_WB = RigidTransform([0.5, 0.0, 0.5])
+    motion = VoluntaryMotion("hold", RigidTransform([0.51, 0.0, 0.57]))
+    surgeon, context = make_surgeon(X_WB, motion=motion, config=HandConfig(grasp_time=0.5))
+    np.testing.assert_array_equal(settle(surgeon, context, steps=200), 0.0)  # 0.4 s
+    assert np.linalg.norm(settle(surgeon, context, steps=100)) > 1.0
+
+
 def test_same_seed_repeats_and_other_seed_differs():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
-    runs = [settle(*make_surgeon(X_WB, config=HandConfig(), seed=s), steps=100)
+    runs = [settle(*make_surgeon(X_WB, config=HandConfig(grasp_time=0.0), seed=s), steps=100)
             for s in (7, 7, 8)]
     np.testing.assert_array_equal(runs[0], runs[1])
     assert not np.allclose(runs[0], runs[2])

@@ -15,7 +15,9 @@ from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_load, yaml_load_typed
 
 from vfdrake.hand_motion import MOTION_KINDS
+from vfdrake.mini45 import FTSensorParams
 from vfdrake.params import AdmittanceParams
+from vfdrake.systems.ft_preprocessing import FTPreprocessorParams
 
 COMPENSATIONS = ("none", "manual", "autonomous", "hybrid")
 WRENCH_SOURCES = ("ft_sensor", "ideal")
@@ -58,6 +60,9 @@ class HandConfig:
         grasp_offset: grasp point along the handle's z beyond the sensor face, m (sheet:
             handle COM 70 mm beyond the sensor face).
         period: update period of the hand's wrench, s.
+        grasp_time: when the hand takes the handle, s; it applies no wrench before (so the
+            F/T chain can take its start-up bias untouched) and its voluntary motion and
+            imprecision start then.
     """
 
     stiffness: float = 300.0
@@ -73,12 +78,14 @@ class HandConfig:
     imprecision_band_hz: list[float] = dataclasses.field(default_factory=lambda: [0.05, 0.5])
     grasp_offset: float = 0.07
     period: float = 0.002
+    grasp_time: float = 0.5
 
     def __post_init__(self):
         for name in ("stiffness", "damping", "rotational_stiffness", "rotational_damping",
                      "tremor_force_rms", "tremor_torque_rms", "off_axis_force_rms",
                      "wrist_torque_rms"):
             _check_range("hand", name, getattr(self, name), 0.0)
+        _check_range("hand", "grasp_time", self.grasp_time, 0.0)
         for name in ("mass", "period"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"hand.{name}: expected a value > 0, got {getattr(self, name)!r}")
@@ -146,13 +153,16 @@ class Scenario:
         seed: seeds the hand's tremor and imprecision and the sensor's noise.
         X_WT: target pose T in W (the fixture's centre).
         start_offset: the TCP's start position minus the target's, in W, m.
-        tcp: "flange" (C = E, as in 5.1 and 5.2.1) or "tool_tip" (C at the tool's tip, 5.2.2).
-        tool_length: tool tip beyond the sensor face along the handle's z, m (est).
+        tcp: "flange" (C = E, as in 5.1 and 5.2.1) or "tool_tip" (C at the tool's tip,
+            ``vfdrake.pa10.TOOL_TIP_X_EC``, as in 5.2.2).
         compensation: "none", "manual", "autonomous" or "hybrid".
         controller: AdmittanceParams of the cooperative controller.
         fixture: the virtual fixture.
         motion: the hand target's voluntary motion.
         hand: the hand.
+        sensor: FTSensorParams of the simulated mini45 (its ``seed`` is replaced by
+            ``seed``).
+        preprocessing: FTPreprocessorParams of the 200 Hz F/T chain.
         wrench_source: "ft_sensor" (plant reaction -> FTSensor -> FTPreprocessor, the real
             chain) or "ideal" (the hand's wrench shifted to C, straight to the controller).
         log_period: period of the logged signals, s.
@@ -164,12 +174,13 @@ class Scenario:
     X_WT: Transform = dataclasses.field(default_factory=Transform)
     start_offset: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     tcp: str = "flange"
-    tool_length: float = 0.15
     compensation: str = "none"
     controller: AdmittanceParams = dataclasses.field(default_factory=AdmittanceParams)
     fixture: FixtureConfig = dataclasses.field(default_factory=FixtureConfig)
     motion: MotionConfig = dataclasses.field(default_factory=MotionConfig)
     hand: HandConfig = dataclasses.field(default_factory=HandConfig)
+    sensor: FTSensorParams = dataclasses.field(default_factory=FTSensorParams)
+    preprocessing: FTPreprocessorParams = dataclasses.field(default_factory=FTPreprocessorParams)
     wrench_source: str = "ft_sensor"
     log_period: float = 0.01
 
@@ -184,16 +195,18 @@ class Scenario:
         _check_choice("scenario", "tcp", self.tcp, TCP_CHOICES)
         _check_choice("scenario", "compensation", self.compensation, COMPENSATIONS)
         _check_choice("scenario", "wrench_source", self.wrench_source, WRENCH_SOURCES)
-        _check_range("scenario", "tool_length", self.tool_length, 0.0)
 
 
 def ParseScenario(text, name="<string>"):
-    """Returns the Scenario in YAML ``text``; ValueError naming any unknown/ill-typed key."""
+    """Returns the Scenario in YAML ``text``; ValueError naming any unknown/ill-typed key
+    or out-of-range value (by its dotted path)."""
     _check_keys(yaml_load(data=text), Scenario, "")
     try:
-        return yaml_load_typed(schema=Scenario, data=text)
+        scenario = yaml_load_typed(schema=Scenario, data=text)
     except (RuntimeError, TypeError) as error:
         raise ValueError(f"{name}: {error}") from None
+    _validate(scenario, "")  # yaml_load_typed assigns fields after __post_init__ has run
+    return scenario
 
 
 def LoadScenario(path):
@@ -207,6 +220,34 @@ def LoadScenario(path):
         message = str(error)
         raise ValueError(message if message.startswith(str(path)) else f"{path}: {message}") \
             from None
+
+
+def _validate(obj, prefix):
+    """Re-runs ``__post_init__`` of ``obj`` and its nested dataclasses, inner first; a
+    ValueError is prefixed with the dataclass's dotted path unless it names it already."""
+    for field in dataclasses.fields(obj):
+        value = getattr(obj, field.name)
+        if dataclasses.is_dataclass(value):
+            _validate(value, f"{prefix}{field.name}.")
+    post_init = getattr(obj, "__post_init__", None)
+    if post_init is None:
+        return
+    try:
+        post_init()
+    except ValueError as error:
+        owner = prefix.rstrip(".")
+        message = str(error)
+        raise ValueError(message if not owner or message.startswith(owner.split(".")[-1])
+                         else f"{owner}: {message}") from None
+
+
+def _describe(expected):
+    if typing.get_origin(expected) is typing.Union:
+        return " or ".join(_describe(option) for option in typing.get_args(expected))
+    if typing.get_origin(expected) is list:
+        return f"a list of ({_describe(typing.get_args(expected)[0])})"
+    return {float: "a number", int: "an integer", str: "a string"}.get(
+        expected, getattr(expected, "__name__", str(expected)))
 
 
 def _check_keys(data, schema, prefix):
@@ -226,13 +267,12 @@ def _check_keys(data, schema, prefix):
 def _check_value(value, expected, path):
     origin = typing.get_origin(expected)
     if origin is typing.Union:
-        errors = []
         for option in typing.get_args(expected):
             try:
                 return _check_value(value, option, path)
-            except ValueError as error:
-                errors.append(str(error).split(": ", 1)[1])
-        raise ValueError(f"{path}: " + " or ".join(errors))
+            except ValueError:
+                pass
+        raise ValueError(f"{path}: expected {_describe(expected)}, got {value!r}")
     if dataclasses.is_dataclass(expected):
         _check_keys(value, expected, path + ".")
     elif expected is float:

@@ -27,7 +27,8 @@ class SimulatedSurgeon(LeafSystem):
     (band-limited, ``config.tremor_band_hz``) and the slowly varying imprecision of a real
     hand (off-axis force and wrist torque, band ``config.imprecision_band_hz``). Tremor
     and imprecision are seeded (``seed``) functions of time, so runs repeat exactly.
-    The wrench is held between updates.
+    The wrench is held between updates. Before ``config.grasp_time`` the hand does not
+    touch the handle (zero wrench); its motion's time and the noise start at the grasp.
 
     @system{SimulatedSurgeon,
       @input_port{body_poses}
@@ -98,7 +99,9 @@ class SimulatedSurgeon(LeafSystem):
         return RigidTransform(X_WB.rotation(), X_WB @ self._p_BG)
 
     def _update(self, context, discrete_state):
-        t = context.get_time()
+        t = context.get_time() - self._config.grasp_time
+        if t < 0.0:
+            return  # not holding the handle yet: the wrench stays zero
         X_WB = self._poses.Eval(context)[int(self._body_index)]
         V_WB = self._velocities.Eval(context)[int(self._body_index)]
         X_WG = self.grasp_pose(X_WB)
