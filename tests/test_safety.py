@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from vfdrake.safety import (BoxWall, ControllerFault, PlaneWall, SafetyParams, WallSet,
+from vfdrake.safety import (BoxWall, ControllerFault, PlaneWall, SafetyGovernor, SafetyParams,
+                            WallSet,
                             approach_speed_limit, cap_correction, latch_fault, limit_twist,
                             status_fault, wrench_fault)
 from vfdrake.status import WrenchStatus
@@ -156,3 +157,59 @@ def test_latch_keeps_the_first_reason():
     latched = latch_fault(latched, ControllerFault.NON_FINITE)
     latched = latch_fault(latched, ControllerFault.OK)
     assert latched == ControllerFault.STALE
+
+
+def make_governor(**kwargs):
+    return SafetyGovernor(SafetyParams(**kwargs), PERIOD, -np.ones(6), np.ones(6),
+                          np.full(6, 2.0))
+
+
+GOOD = dict(status=0.0, wrench=np.zeros(6), X_WT_matrix=np.eye(4), robot_state=np.zeros(12))
+
+
+@pytest.mark.parametrize("bad, expected", [
+    (dict(status=float(WrenchStatus.STALE)), ControllerFault.STALE),
+    (dict(status=42.0), ControllerFault.UNKNOWN_STATUS),
+    (dict(wrench=np.full(6, np.nan)), ControllerFault.NON_FINITE),
+    (dict(wrench=np.array([0, 0, 0, 0, 0, 200.0])), ControllerFault.SATURATED),
+    (dict(wrench=np.array([0, 0, 0, 0, 0, 100.0])), ControllerFault.IMPLAUSIBLE_JUMP),
+    (dict(X_WT_matrix=np.full((4, 4), np.inf)), ControllerFault.NON_FINITE_TARGET),
+    (dict(robot_state=np.r_[np.zeros(11), np.nan]), ControllerFault.NON_FINITE_STATE),
+])
+def test_governor_latches_each_fault_until_rearmed(bad, expected):
+    governor = make_governor()
+    memory = governor.initial_memory()
+    assert governor.detect(memory, **GOOD) == ControllerFault.OK
+    governor.limit_twist(memory, np.zeros(3), np.r_[0, 0, 0, 0.1, 0, 0], np.zeros(6))
+    assert governor.detect(memory, **{**GOOD, **bad}) == expected
+    np.testing.assert_array_equal(memory[1:19], 0.0)  # the rate-limiter history is cleared
+    assert governor.detect(memory, **GOOD) == expected  # good input again: still latched
+    SafetyGovernor.rearm(memory)
+    assert governor.detect(memory, **GOOD) == ControllerFault.OK
+
+
+def test_governor_counts_repeated_wrenches_as_stale():
+    governor = make_governor(stale_cycles=3)
+    memory = governor.initial_memory()
+    faults = [governor.detect(memory, **{**GOOD, "wrench": np.ones(6)}) for _ in range(6)]
+    assert faults == [0, 0, 0, 0, ControllerFault.STALE, ControllerFault.STALE]
+
+
+def test_governor_twist_caps_correction_then_limits_then_walls():
+    governor = make_governor(planes=[PlaneWall(point=[0, 0, 0], normal=[0, 0, -1])])
+    memory = governor.initial_memory()
+    V = governor.limit_twist(memory, np.zeros(3), np.zeros(6), np.r_[0, 0, 0, 1.0, 0, -1.0])
+    rise = SafetyParams().correction_max_linear_acceleration * PERIOD
+    np.testing.assert_allclose(V, [0, 0, 0, rise / np.sqrt(2), 0, 0])  # at the wall: no -z
+
+
+def test_governor_joint_scaling_scales_the_stored_twist_and_guards_non_finite():
+    governor = make_governor()
+    memory = governor.initial_memory()
+    governor.limit_twist(memory, np.zeros(3), np.r_[0, 0, 0, 0.01, 0, 0], np.zeros(6))
+    v = governor.limit_joint_velocity(memory, np.r_[4.0, 0, 0, 0, 0, 0], np.zeros(6))
+    np.testing.assert_allclose(v, [2.0, 0, 0, 0, 0, 0])
+    np.testing.assert_allclose(memory[4], 0.005)  # the twist stored for the next tick, halved
+    v = governor.limit_joint_velocity(memory, np.r_[np.nan, 0, 0, 0, 0, 0], np.zeros(6))
+    np.testing.assert_array_equal(v, 0.0)
+    assert SafetyGovernor.fault(memory) == ControllerFault.NON_FINITE_COMMAND

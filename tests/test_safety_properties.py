@@ -7,7 +7,7 @@ import numpy as np
 from hypothesis import given, strategies as st
 
 from vfdrake.safety import (BoxWall, PlaneWall, SafetyParams, WallSet, cap_correction,
-                            limit_twist, scale_joint_velocity)
+                            joint_velocity_scale, limit_twist)
 
 PERIOD = 0.005
 PARAMS = SafetyParams()
@@ -129,7 +129,7 @@ def test_joint_scaling_holds_limits_keeps_direction_never_crosses(v_max_raw, q0_
     q = np.clip(q0_raw / 6.0, -1.9, 1.9)
     for push in pushes:
         for _ in range(20):
-            v = scale_joint_velocity(push, q, q_lower, q_upper, v_max, 0.1)
+            v = push * joint_velocity_scale(push, q, q_lower, q_upper, v_max, 0.1)
             assert np.all(np.abs(v) <= v_max * (1 + TOL))
             scale = np.linalg.norm(v) / max(np.linalg.norm(push), 1e-300)
             np.testing.assert_allclose(v, scale * push, atol=1e-12)
@@ -138,10 +138,11 @@ def test_joint_scaling_holds_limits_keeps_direction_never_crosses(v_max_raw, q0_
 
 
 @given(st.lists(any_float, min_size=6, max_size=6), st.lists(any_float, min_size=6, max_size=6))
-def test_joint_scaling_never_returns_non_finite(v, q):
-    out = scale_joint_velocity(np.array(v), np.array(q), -np.ones(6), np.ones(6),
-                               np.full(6, np.inf), 0.1)
-    assert np.all(np.isfinite(out))
+def test_joint_scale_is_in_unit_interval_for_any_input(v, q):
+    with np.errstate(over="ignore"):  # q near 1e308: distance / time_constant is inf, fine
+        scale = joint_velocity_scale(np.array(v), np.array(q), -np.ones(6), np.ones(6),
+                                     np.full(6, np.inf), 0.1)
+    assert 0.0 <= scale <= 1.0
 
 
 @given(st.lists(unit3, min_size=0, max_size=2), vec3, st.floats(0.5, 200.0))

@@ -24,7 +24,7 @@ The rules, in the order the controller applies them each tick:
 5. Joint limits: the joint velocity is scaled as a whole (direction preserving, so the
    TCP stays on its commanded direction) so that no joint exceeds its velocity limit and
    no joint approaches a position limit faster than ``distance / time_constant``
-   (:func:`scale_joint_velocity`).
+   (:func:`joint_velocity_scale`).
 """
 
 import dataclasses
@@ -47,6 +47,7 @@ class ControllerFault(enum.IntEnum):
     NON_FINITE_TARGET = 5  # NaN or inf in the target pose X_WT
     NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
     UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
+    NON_FINITE_COMMAND = 8  # the computed command was not finite (a bug guard)
 
 
 def _check_positive(owner, name, value):
@@ -339,22 +340,21 @@ def _box_outside_normal_and_distance(p, lower, upper):
     return normal, -depths[face]
 
 
-def scale_joint_velocity(v, q, q_lower, q_upper, v_max, time_constant):
-    """Scales the joint velocity ``v`` as a whole (direction preserving) so that every
-    ``|v_i| <= v_max_i`` and no joint approaches its position limit faster than
-    ``distance / time_constant``. Non-finite v or q gives zero; infinite limits are fine.
+def joint_velocity_scale(v, q, q_lower, q_upper, v_max, time_constant):
+    """The factor in [0, 1] that scales the joint velocity ``v`` as a whole (direction
+    preserving) so that every ``|v_i| <= v_max_i`` and no joint approaches its position
+    limit faster than ``distance / time_constant``. Non-finite v or q gives 0; infinite
+    limits are fine.
     """
     v = np.asarray(v, dtype=float)
     q = np.asarray(q, dtype=float)
     if not (np.all(np.isfinite(v)) and np.all(np.isfinite(q))):
-        return np.zeros_like(v)
+        return 0.0
     distance = np.where(v > 0, q_upper - q, q - q_lower)
     allowed = np.minimum(v_max, np.maximum(distance, 0.0) / time_constant)
     speed = np.abs(v)
     moving = speed > allowed
-    if not np.any(moving):
-        return v
-    return v * np.min(allowed[moving] / speed[moving])
+    return float(np.min(allowed[moving] / speed[moving])) if np.any(moving) else 1.0
 
 
 def wrench_fault(wrench, previous_wrench, repeats, params, period):
@@ -396,3 +396,95 @@ def status_fault(status):
 def latch_fault(latched, detected):
     """Fault latching: a latched fault stays (with its first reason) until re-armed."""
     return ControllerFault(latched) if latched != ControllerFault.OK else ControllerFault(detected)
+
+
+class SafetyGovernor:
+    """The per-tick safety rules of a controller, with their memory in one float array.
+
+    The memory (``memory_size`` floats; a Drake system keeps it as discrete state) holds
+    the latched fault, the previous commanded twist, the previous autonomous correction,
+    the previous wrench and how many ticks it has repeated. Each tick: :meth:`detect`,
+    then (only if it returned OK) :meth:`limit_twist` and :meth:`limit_joint_velocity`.
+
+    Args:
+        params: SafetyParams.
+        period: controller period (s).
+        q_lower, q_upper: joint position limits (rad or m; +-inf allowed).
+        v_max: joint velocity limits (rad/s or m/s; inf allowed).
+    """
+
+    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH = 0, 1, 7, 13, 19, 20
+    memory_size = 21
+
+    def __init__(self, params, period, q_lower, q_upper, v_max):
+        if not isinstance(params, SafetyParams):
+            raise TypeError(f"safety: expected SafetyParams, got {type(params).__name__}")
+        params.check_period(period)
+        self.params, self.period = params, period
+        self._q_lower, self._q_upper = np.asarray(q_lower, float), np.asarray(q_upper, float)
+        self._v_max = np.abs(np.asarray(v_max, float))
+        self.walls = WallSet(params)
+
+    def initial_memory(self):
+        return np.zeros(self.memory_size)
+
+    @classmethod
+    def fault(cls, memory):
+        return ControllerFault(int(memory[cls._FAULT]))
+
+    @classmethod
+    def rearm(cls, memory):
+        """Clears the latched fault and the rate-limiter history (motion ramps up from 0)."""
+        memory[:] = 0.0
+
+    def _latch(self, memory, fault):
+        memory[self._FAULT] = latch_fault(memory[self._FAULT], fault)
+        if memory[self._FAULT] != ControllerFault.OK:
+            memory[self._V:self._REPEATS] = 0.0  # stopped: nothing to ramp down from
+        return self.fault(memory)
+
+    def detect(self, memory, status, wrench, X_WT_matrix, robot_state):
+        """Checks this tick's inputs, updates the wrench history and latches any fault.
+        Returns the latched fault (OK: go on)."""
+        wrench = np.asarray(wrench, dtype=float)
+        has_previous = memory[self._HAS_WRENCH] > 0
+        previous = memory[self._WRENCH:self._REPEATS]
+        repeats = memory[self._REPEATS] + 1 if has_previous and np.array_equal(
+            wrench, previous) else 0
+        fault = status_fault(status)
+        if fault == ControllerFault.OK:
+            fault = wrench_fault(wrench, previous if has_previous else None, repeats,
+                                 self.params, self.period)
+        if fault == ControllerFault.OK and not np.all(np.isfinite(X_WT_matrix)):
+            fault = ControllerFault.NON_FINITE_TARGET
+        if fault == ControllerFault.OK and not np.all(np.isfinite(robot_state)):
+            fault = ControllerFault.NON_FINITE_STATE
+        if np.all(np.isfinite(wrench)):
+            memory[self._WRENCH:self._REPEATS] = wrench
+            memory[self._REPEATS] = repeats
+            memory[self._HAS_WRENCH] = 1.0
+        return self._latch(memory, fault)
+
+    def limit_twist(self, memory, p_WC, V_guidance, V_correction):
+        """The commanded twist of C: correction capped (:func:`cap_correction`), the sum
+        speed/acceleration limited (:func:`limit_twist`), then the walls. Stores it."""
+        correction = cap_correction(V_correction, memory[self._CORRECTION:self._WRENCH],
+                                    self.params, self.period)
+        V = limit_twist(np.asarray(V_guidance, float) + correction,
+                        memory[self._V:self._CORRECTION], self.params, self.period)
+        V[3:] = self.walls.limit(p_WC, V[3:])
+        memory[self._CORRECTION:self._WRENCH] = correction
+        memory[self._V:self._CORRECTION] = V
+        return V
+
+    def limit_joint_velocity(self, memory, v, q):
+        """Joint velocity scaled into the joint limits (the stored twist scaled alike); a
+        non-finite v latches NON_FINITE_COMMAND and gives zero."""
+        v = np.asarray(v, dtype=float)
+        if not np.all(np.isfinite(v)):
+            self._latch(memory, ControllerFault.NON_FINITE_COMMAND)
+            return np.zeros_like(v)
+        scale = joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
+                                     self.params.joint_limit_time_constant)
+        memory[self._V:self._CORRECTION] *= scale
+        return v * scale
