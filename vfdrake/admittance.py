@@ -1,0 +1,92 @@
+"""The admittance laws of the paper (eqs. 6, 7, 15-18) and the hybrid switch, as pure numpy.
+
+Every vector is at the TCP C in W, Drake order: wrench ``gamma = [tau; f]``, error
+``e_V = [e_Vr; e_Vp]``, twist ``V = [w; v]``. The compensator systems are thin wrappers.
+"""
+
+import enum
+
+import numpy as np
+
+from vfdrake.params import AdmittanceParams, gain_vector
+
+
+class CompensationMode(enum.IntEnum):
+    """What HybridCompensator is doing, on its ``mode`` port."""
+
+    AUTONOMOUS = 0
+    MANUAL = 1
+
+
+class AdmittanceLaw:
+    """``V = A C_U (P_U + C_V P_V) gamma (+ k_V e_V)`` and its manual variant (eqs. 15-17).
+
+    Args:
+        params: AdmittanceParams. Per-component gains are diagonal in the TCP frame (eq. 7)
+            and are rotated into W with R_WC every call; scalar gains need no R_WC.
+    """
+
+    def __init__(self, params):
+        if not isinstance(params, AdmittanceParams):
+            raise TypeError(f"params: expected AdmittanceParams, got {type(params).__name__}")
+        self.params = params
+        self._A = params.admittance()
+        self._weights = params.error_weights()
+        self._c_U = gain_vector(params.c_U, "c_U", high=1.0)
+        self._c_V = gain_vector(params.c_V, "c_V", high=1.0)
+        self._k_V = gain_vector(params.k_V, "k_V")
+        self.needs_tcp_rotation = any(
+            np.ptp(g[:3]) > 0 or np.ptp(g[3:]) > 0 for g in (self._c_U, self._c_V, self._k_V))
+
+    @staticmethod
+    def _in_world(diagonal, R_WC):
+        """diag(diagonal) written in the TCP frame, expressed in W (6x6), or a scalar."""
+        if R_WC is None:
+            return diagonal[0] if np.ptp(diagonal) == 0 else np.diag(diagonal)
+        matrix = np.zeros((6, 6))
+        for block in (slice(0, 3), slice(3, 6)):
+            matrix[block, block] = (R_WC * diagonal[block]) @ R_WC.T
+        return matrix
+
+    def _gain(self, diagonal, R_WC, vector):
+        """The gain diag(diagonal), TCP frame, applied to a vector in W."""
+        gain = self._in_world(diagonal, R_WC)
+        return gain @ vector if np.ndim(gain) else gain * vector
+
+    def _guide(self, P_U, P_V, x, R_WC):
+        """C_U (P_U x + C_V P_V x), the guidance law (eqs. 6-7) applied to x."""
+        return self._gain(self._c_U, R_WC, P_U @ x + self._gain(self._c_V, R_WC, P_V @ x))
+
+    def autonomous(self, gamma, P_U, P_V, e_V, R_WC=None):
+        """Eq. 18: guidance of the free twist ``A gamma`` plus ``k_V e_V`` (k_V = 0: eq. 6)."""
+        return self._guide(P_U, P_V, self._A * gamma, R_WC) + self._gain(self._k_V, R_WC, e_V)
+
+    def manual(self, gamma, P_U, e_V, R_WC=None):
+        """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected
+        toward U along e_V, with pushes that increase the error (eq. 17) filtered out."""
+        k_d = self.params.k_d
+        x = self._weights * self._A * gamma
+        error = self._weights * e_V
+        x_along_U = P_U @ x
+        direction = (1.0 - k_d) * x_along_U + (k_d * np.sqrt(x @ x)) * error  # eq. 15
+        x_effective = x_along_U if error @ x < 0.0 else x  # eq. 17
+        norm_squared = direction @ direction
+        if norm_squared > 1e-24:
+            P_Ue = np.outer(direction, direction / norm_squared)
+        else:
+            P_Ue = np.zeros((6, 6))
+        return self._guide(P_Ue, np.eye(6) - P_Ue, x_effective, R_WC) / self._weights  # eq. 16
+
+    def weighted_error_norm(self, e_V):
+        """|W e_V|, the error in units of manual_error_length / manual_error_angle."""
+        return float(np.linalg.norm(self._weights * e_V))
+
+    def next_mode(self, mode, e_V):
+        """The hybrid switch with hysteresis (paper sec. 6): manual above
+        hybrid_manual_above, autonomous below hybrid_autonomous_below, else unchanged."""
+        error = self.weighted_error_norm(e_V)
+        if error > self.params.hybrid_manual_above:
+            return CompensationMode.MANUAL
+        if error < self.params.hybrid_autonomous_below:
+            return CompensationMode.AUTONOMOUS
+        return CompensationMode(mode)

@@ -1,0 +1,218 @@
+"""Virtual fixtures, their projections and the pose and deviation errors (paper eqs. 1-4, 10-14).
+
+Pure math (numpy + RigidTransform), no systems. Every 6-vector and every row of D is in
+Drake order, rotational first: ``[w; v]``, ``[tau; f]``, ``[e_r; e_p]`` (the paper writes
+``[linear; angular]``). Everything is expressed in the world frame W at the TCP point C.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.math import RotationMatrix
+
+FIXTURE_FRAMES = ("world", "target", "tcp")
+
+# Units whose smallest singular value (of the normalised set) is below this are dependent.
+_INDEPENDENCE_TOLERANCE = 1e-6
+
+
+def _validated_units(kind, units):
+    """Returns ``units`` as a tuple of unit 3-vectors, or raises ValueError naming the bad one."""
+    try:
+        vectors = [np.asarray(unit, dtype=float) for unit in units]
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"VirtualFixture.{kind}: expected a sequence of 3-vectors ({error})")
+    if len(vectors) > 3:
+        raise ValueError(f"VirtualFixture.{kind}: at most 3 units, got {len(vectors)}")
+    for i, vector in enumerate(vectors):
+        name = f"VirtualFixture.{kind}[{i}]"
+        if vector.shape != (3,):
+            raise ValueError(f"{name}: expected a 3-vector, got shape {vector.shape}")
+        if not np.all(np.isfinite(vector)):
+            raise ValueError(f"{name}: expected finite components, got {vector}")
+        if np.linalg.norm(vector) < 1e-12:
+            raise ValueError(f"{name}: a unit must be non-zero, got {vector}")
+    normalised = tuple(v / np.linalg.norm(v) for v in vectors)
+    if normalised:
+        singular_values = np.linalg.svd(np.column_stack(normalised), compute_uv=False)
+        if singular_values[-1] < _INDEPENDENCE_TOLERANCE:
+            raise ValueError(
+                f"VirtualFixture.{kind}: units must be linearly independent, got "
+                f"{[v.tolist() for v in vectors]}")
+    return normalised
+
+
+def _orthonormal_basis(units):
+    """Orthonormal columns (3, m) spanning ``units`` (m = len(units), possibly 0)."""
+    if not units:
+        return np.zeros((3, 0))
+    q, _ = np.linalg.qr(np.column_stack(units))
+    return q
+
+
+@dataclasses.dataclass(frozen=True, init=False)
+class VirtualFixture:
+    """The preferred subspace U of a virtual fixture (paper eqs. 1-2).
+
+    Args:
+        linear: up to 3 linearly independent 3-vectors ``l_i`` along which C may translate.
+        angular: up to 3 linearly independent 3-vectors ``alpha_i`` about which C may rotate.
+        frame: the frame the units are written in, rotated into W every tick: ``"world"``
+            (fixed in W), ``"target"`` (moves with T, e.g. a pivot about the target's axis) or
+            ``"tcp"`` (moves with C, e.g. "along the tool axis").
+
+    Units are stored normalised. A zero, non-finite, wrong-sized or dependent unit, more than
+    three of a kind, or an unknown frame raises ValueError naming the unit.
+    """
+
+    linear: tuple
+    angular: tuple
+    frame: str
+
+    def __init__(self, linear=(), angular=(), frame="world"):
+        if frame not in FIXTURE_FRAMES:
+            raise ValueError(
+                f"VirtualFixture.frame: expected one of {FIXTURE_FRAMES}, got {frame!r}")
+        object.__setattr__(self, "linear", _validated_units("linear", linear))
+        object.__setattr__(self, "angular", _validated_units("angular", angular))
+        object.__setattr__(self, "frame", frame)
+        # Orthonormal bases of the units' spans in the fixture frame, for the errors.
+        object.__setattr__(self, "_linear_basis", _orthonormal_basis(self.linear))
+        object.__setattr__(self, "_angular_basis", _orthonormal_basis(self.angular))
+
+    def rotation_to_world(self, X_WT, X_WC):
+        """R_WF (3x3), the rotation from the fixture frame F into W."""
+        if self.frame == "world":
+            return np.eye(3)
+        X = X_WT if self.frame == "target" else X_WC
+        return X.rotation().matrix()
+
+    def direction_matrix(self, X_WT, X_WC):
+        """D in W, shape (6, k + p), Drake order (eq. 2 reordered).
+
+        Columns are the k angular units first (rows 0-2), then the p linear units (rows 3-5).
+        """
+        R_WF = self.rotation_to_world(X_WT, X_WC)
+        k, p = len(self.angular), len(self.linear)
+        D = np.zeros((6, k + p))
+        if k:
+            D[:3, :k] = R_WF @ np.column_stack(self.angular)
+        if p:
+            D[3:, k:] = R_WF @ np.column_stack(self.linear)
+        return D
+
+    def world_bases(self, X_WT, X_WC):
+        """Orthonormal bases (3, k) of the angular and (3, p) of the linear span, in W."""
+        R_WF = self.rotation_to_world(X_WT, X_WC)
+        return R_WF @ self._angular_basis, R_WF @ self._linear_basis
+
+
+def projection_matrices(D):
+    """``(P_U, P_V)``, the orthogonal projections onto Ran(D) and its complement (eqs. 3-4).
+
+    Args:
+        D: (6, m) direction matrix with independent columns, m = 0 allowed (then P_U = 0).
+    """
+    D = np.asarray(D, dtype=float)
+    if D.ndim != 2 or D.shape[0] != 6:
+        raise ValueError(f"projection_matrices: D must have shape (6, m), got {D.shape}")
+    if D.shape[1] == 0:
+        return np.zeros((6, 6)), np.eye(6)
+    P_U = D @ np.linalg.solve(D.T @ D, D.T)
+    P_U = 0.5 * (P_U + P_U.T)
+    return P_U, np.eye(6) - P_U
+
+
+def _quaternion_wxyz(R):
+    """Unit quaternion [w, x, y, z] of rotation matrix R, hemisphere w >= 0."""
+    q = RotationMatrix(R).ToQuaternion().wxyz()
+    return q if q[0] >= 0 else -q
+
+
+def _rotation_vector(q_wxyz):
+    """The rotation vector (axis * angle, angle in [0, pi]) of a unit quaternion."""
+    w, xyz = q_wxyz[0], q_wxyz[1:]
+    if w < 0:
+        w, xyz = -w, -xyz
+    s = np.linalg.norm(xyz)
+    if s < 1e-12:
+        return 2.0 * xyz  # first order, exact in the limit
+    return (2.0 * np.arctan2(s, w) / s) * xyz
+
+
+def _quaternion_product(a, b):
+    """Hamilton product a * b of [w, x, y, z] quaternions (cross product written by hand)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return np.array([
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    ])
+
+
+def _error_quaternion(X_WT, X_WC):
+    """q of R_WT R_WC^T, the rotation that takes C's orientation onto T's, in W."""
+    return _quaternion_wxyz(X_WT.rotation().matrix() @ X_WC.rotation().matrix().T)
+
+
+def pose_error(X_WT, X_WC):
+    """``[e_r; e_p]`` in W (eqs. 10-13 in Drake order): ``R_WT = exp([e_r]x) R_WC``, ``e_p =
+    p_WT - p_WC``; the shortest rotation, so that ``w = k e_r`` moves C toward T."""
+    e = np.empty(6)
+    e[:3] = _rotation_vector(_error_quaternion(X_WT, X_WC))
+    e[3:] = X_WT.translation() - X_WC.translation()
+    return e
+
+
+def _swing(q_wxyz, axis):
+    """The swing of the decomposition ``q = q_twist * q_swing``, q_twist a rotation about the
+    unit vector ``axis`` and q_swing a rotation about an axis normal to it."""
+    w, xyz = q_wxyz[0], q_wxyz[1:]
+    along = xyz @ axis
+    norm = np.hypot(w, along)
+    if norm < 1e-12:  # a half turn about an axis normal to ``axis``: no twist part
+        return q_wxyz
+    twist_inverse = np.concatenate(([w], -along * axis)) / norm
+    return _quaternion_product(twist_inverse, q_wxyz)
+
+
+def _rotational_deviation(q_err, angular_basis):
+    """e_Vr in W: the part of the error rotation that no rotation about U can remove."""
+    k = angular_basis.shape[1]
+    if k == 0:
+        return _rotation_vector(q_err)
+    if k == 3:
+        return np.zeros(3)
+    if k == 1:
+        return _rotation_vector(_swing(q_err, angular_basis[:, 0]))
+    # k == 2: V's single rotational direction is the plane's normal n; the error is the twist
+    # about n (what remains after removing the swing, a rotation about an axis inside U).
+    a, b = angular_basis[:, 0], angular_basis[:, 1]
+    n = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    swing_conjugate = _swing(q_err, n) * np.array([1.0, -1.0, -1.0, -1.0])
+    twist = _quaternion_product(q_err, swing_conjugate)
+    return _rotation_vector(twist)
+
+
+def deviation_error(fixture, X_WT, X_WC):
+    """e_V in W, Drake order ``[e_Vr; e_Vp]``: the deviation of C from T along V (eq. 14).
+
+    The linear part is eq. 14 as written: ``e_p`` projected onto the complement of the linear
+    units. The angular part is not a projection of the log map (that shows a spurious error
+    near a half turn of a pivot); it is a swing-twist decomposition of the error rotation
+    ``R_WT R_WC^T = R_twist R_swing``:
+      - one angular unit a: the twist is about a (free), e_Vr is the swing's rotation vector
+        (normal to a), exact for any rotation about a, at any angle;
+      - two units (a plane): the swing is about an axis in the plane (free), e_Vr is the twist
+        about the plane's normal;
+      - none: e_Vr = e_r; three: e_Vr = 0.
+    With the swing on the right, ``w = k e_Vr`` rotates C exactly onto the fixture's orbit of T.
+    """
+    angular_basis, linear_basis = fixture.world_bases(X_WT, X_WC)
+    e_p = X_WT.translation() - X_WC.translation()
+    e_V = np.empty(6)
+    e_V[:3] = _rotational_deviation(_error_quaternion(X_WT, X_WC), angular_basis)
+    e_V[3:] = e_p - linear_basis @ (linear_basis.T @ e_p)
+    return e_V

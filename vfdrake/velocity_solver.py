@@ -1,0 +1,78 @@
+"""Twist to joint velocities: damped least squares with joint position and velocity limits.
+
+Pure numpy; DifferentialIK (vfdrake.systems.diff_ik) wraps it as the controller's last stage.
+"""
+
+import numpy as np
+
+from vfdrake.params import DifferentialIKParams
+
+
+class JointVelocitySolver:
+    """``v`` with ``J v ~= V``, limited so the arm never runs into its limits.
+
+    1. Damped least squares from the SVD of J: ``v = sum_i s_i / (s_i^2 + lambda^2) u_i^T V
+       v_i``, with ``lambda^2 = max_damping^2 (1 - (s_min / singular_value_threshold)^2)`` when
+       the smallest singular value s_min is below the threshold, else 0: exact away from
+       singularities, bounded near them (Nakamura & Hanafusa / Maciejewski's rule).
+    2. A joint within ``joint_limit_margin`` of a position limit whose solution moves it
+       further toward that limit is frozen (its Jacobian column removed) and step 1 repeats,
+       so the other joints carry the motion when they can.
+    3. Direction-preserving scaling: all of v is scaled by one factor s <= 1 so that every
+       joint stays within ``velocity_limit_scale`` times its velocity limit and reaches no
+       position limit before the next tick (``|v_i| period <= distance to the limit``).
+
+    Args:
+        q_lower, q_upper: (n,) joint position limits (may be infinite).
+        v_limit: (n,) joint speed limits > 0 (may be infinite).
+        params: DifferentialIKParams.
+        period: s, how long each command is held.
+    """
+
+    def __init__(self, q_lower, q_upper, v_limit, params, period):
+        if not isinstance(params, DifferentialIKParams):
+            raise TypeError(f"params: expected DifferentialIKParams, got {type(params).__name__}")
+        self._q_lower = np.asarray(q_lower, dtype=float)
+        self._q_upper = np.asarray(q_upper, dtype=float)
+        self._v_limit = params.velocity_limit_scale * np.asarray(v_limit, dtype=float)
+        self._params = params
+        self._period = period
+
+    def damping_squared(self, smallest_singular_value):
+        """lambda^2 of step 1 (0 away from singularities)."""
+        ratio = smallest_singular_value / self._params.singular_value_threshold
+        return 0.0 if ratio >= 1.0 else self._params.max_damping ** 2 * (1.0 - ratio * ratio)
+
+    def _damped_least_squares(self, J, V):
+        U, s, Vt = np.linalg.svd(J, full_matrices=False)
+        denominator = s * s + self.damping_squared(s[-1])
+        gains = np.divide(s, denominator, out=np.zeros_like(s), where=denominator > 0.0)
+        return Vt.T @ (gains * (U.T @ V))
+
+    def _pushing_into_limit(self, v, q):
+        margin = self._params.joint_limit_margin
+        return (((q >= self._q_upper - margin) & (v > 0.0))
+                | ((q <= self._q_lower + margin) & (v < 0.0)))
+
+    def _limit_scale(self, v, q):
+        """The largest s in [0, 1] with s v inside the speed and position bounds."""
+        upper = np.maximum(np.minimum(self._v_limit, (self._q_upper - q) / self._period), 0.0)
+        lower = np.minimum(np.maximum(-self._v_limit, (self._q_lower - q) / self._period), 0.0)
+        bound = np.where(v > 0.0, upper, -lower)
+        speed = np.abs(v)
+        moving = speed > 0.0
+        if not moving.any():
+            return 1.0
+        return float(min(1.0, np.min(bound[moving] / speed[moving])))
+
+    def solve(self, J, V, q):
+        """Joint velocities (n,) for the twist V (6,) with Jacobian J (6, n) at positions q."""
+        active = np.ones(J.shape[1], dtype=bool)
+        v = self._damped_least_squares(J, V)
+        for _ in range(J.shape[1]):
+            pushing = active & self._pushing_into_limit(v, q)
+            if not pushing.any():
+                break
+            active &= ~pushing
+            v = self._damped_least_squares(J * active, V)
+        return v * self._limit_scale(v, q)
