@@ -1,0 +1,179 @@
+"""FTSensor: the simulated mini45 on a small plant of the test's own.
+
+Bounds asserted: without noise, C @ voltages equals the tool-on-sensor wrench within the
+ADC's quantisation (|C| * LSB / 2 per axis, < 0.02 N, < 0.5 mN*m); white-noise sigma within
+10 % of the configured figure over 4096 samples; drift within quantisation of rate * t.
+"""
+
+import numpy as np
+import pytest
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import (
+    FixedOffsetFrame, RevoluteJoint, SpatialInertia, WeldJoint)
+
+from vfdrake import mini45
+from vfdrake.systems.ft_sensor import FTSensor
+
+PERIOD = 1.0 / 1538.0  # FTSensorParams default
+QUANTISATION = np.abs(mini45.CALIBRATION).sum(axis=1) * mini45.ADC_LSB / 2
+QUIET = dict(noise_std=[0.0] * 6, slow_noise_std=[0.0] * 6, initial_bias_std=[0.0] * 6,
+             drift_rate=[0.0] * 6)
+TOOL_MASS, P_SSCM, P_SC = 0.45, [0.0, 0.0, 0.07], [0.01, -0.02, 0.12]
+
+
+def make_test_plant(time_step=1.0 / 1538.0):
+    """A 2-DOF arm (yaw, pitch), a sensor body and a 0.45 kg tool with a TCP.
+
+    Returns (plant, sensor_weld, S = tool body frame, C = tcp frame, tool body).
+    """
+    plant = MultibodyPlant(time_step)
+    link_inertia = SpatialInertia.SolidCylinderWithMass(1.0, 0.03, 0.2, [0, 0, 1])
+    link1 = plant.AddRigidBody("link1", link_inertia)
+    link2 = plant.AddRigidBody("link2", link_inertia)
+    sensor = plant.AddRigidBody("sensor", SpatialInertia.SolidCylinderWithMass(
+        mini45.MASS, 0.0225, 0.0157, [0, 0, 1]))
+    tool = plant.AddRigidBody("tool", SpatialInertia.SolidSphereWithMass(
+        TOOL_MASS, 0.02).Shift(-np.array(P_SSCM)))
+    plant.AddJoint(RevoluteJoint("yaw", plant.world_frame(), link1.body_frame(), [0, 0, 1]))
+    plant.AddJoint(RevoluteJoint("pitch", link1.body_frame(), link2.body_frame(), [0, 1, 0]))
+    plant.AddJoint(WeldJoint("flange_to_sensor", link2.body_frame(), sensor.body_frame(),
+                             RigidTransform([0, 0, 0.2])))
+    weld = plant.AddJoint(WeldJoint("sensor_to_tool", sensor.body_frame(), tool.body_frame(),
+                                    RigidTransform([0, 0, 0.0157])))
+    tcp = plant.AddFrame(FixedOffsetFrame("tcp", tool.body_frame(), RigidTransform(P_SC)))
+    plant.Finalize()
+    return plant, weld, tool.body_frame(), tcp, tool
+
+
+class SensorBench:
+    """An FTSensor with a fixed tool-on-sensor wrench, ticked by hand."""
+
+    def __init__(self, **params):
+        _, weld, _, _, _ = make_test_plant()
+        self.weld_index = int(weld.index())
+        self.sensor = FTSensor(weld, mini45.FTSensorParams(**params))
+        self.context = self.sensor.CreateDefaultContext()
+        self.push(np.zeros(6))
+
+    def push(self, wrench_on_sensor):
+        """Sets the wrench the tool exerts on the sensor, [tau; f] at S in S."""
+        forces = [SpatialForce.Zero()] * (self.weld_index + 1)
+        forces[self.weld_index] = SpatialForce(-np.asarray(wrench_on_sensor, dtype=float))
+        self.sensor.get_input_port().FixValue(self.context, AbstractValue.Make(forces))
+
+    def tick(self, count=1):
+        period = PERIOD
+        for _ in range(count):
+            self.context.SetTime(self.context.get_time() + period)
+            values = self.sensor.EvalUniquePeriodicDiscreteUpdate(self.context)
+            self.context.SetDiscreteState(values)
+        return self.volts()
+
+    def volts(self):
+        return self.sensor.GetOutputPort("voltages").Eval(self.context).copy()
+
+    def samples(self):
+        return self.sensor.GetOutputPort("ft_samples").Eval(self.context).copy()
+
+
+def test_ports():
+    sensor = SensorBench().sensor
+    assert sensor.num_input_ports() == 1 and sensor.get_input_port().get_name() == "reaction_forces"
+    assert sensor.GetOutputPort("voltages").size() == 6
+    assert sensor.GetOutputPort("ft_samples").size() == 9
+
+
+@pytest.mark.parametrize("wrench", [
+    [0.0, 0.0, 0.0, 0.0, 0.0, -4.4],
+    [0.3, -0.2, 0.1, 12.0, -7.0, 25.0],
+    [-4.0, 3.0, 2.0, -100.0, 120.0, -250.0],
+])
+def test_noiseless_voltages_give_back_the_wrench_within_quantisation(wrench):
+    bench = SensorBench(**QUIET)
+    bench.push(wrench)
+    volts = bench.tick()
+    assert np.all(np.abs(volts) < mini45.ADC_FULL_SCALE)
+    np.testing.assert_array_less(np.abs(mini45.wrench_from_voltages(volts) - wrench),
+                                 QUANTISATION + 1e-12)
+    samples = bench.samples()
+    np.testing.assert_allclose(samples[:6], volts)
+    np.testing.assert_array_equal(samples[6:], [1, 0, 0])
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_torque_offsets_land_on_their_own_axes(axis):
+    """Regression for a peer that wrote the y and z torque offsets both into x."""
+    bias_std = [0.0] * 6
+    bias_std[axis] = 0.05
+    bench = SensorBench(**{**QUIET, "initial_bias_std": bias_std})
+    measured = mini45.wrench_from_voltages(bench.tick())
+    others = np.delete(np.arange(6), axis)
+    assert abs(measured[axis]) > 10 * QUANTISATION[axis]
+    np.testing.assert_array_less(np.abs(measured[others]), QUANTISATION[others] + 1e-12)
+
+
+def test_equal_seeds_repeat_exactly_and_different_seeds_differ():
+    runs = [SensorBench(seed=seed).tick(50) for seed in (3, 3, 4)]
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.array_equal(runs[0], runs[2])
+
+
+def test_white_noise_sigma_matches_the_datasheet():
+    bench = SensorBench(**{**QUIET, "noise_std": mini45.NOISE_STD})
+    measured = np.array([mini45.wrench_from_voltages(bench.tick()) for _ in range(4096)])
+    np.testing.assert_allclose(measured.std(axis=0), mini45.NOISE_STD, rtol=0.1)
+
+
+def test_slow_noise_survives_averaging():
+    bench = SensorBench(**{**QUIET, "slow_noise_std": mini45.SLOW_NOISE_STD})
+    means = [mini45.wrench_from_voltages(np.mean([bench.tick() for _ in range(154)], axis=0))
+             for _ in range(60)]  # 60 means of 0.1 s
+    fz_spread = np.std(np.array(means)[:, 5])
+    assert 0.3 * mini45.SLOW_NOISE_STD[5] < fz_spread < 2.0 * mini45.SLOW_NOISE_STD[5]
+
+
+def test_bias_drifts_at_the_configured_rate():
+    rate = [0.0, 0.0, 1e-4, 0.0, 0.0, 0.2 / 60]
+    bench = SensorBench(**{**QUIET, "drift_rate": rate})
+    bench.context.SetTime(600.0 - PERIOD)
+    measured = mini45.wrench_from_voltages(bench.tick())
+    np.testing.assert_array_less(np.abs(measured - np.array(rate) * 600.0),
+                                 QUANTISATION + 1e-9)
+    assert measured[5] == pytest.approx(2.0, abs=QUANTISATION[5])
+
+
+def test_overload_and_adc_rail_count_as_saturated():
+    bench = SensorBench(**QUIET)
+    bench.push([0, 0, 0, 0, 0, 300.0])  # beyond the 290 N Fz range, gauges not yet at rail
+    bench.tick()
+    assert bench.samples()[7] == 1
+    bench.push([0, 0, 0, 0, 0, 2000.0])  # gauges at the ADC rail
+    volts = bench.tick()
+    assert bench.samples()[7] == 2
+    assert np.abs(volts).max() == pytest.approx(mini45.ADC_FULL_SCALE, abs=2 * mini45.ADC_LSB)
+
+
+def test_non_finite_reaction_gives_nan_voltages_outside_the_sum():
+    bench = SensorBench(**QUIET)
+    bench.push([0, 0, 0, 0, 0, 10.0])
+    bench.tick()
+    before = bench.samples()
+    bench.push([0, 0, 0, np.nan, 0, 10.0])
+    assert np.all(np.isnan(bench.tick()))
+    after = bench.samples()
+    np.testing.assert_array_equal(after[:6], before[:6])
+    np.testing.assert_array_equal(after[6:], [2, 0, 1])
+
+
+def test_bad_arguments_are_named():
+    plant, _, _, _, _ = make_test_plant()
+    with pytest.raises(TypeError, match="sensor_weld"):
+        FTSensor(plant.GetJointByName("yaw"))
+    _, weld, _, _, _ = make_test_plant()
+    with pytest.raises(ValueError, match="calibration"):
+        FTSensor(weld, calibration=np.eye(5))
+    with pytest.raises(ValueError, match="seed"):
+        mini45.FTSensorParams(seed=-1)
