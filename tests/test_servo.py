@@ -1,0 +1,166 @@
+"""JointVelocityServo: parameters, ports, gains, step/sine bandwidth, hold under gravity,
+torque limits and anti-windup, on the PA10 plant at 1538 Hz."""
+
+import numpy as np
+import pytest
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
+
+from vfdrake.pa10 import PA10_NOMINAL_Q, PA10_SERVO_PERIOD, MakePA10Plant
+from vfdrake.systems.servo import JointVelocityServo, JointVelocityServoParams
+
+N = 6
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return MakePA10Plant()[0]
+
+
+def _simulate(v_command_source, duration, params=None, hold_gravity=True):
+    """A new plant + servo from rest at PA10_NOMINAL_Q, v_command from a new source system;
+    returns (t, [q; v], torque, servo)."""
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(MakePA10Plant()[0])
+    servo = builder.AddSystem(JointVelocityServo(plant, params))
+    source = builder.AddSystem(v_command_source)
+    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("state"))
+    builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+    builder.Connect(source.get_output_port(0), servo.GetInputPort("v_command"))
+    state_log = LogVectorOutput(plant.get_state_output_port(), builder, PA10_SERVO_PERIOD)
+    torque_log = LogVectorOutput(servo.GetOutputPort("torque"), builder, PA10_SERVO_PERIOD)
+    simulator = Simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, PA10_NOMINAL_Q)
+    if hold_gravity:
+        servo.SetInitialTorque(context, -plant.CalcGravityGeneralizedForces(plant_context))
+    simulator.AdvanceTo(duration)
+    states = state_log.FindLog(context)
+    return states.sample_times(), states.data(), torque_log.FindLog(context).data(), servo
+
+
+def _one_joint(joint, value):
+    vector = np.zeros(N)
+    vector[joint] = value
+    return vector
+
+
+def _sine_gain(joint, frequency_hz, amplitude=0.02):
+    """|v / v_command| of one joint at frequency_hz, fitted over the last 0.3 s of 0.6 s."""
+    omega = 2 * np.pi * frequency_hz
+    source = Sine(_one_joint(joint, amplitude), np.full(N, omega), np.zeros(N))
+    t, x, _, _ = _simulate(source, 0.6)
+    window = t > 0.3
+    basis = np.vstack([np.sin(omega * t), np.cos(omega * t), np.ones_like(t)]).T[window]
+    sin_part, cos_part, _ = np.linalg.lstsq(basis, x[N + joint, window], rcond=None)[0]
+    return np.hypot(sin_part, cos_part) / amplitude
+
+
+def test_params_load_from_yaml():
+    params = yaml_load_typed(schema=JointVelocityServoParams, data="""
+        bandwidth_hz: 25.0
+        dead_time_cycles: 2
+        nominal_positions: [0.0, 0.3, 1.6, 0.0, -0.4, -1.5]
+    """)
+    assert params.bandwidth_hz == 25.0 and params.dead_time_cycles == 2
+    assert params.nominal_positions[2] == 1.6 and params.period == PA10_SERVO_PERIOD
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("dead_time_cycles", 3, "dead_time_cycles must be 0, 1 or 2"),
+    ("bandwidth_hz", 0.0, r"bandwidth_hz must be in \(0, 192\) Hz"),
+    ("bandwidth_hz", 300.0, r"bandwidth_hz must be in \(0, 192\) Hz"),
+    ("tracking_time_constant", 1e-4, "tracking_time_constant must be at least one period"),
+    ("period", -1.0, "period must be a positive number of seconds"),
+    ("nominal_positions", [0.0, float("nan")], "nominal_positions must be a list of finite"),
+])
+def test_params_reject_bad_values(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        JointVelocityServoParams(**{field: value})
+
+
+def test_bad_plant_or_pose_raise_clear_errors(plant):
+    with pytest.raises(ValueError, match="nominal_positions must have 6 entries"):
+        JointVelocityServo(plant, JointVelocityServoParams(nominal_positions=[0.0, 1.0]))
+    with pytest.raises(ValueError, match="finalized MultibodyPlant"):
+        JointVelocityServo("plant")
+    with pytest.raises(TypeError, match="params must be a JointVelocityServoParams"):
+        JointVelocityServo(plant, {"bandwidth_hz": 30.0})
+    with pytest.raises(ValueError, match=r"torque must be a finite vector of shape \(6,\)"):
+        servo = JointVelocityServo(plant)
+        servo.SetInitialTorque(servo.CreateDefaultContext(), np.zeros(5))
+
+
+def test_ports_and_gains_from_nominal_inertia(plant):
+    servo = JointVelocityServo(plant)
+    assert servo.GetInputPort("v_command").size() == N
+    assert servo.GetInputPort("state").size() == 2 * N
+    assert servo.GetOutputPort("torque").size() == N
+    np.testing.assert_array_equal(servo.torque_limits, [200, 200, 80, 15, 15, 10])
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, PA10_NOMINAL_Q)
+    inertia = plant.CalcMassMatrix(context).diagonal()
+    a = servo.kp / inertia
+    np.testing.assert_allclose(servo.ki, inertia * a**2 / 4)
+    # The design loop T(s) = (a s + b) / (s^2 + a s + b) is 3 dB down at 30 Hz.
+    s = 2j * np.pi * 30.0
+    T = (a * s + a**2 / 4) / (s**2 + a * s + a**2 / 4)
+    np.testing.assert_allclose(np.abs(T), np.sqrt(0.5), rtol=1e-9)
+
+
+def test_torque_is_pi_of_velocity_error_then_saturated(plant):
+    servo = JointVelocityServo(plant, JointVelocityServoParams(dead_time_cycles=0))
+    context = servo.CreateDefaultContext()
+    v_command = np.array([0.01, -0.02, 0.03, 10.0, -0.04, 0.05])
+    servo.GetInputPort("v_command").FixValue(context, v_command)
+    servo.GetInputPort("state").FixValue(context, np.zeros(2 * N))
+    torque = servo.GetOutputPort("torque").Eval(context)
+    expected = np.clip(servo.kp * v_command, -servo.torque_limits, servo.torque_limits)
+    np.testing.assert_allclose(torque, expected)
+    assert torque[3] == 15.0  # E2's cap
+
+
+@pytest.mark.parametrize("joint", range(N))
+def test_sine_response_meets_30_hz_bandwidth(joint):
+    """Default servo (1 cycle dead time): unity at 2 Hz, >= -3.3 dB at 30 Hz, < -3 dB at 60 Hz."""
+    assert 0.98 < _sine_gain(joint, 2.0) < 1.04
+    assert 0.68 < _sine_gain(joint, 30.0) < 0.85
+    assert _sine_gain(joint, 60.0) < np.sqrt(0.5)
+
+
+@pytest.mark.parametrize("joint", range(N))
+def test_step_response_rises_in_15_ms_overshoots_under_20_percent_settles(joint):
+    step = 0.05
+    t, x, _, _ = _simulate(ConstantVectorSource(_one_joint(joint, step)), 0.2)
+    v = x[N + joint] / step
+    assert t[np.argmax(v >= 0.9)] < 0.015
+    assert v.max() < 1.2
+    np.testing.assert_allclose(v[t > 0.15], 1.0, atol=0.02)
+
+
+def test_holding_zero_velocity_for_10_s_under_gravity():
+    """Started from the gravity torque: drift < 1e-6 rad in 10 s. Started from a zero
+    integral: the arm sags < 5 mrad while the integral builds, then stays (< 1e-6 rad)."""
+    t, x, _, _ = _simulate(ConstantVectorSource(np.zeros(N)), 10.0)
+    assert np.abs(x[:N] - PA10_NOMINAL_Q[:, None]).max() < 1e-6
+    t, x, _, _ = _simulate(ConstantVectorSource(np.zeros(N)), 10.0, hold_gravity=False)
+    sag = np.abs(x[:N] - PA10_NOMINAL_Q[:, None]).max(axis=1)
+    assert sag.max() < 5e-3 and sag[1] > 1e-4  # S2 carries the arm: it does sag
+    after_1_s = t.searchsorted(1.0)
+    assert np.abs(x[:N, -1] - x[:N, after_1_s]).max() < 1e-6
+
+
+def test_torque_limits_never_exceeded_and_anti_windup_limits_overshoot():
+    v_command = np.array([1.0, 1.0, 2.0, 6.0, 6.0, 6.0])  # the velocity limits, all at once
+    overshoot = {}
+    for name, tracking in [("anti-windup", 0.005), ("hardly any", 1e3)]:
+        params = JointVelocityServoParams(tracking_time_constant=tracking)
+        _, x, torque, servo = _simulate(ConstantVectorSource(v_command), 0.25, params)
+        assert np.all(np.abs(torque) <= servo.torque_limits[:, None])
+        assert np.any(np.abs(torque) == servo.torque_limits[:, None])  # it did saturate
+        overshoot[name] = (x[N:] / v_command[:, None]).max(axis=1) - 1
+    assert overshoot["anti-windup"].max() < 0.1
+    assert overshoot["hardly any"][2] > 2 * overshoot["anti-windup"][2] + 0.05
