@@ -261,3 +261,26 @@ def test_export_replay_writes_a_self_contained_html(tmp_path):
     assert "new MeshCat.Viewer" in text and len(text) > 100_000
     with pytest.raises(ValueError, match=r"\.html"):
         vis.export_replay(meshcat, tmp_path / "trial.txt")
+
+
+STATION_YAML = """
+name: live
+duration: 0.2
+X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy {deg: [-90, 0, -90]}}
+compensation: autonomous
+fixture: {linear: [[0, 1, 0]]}
+"""
+
+
+def test_run_live_draws_the_station_and_prints_the_url(capsys):
+    from vfdrake.scenario import ParseScenario
+
+    meshcat = Meshcat()
+    simulator, station = vis.run_live(ParseScenario(STATION_YAML), meshcat,
+                                      realtime_rate=1000.0, duration=0.1)
+    assert f"Meshcat: {meshcat.web_url()}" in capsys.readouterr().out
+    assert simulator.get_context().get_time() == pytest.approx(0.1)
+    assert meshcat.HasPath("/drake/visualizer/pa10_6c/tool_handle")
+    assert meshcat.HasPath("/vfdrake/fixture/linear")
+    with pytest.raises(ValueError, match="realtime_rate"):
+        vis.run_live(ParseScenario(STATION_YAML), meshcat, realtime_rate=0.0)

@@ -302,6 +302,13 @@ def AddRunVisualization(builder, scene_graph, plant, frame_C, fixture, meshcat,
     Returns:
         (MeshcatVisualizer, FixtureVisualizer)
     """
+    robot, scene = _add_visualizers(builder, scene_graph, plant, frame_C, fixture, meshcat,
+                                    params, name)
+    builder.Connect(plant.get_state_output_port(), scene.GetInputPort("robot_state"))
+    return robot, scene
+
+
+def _add_visualizers(builder, scene_graph, plant, frame_C, fixture, meshcat, params, name):
     from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
 
     from vfdrake.systems.fixture_visualizer import FixtureVisualizer
@@ -312,9 +319,80 @@ def AddRunVisualization(builder, scene_graph, plant, frame_C, fixture, meshcat,
         MeshcatVisualizerParams(publish_period=params.publish_period))
     scene = builder.AddNamedSystem(name, FixtureVisualizer(meshcat, plant, frame_C, fixture,
                                                            params))
-    builder.Connect(plant.get_state_output_port(), scene.GetInputPort("robot_state"))
     meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
     return robot, scene
+
+
+def AddStationVisualization(builder, station, meshcat, params=None):
+    """Draws a PA10Station (``vfdrake.station``) already added to ``builder`` in Meshcat.
+
+    The station keeps its SceneGraph inside, so the robot is drawn from a geometry-only mirror
+    of the PA10 (a MultibodyPlant that is never simulated) posed from the station's
+    ``robot_state`` at each publish. The FixtureVisualizer reads ``X_WT``, ``robot_state``
+    and ``wrench`` (the F/T chain's estimate of the hand's wrench at C, in W).
+
+    Returns:
+        (MeshcatVisualizer, FixtureVisualizer)
+    """
+    from pydrake.geometry import SceneGraph
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.systems.rendering import MultibodyPositionToGeometryPose
+
+    from vfdrake.fixtures import VirtualFixture
+    from vfdrake.pa10 import AddPA10
+
+    scene_graph = builder.AddNamedSystem("visual_scene_graph", SceneGraph())
+    mirror = MultibodyPlant(0.0)  # kept alive by MultibodyPositionToGeometryPose
+    mirror.RegisterAsSourceForSceneGraph(scene_graph)
+    AddPA10(mirror)
+    mirror.Finalize()
+    to_pose = builder.AddNamedSystem(
+        "visual_pa10_pose", MultibodyPositionToGeometryPose(mirror, input_multibody_state=True))
+    builder.Connect(station.GetOutputPort("robot_state"), to_pose.get_input_port())
+    builder.Connect(to_pose.get_output_port(),
+                    scene_graph.get_source_pose_port(mirror.get_source_id()))
+    config = station.scenario.fixture
+    fixture = VirtualFixture(linear=config.linear, angular=config.angular, frame=config.frame)
+    robot, scene = _add_visualizers(builder, scene_graph, station.plant, station.model.C,
+                                    fixture, meshcat, params, "fixture_visualizer")
+    for name in ("robot_state", "X_WT", "wrench"):
+        builder.Connect(station.GetOutputPort(name), scene.GetInputPort(name))
+    return robot, scene
+
+
+def run_live(scenario, meshcat=None, realtime_rate=1.0, duration=None):
+    """Runs ``scenario`` (a vfdrake.scenario.Scenario) live in Meshcat at ``realtime_rate``.
+
+    Prints the Meshcat URL first (open it in a browser to watch). This is what
+    ``vfdrake run SCENARIO.yaml --meshcat`` calls.
+
+    Args:
+        meshcat: a Meshcat to draw in; None starts one.
+        realtime_rate: target simulated seconds per wall second (1.0: real time).
+        duration: simulated seconds; None uses ``scenario.duration``.
+
+    Returns:
+        (simulator, station) after the run, for inspection.
+    """
+    from pydrake.geometry import Meshcat
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from vfdrake.station import MakePA10Station
+
+    if not (isinstance(realtime_rate, (int, float)) and realtime_rate > 0):
+        raise ValueError(f"run_live: realtime_rate must be a float > 0, got {realtime_rate!r}")
+    meshcat = meshcat or Meshcat()
+    print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", MakePA10Station(scenario))
+    AddStationVisualization(builder, station, meshcat)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    station.InitializeContext(simulator.get_mutable_context())
+    simulator.set_target_realtime_rate(realtime_rate)
+    simulator.AdvanceTo(scenario.duration if duration is None else duration)
+    return simulator, station
 
 
 def start_replay_recording(meshcat):
