@@ -74,5 +74,5 @@ class JointVelocitySolver:
             if not pushing.any():
                 break
             active &= ~pushing
-            v = self._damped_least_squares(J * active, V)
+            v = self._damped_least_squares(J * active, V) * active
         return v * self._limit_scale(v, q)

@@ -1,0 +1,173 @@
+"""The admittance laws (eqs. 6, 7, 15-18) through the compensator systems, and AdmittanceParams."""
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, strategies as st
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.framework import DiagramBuilder
+
+from vfdrake.admittance import CompensationMode
+from vfdrake.fixtures import VirtualFixture, projection_matrices
+from vfdrake.params import AdmittanceParams, DifferentialIKParams
+from vfdrake.systems.autonomous_compensator import AutonomousCompensator
+from vfdrake.systems.hybrid_compensator import HybridCompensator
+from vfdrake.systems.manual_compensator import ManualCompensator
+
+wrenches = st.lists(st.floats(-20, 20, allow_nan=False), min_size=6, max_size=6).map(np.array)
+errors = st.lists(st.floats(-0.05, 0.05, allow_nan=False), min_size=6, max_size=6).map(np.array)
+# U: translation along y (the paper's translational fixture, sec. 5.1)
+P_U_y, P_V_y = projection_matrices(VirtualFixture(linear=[[0, 1, 0]]).direction_matrix(
+    RigidTransform(), RigidTransform()))
+
+
+def twist(system, wrench, e_V, P_U=P_U_y, X_WC=None):
+    """V_WC_command of ``system`` for fixed inputs (P_V = I - P_U)."""
+    context = system.CreateDefaultContext()
+    system.GetInputPort("wrench").FixValue(context, wrench)
+    system.GetInputPort("P_U").FixValue(context, P_U.ravel())
+    system.GetInputPort("P_V").FixValue(context, (np.eye(6) - P_U).ravel())
+    system.GetInputPort("e_V").FixValue(context, e_V)
+    if X_WC is not None:
+        system.GetInputPort("X_WC").FixValue(context, X_WC)
+    return system.GetOutputPort("V_WC_command").Eval(context)
+
+
+def in_V(e):
+    """e projected onto V of the y fixture (what a deviation error can hold)."""
+    return P_V_y @ e
+
+
+@given(wrenches, errors)
+def test_manual_with_kd_zero_equals_no_compensation(wrench, e):
+    params = AdmittanceParams(k_d=0.0, c_V=0.0)
+    none = AutonomousCompensator(AdmittanceParams(k_V=0.0, c_V=0.0))
+    np.testing.assert_allclose(twist(ManualCompensator(params), wrench, in_V(e)),
+                               twist(none, wrench, in_V(e)), atol=1e-12)
+
+
+@given(wrenches, errors, st.floats(0.05, 0.95))
+def test_eq17_drops_the_force_that_opposes_the_error(wrench, e, k_d):
+    params = AdmittanceParams(k_d=k_d, c_V=0.0)
+    weights, e_V = params.error_weights(), in_V(e)
+    assume(np.linalg.norm(e_V) > 1e-4)
+    opposing = (weights * e_V) @ (weights * params.admittance() * wrench) < 0
+    assume(opposing)
+    V = twist(ManualCompensator(params), wrench, e_V)
+    # What moves along V is a non-negative multiple of e_V: never away from the fixture.
+    along_V = P_V_y @ V
+    s = (along_V @ e_V) / (e_V @ e_V)
+    assert s >= 0.0
+    np.testing.assert_allclose(along_V, s * e_V, atol=1e-12)
+
+
+def test_eq17_in_numbers():
+    params = AdmittanceParams(k_d=0.5, c_V=1.0)
+    e_V = np.array([0, 0, 0, 0, 0, 0.005])  # TCP 5 mm below the fixture line
+    toward = twist(ManualCompensator(params), np.array([0, 0, 0, 0, 10, 5.0]), e_V)
+    away = twist(ManualCompensator(params), np.array([0, 0, 0, 0, 10, -5.0]), e_V)
+    assert toward[5] > 0  # pushing up and along: moves up
+    assert away[5] == pytest.approx(0.0, abs=1e-15)  # pushing down: the down part is dropped
+    assert away[4] > 0
+
+
+def test_manual_corrects_only_while_pushed():
+    e_V = np.array([0.02, 0, 0, 0.003, 0, -0.004])
+    system = ManualCompensator(AdmittanceParams())
+    np.testing.assert_array_equal(twist(system, np.zeros(6), e_V), np.zeros(6))
+    V = twist(system, np.array([0, 0, 0, 0, 10.0, 0]), e_V)
+    weights = AdmittanceParams().error_weights()
+    assert (weights * e_V) @ (weights * V) > 0  # the push is redirected toward U
+
+
+@given(wrenches)
+def test_c_V_one_is_isotropic(wrench):
+    params = AdmittanceParams(c_U=0.7, c_V=1.0, k_V=0.0)
+    np.testing.assert_allclose(twist(AutonomousCompensator(params), wrench, np.zeros(6)),
+                               0.7 * params.admittance() * wrench, atol=1e-12)
+
+
+@given(wrenches, errors)
+def test_c_V_zero_gives_no_motion_along_V_from_force(wrench, e):
+    for system in (AutonomousCompensator(AdmittanceParams(c_V=0.0, k_V=0.0)),
+                   ManualCompensator(AdmittanceParams(c_V=0.0, k_d=0.0))):
+        np.testing.assert_allclose(P_V_y @ twist(system, wrench, in_V(e)), 0, atol=1e-12)
+
+
+def test_autonomous_adds_kV_eV_without_force():
+    e_V = in_V(np.array([0.01, -0.02, 0.03, 0.004, 0.5, -0.006]))
+    V = twist(AutonomousCompensator(AdmittanceParams(k_V=5.0)), np.zeros(6), e_V)
+    np.testing.assert_allclose(V, 5.0 * e_V, atol=1e-15)
+
+
+def test_per_component_gains_act_in_the_tcp_frame():
+    # c_V = 1 only along the TCP's x axis; the TCP's x axis points along world z.
+    params = AdmittanceParams(c_V=[0, 0, 0, 1, 0, 0], k_V=0.0)
+    X_WC = RigidTransform(RollPitchYaw(0, -np.pi / 2, 0), np.zeros(3))
+    wrench = np.array([0, 0, 0, 3.0, 0, 4.0])
+    V = twist(AutonomousCompensator(params), wrench, np.zeros(6), X_WC=X_WC)
+    np.testing.assert_allclose(V, [0, 0, 0, 0, 0, 4.0 * params.linear_admittance], atol=1e-12)
+
+
+def test_per_component_gains_need_X_WC():
+    with pytest.raises(ValueError, match="X_WC"):
+        twist(AutonomousCompensator(AdmittanceParams(k_V=[1, 2, 3, 1, 1, 1])),
+              np.zeros(6), np.zeros(6))
+
+
+def hybrid_mode_sequence(errors_m):
+    """Stored modes of a HybridCompensator stepped once per error (position error in m)."""
+    system = HybridCompensator(AdmittanceParams(), period=0.005)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("wrench").FixValue(context, np.zeros(6))
+    system.GetInputPort("P_U").FixValue(context, P_U_y.ravel())
+    system.GetInputPort("P_V").FixValue(context, P_V_y.ravel())
+    modes = []
+    for error in errors_m:
+        system.GetInputPort("e_V").FixValue(context, [0, 0, 0, 0, 0, error])
+        context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context).value())
+        modes.append(int(system.GetOutputPort("mode").Eval(context)[0]))
+    return modes
+
+
+def test_hybrid_switches_with_hysteresis():
+    # defaults: manual above 1 unit (10 mm), autonomous below 0.5 (5 mm)
+    modes = hybrid_mode_sequence([0.02, 0.008, 0.004, 0.008, 0.009, 0.011, 0.007, 0.004])
+    M, A = CompensationMode.MANUAL, CompensationMode.AUTONOMOUS
+    assert modes == [M, M, A, A, A, M, M, A]
+
+
+def test_hybrid_moves_on_its_own_only_when_near_the_fixture():
+    system = HybridCompensator(AdmittanceParams())
+    far, near = [0, 0, 0, 0, 0, 0.05], [0, 0, 0, 0, 0, 0.002]
+    np.testing.assert_array_equal(twist(system, np.zeros(6), np.array(far)), 0.0)
+    np.testing.assert_allclose(twist(system, np.zeros(6), np.array(near)),
+                               5.0 * np.array(near))
+
+
+def test_params_load_from_yaml_with_scalar_or_per_component_gains():
+    params = yaml_load_typed(schema=AdmittanceParams, data="""
+        c_V: [0, 0, 0, 0.5, 0.5, 0]
+        k_V: 2.5
+        diff_ik: {max_damping: 0.1}
+    """)
+    assert params.c_V == [0, 0, 0, 0.5, 0.5, 0] and params.k_V == 2.5
+    assert params.diff_ik.max_damping == 0.1
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(c_U=1.5), r"AdmittanceParams.c_U: expected a number or a list of 6"),
+    (dict(c_V=[0, 1]), r"AdmittanceParams.c_V: expected a number or a list of 6"),
+    (dict(k_d=-0.1), r"AdmittanceParams.k_d: expected a number in \[0, 1\]"),
+    (dict(k_V=float("nan")), r"AdmittanceParams.k_V"),
+    (dict(linear_admittance=0.0), r"AdmittanceParams.linear_admittance: expected a finite"),
+    (dict(hybrid_autonomous_below=2.0), r"hybrid_autonomous_below: expected a number <"),
+])
+def test_bad_params_raise_naming_the_field(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        AdmittanceParams(**kwargs)
+
+
+def test_bad_diff_ik_params_raise_naming_the_field():
+    with pytest.raises(ValueError, match=r"DifferentialIKParams.velocity_limit_scale"):
+        DifferentialIKParams(velocity_limit_scale=1.5)
