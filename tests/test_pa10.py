@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.geometry import Role
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.analysis import Simulator
 
 from vfdrake.pa10 import (
@@ -158,3 +160,12 @@ def test_start_pose_solver_refuses_unreachable_pose(pa10, X_WC):
     plant, model, _ = pa10
     with pytest.raises(ValueError, match="unreachable within the joint limits"):
         SolveStartConfiguration(plant, model.C, X_WC)
+
+
+def test_visual_geometry_registers_with_scene_graph():
+    plant, scene_graph = AddMultibodyPlantSceneGraph(DiagramBuilder(), PA10_SERVO_PERIOD)
+    AddPA10(plant)
+    plant.Finalize()
+    inspector = scene_graph.model_inspector()
+    assert inspector.NumGeometriesWithRole(Role.kIllustration) == 11
+    assert inspector.NumGeometriesWithRole(Role.kProximity) == 0  # no contact geometry

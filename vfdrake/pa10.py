@@ -5,14 +5,16 @@ parent directory, as in the README's editable install). Its joints S1 S2 E1 E2 W
 about positive axes (z, y, y, z, y, z); at q = 0 the arm points straight up and the flange
 face is 1.317 m above the base. See the URDF's header for the source of every parameter.
 
-Plant recipe (see ``MakePA10Plant`` and the servo in ``vfdrake.systems.servo``): a discrete
-MultibodyPlant with time step ``PA10_SERVO_PERIOD`` = 1/1538 s and the TAMSI discrete
-solver. The model has no collision geometry, so the contact approximation only decides how
-joint limits and damping are handled: TAMSI treats joint damping implicitly and joint
-limits as a stiff penalty (a free fall onto the S2 limit overshoots it by about 0.4 deg),
-and costs about a quarter of SAP's (kLagged) time per step on this model (45 vs 194 ms of
-wall time per simulated second, unactuated plant, this machine), which matters in a
-1538 Hz loop. Commanded motion stays inside the limits anyway (the controller's job).
+Plant recipe (``MakePA10Plant``; the servo is ``vfdrake.systems.JointVelocityServo``): a
+discrete MultibodyPlant with time step ``PA10_SERVO_PERIOD`` = 1/1538 s and the TAMSI
+discrete solver. The model has no collision geometry, so the choice only decides how joint
+damping and limits are handled and what a step costs: TAMSI treats joint damping implicitly
+and joint limits as a stiff penalty (a free fall onto the S2 limit overshoots it by about
+0.4 deg, where SAP stops exactly), and costs less per step: on this shared 2-core machine
+41 vs 54 ms of wall time per simulated second holding still, 45 vs 194 with the arm lying
+on its limits (SAP's kLagged default). Commanded motion stays inside the limits anyway.
+Note: a discrete plant's output ports are sampled (Drake's default): the reaction forces
+read zero until the first step.
 """
 
 import dataclasses
