@@ -276,11 +276,21 @@ def test_run_live_draws_the_station_and_prints_the_url(capsys):
     from vfdrake.scenario import ParseScenario
 
     meshcat = Meshcat()
-    simulator, station = vis.run_live(ParseScenario(STATION_YAML), meshcat,
-                                      realtime_rate=1000.0, duration=0.1)
+    run = vis.run_live(ParseScenario(STATION_YAML), meshcat, duration=0.05)
     assert f"Meshcat: {meshcat.web_url()}" in capsys.readouterr().out
-    assert simulator.get_context().get_time() == pytest.approx(0.1)
+    assert run["time"][-1] == pytest.approx(0.05)
     assert meshcat.HasPath("/drake/visualizer/pa10_6c/tool_handle")
     assert meshcat.HasPath("/vfdrake/fixture/linear")
+
+
+def test_simulate_in_meshcat_logs_and_writes_a_replay(tmp_path):
+    from vfdrake.scenario import ParseScenario
+
+    run = vis.simulate_in_meshcat(ParseScenario(STATION_YAML), Meshcat(), duration=0.2,
+                                  replay_path=tmp_path / "run.html")
+    assert run["e"].shape == (len(run["time"]), 6) and len(run["time"]) == 21
+    assert run["robot_state"].shape[1] == 12
+    assert np.all(np.isfinite(run["e_V"]))
+    assert (tmp_path / "run.html").stat().st_size > 100_000
     with pytest.raises(ValueError, match="realtime_rate"):
-        vis.run_live(ParseScenario(STATION_YAML), meshcat, realtime_rate=0.0)
+        vis.simulate_in_meshcat(ParseScenario(STATION_YAML), Meshcat(), realtime_rate=-1.0)
