@@ -1,0 +1,247 @@
+"""Speed of the simulated station against the bare plant it simulates (issue 8).
+
+Side by side in one run, each from a fresh Simulator, Meshcat off, no loggers:
+
+- bare: the station's PA10 plant (TAMSI, 1/1538 s, with its SceneGraph) + JointVelocityServo
+  holding zero velocity at the translational experiment's start pose: the floor;
+- closed loop: ``MakePA10Station`` of models/scenarios/translational.yaml (F/T sensor,
+  preprocessing, controller, surgeon), compensation as in the file;
+- controller: ``AddCooperativeController`` alone on the same model, inputs fixed (a 5 N push
+  along the fixture, target 6 mm away), ticked by a Simulator: wall time per 200 Hz tick;
+- ``vfdrake reproduce`` (full, or ``--quick`` with ``--quick-reproduce``) as a subprocess.
+
+Prints ms of wall time per simulated second, the real-time factor, the ratio closed loop /
+bare at 5, 10 and 20 s simulated (linear growth keeps ms / sim-s constant), the controller's
+cost per tick, and the machine. ``--profile`` adds the closed loop's top functions by own
+time (pyinstrument), C++ time being the share of the Simulator's own frame.
+
+    python benchmarks/bench_scale.py [--durations 5 10 20] [--profile] [--skip-reproduce]
+"""
+
+import argparse
+import collections
+import pathlib
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+import vfdrake
+from vfdrake.controller import AddCooperativeController
+from vfdrake.fixtures import VirtualFixture
+from vfdrake.pa10 import PA10_SERVO_PERIOD, AddPA10, SolveStartConfiguration
+from vfdrake.scenario import LoadScenario
+from vfdrake.station import MakePA10Station
+from vfdrake.systems.servo import JointVelocityServo
+
+REPO = pathlib.Path(__file__).resolve().parent.parent
+TRANSLATIONAL = REPO / "models" / "scenarios" / "translational.yaml"
+CONTROLLER_PERIOD = 0.005
+TARGETS = "targets: closed loop <= 1.5x bare, >= 20x real time; controller <= 100 us/tick; " \
+          "reproduce <= 60 s"
+
+
+def machine():
+    """One line per fact: CPU model and count, Python, Drake, numpy."""
+    lscpu = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+    facts = dict(line.split(":", 1) for line in lscpu.splitlines() if ":" in line)
+    from importlib.metadata import version
+    return [f"CPU: {facts.get('Model name', '?').strip()}, {facts.get('CPU(s)', '?').strip()} "
+            f"CPUs ({platform.machine()}, {platform.system()} {platform.release()})",
+            f"Python {platform.python_version()}, drake {version('drake')}, "
+            f"numpy {np.__version__}, vfdrake {vfdrake.__version__}"]
+
+
+def _add_plant(builder, scenario):
+    """The station's plant recipe (see vfdrake.station), with the arm at the scenario's start."""
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=PA10_SERVO_PERIOD, discrete_contact_approximation="tamsi"), builder)
+    model = AddPA10(plant)
+    plant.Finalize()
+    X_WT = scenario.X_WT.GetDeterministicValue()
+    X_WC0 = RigidTransform(X_WT.rotation(), X_WT.translation() + scenario.start_offset)
+    plant.SetDefaultPositions(SolveStartConfiguration(plant, model.C, X_WC0))
+    return plant, model, X_WT
+
+
+def make_bare(scenario):
+    """(diagram, initialize(context)) of plant + servo holding zero velocity."""
+    builder = DiagramBuilder()
+    plant, _, _ = _add_plant(builder, scenario)
+    servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo))
+    hold = builder.AddSystem(ConstantVectorSource(np.zeros(plant.num_velocities())))
+    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("state"))
+    builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+    builder.Connect(hold.get_output_port(), servo.GetInputPort("v_command"))
+    diagram = builder.Build()
+
+    def initialize(context):
+        plant_context = plant.GetMyContextFromRoot(context)
+        servo.SetInitialTorque(context, -plant.CalcGravityGeneralizedForces(plant_context))
+
+    return diagram, initialize
+
+
+def make_closed_loop(scenario):
+    """(diagram, initialize(context)) of the station of ``scenario``."""
+    station = MakePA10Station(scenario)
+    return station, station.InitializeContext
+
+
+def make_controller(scenario):
+    """(diagram, initialize(context)) of the controller alone, inputs fixed: a 5 N push along
+    the fixture's first unit (world y for the translational file), target 6 mm above C."""
+    builder = DiagramBuilder()
+    plant, model, X_WT = _add_plant(builder, scenario)
+    fixture = VirtualFixture(linear=scenario.fixture.linear, angular=scenario.fixture.angular,
+                             frame=scenario.fixture.frame)
+    controller = AddCooperativeController(builder, plant, model.C, fixture,
+                                          scenario.compensation, scenario.controller,
+                                          period=CONTROLLER_PERIOD)
+    builder.ExportInput(controller.GetInputPort("robot_state"), "robot_state")
+    diagram = builder.Build()
+    q0 = plant.GetDefaultPositions()
+    X_WT_offset = RigidTransform(X_WT.rotation(), X_WT.translation() + [0.0, 0.0, 0.006])
+
+    def initialize(context):
+        controller_context = controller.GetMyContextFromRoot(context)
+        controller.GetInputPort("wrench").FixValue(controller_context,
+                                                   [0, 0, 0, 0, 5.0, 0])
+        controller.GetInputPort("X_WT").FixValue(controller_context, X_WT_offset)
+        controller.GetInputPort("status").FixValue(controller_context, [0.0])
+        diagram.GetInputPort("robot_state").FixValue(context, np.concatenate([q0, 0 * q0]))
+
+    return diagram, initialize
+
+
+def wall_seconds(make, scenario, duration, profiler=None):
+    """Wall time of ``duration`` simulated seconds of ``make(scenario)``, from a fresh
+    Simulator (construction and Initialize not counted)."""
+    diagram, initialize = make(scenario)
+    simulator = Simulator(diagram)
+    initialize(simulator.get_mutable_context())
+    simulator.Initialize()
+    if profiler is not None:
+        profiler.start()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    if profiler is not None:
+        profiler.stop()
+    return wall
+
+
+def time_reproduce(quick):
+    """Wall seconds of ``vfdrake reproduce`` into a temporary directory, or None with the
+    error when it fails."""
+    with tempfile.TemporaryDirectory() as out:
+        command = [sys.executable, "-m", "vfdrake.cli", "reproduce", "--out", out]
+        start = time.perf_counter()
+        result = subprocess.run(command + (["--quick"] if quick else []),
+                                capture_output=True, text=True)
+        wall = time.perf_counter() - start
+    if result.returncode != 0:
+        return None, (result.stderr.strip().splitlines() or ["exit code nonzero"])[-1]
+    return wall, ""
+
+
+def _name(frame):
+    return f"{frame.function}  {pathlib.Path(frame.file_path or '?').name}:{frame.line_no}"
+
+
+def _simulator_frame(profiler):
+    """The profiled frame of ``wall_seconds``: its own time is Drake's C++ (AdvanceTo), its
+    children are the Python callbacks that Drake calls."""
+    frame = profiler.last_session.root_frame()
+    while frame.function != "wall_seconds":
+        frame = max(frame.children, key=lambda child: child.time)
+    return frame
+
+
+def profile_breakdown(profiler, count=12):
+    """Two lists of (share of AdvanceTo's wall, seconds, name), largest first: the Python
+    callbacks that Drake calls, inclusive of what they call (plus "Drake C++" for the rest),
+    and the functions with most own time."""
+    simulator = _simulator_frame(profiler)
+    total = simulator.time
+    callbacks = collections.Counter({"Drake C++ (plant, servo, framework)":
+                                     simulator.total_self_time})
+    own = collections.Counter()
+
+    def visit(frame):
+        own[_name(frame)] += frame.total_self_time
+        for child in frame.children:
+            if child.function != "[self]":
+                visit(child)
+
+    for child in simulator.children:
+        if child.function != "[self]":
+            callbacks[_name(child)] += child.time
+            visit(child)
+    return [[(t / total, t, n) for n, t in c.most_common(count)] for c in (callbacks, own)]
+
+
+def print_row(label, duration, wall, floor=None):
+    ratio = f"   {wall / floor:5.2f}x bare" if floor else ""
+    print(f"  {label:12s} {duration:5.0f} s   {1000 * wall / duration:8.1f} ms/sim-s   "
+          f"real-time factor {duration / wall:6.1f}{ratio}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--durations", type=float, nargs="+", default=[5.0, 10.0, 20.0],
+                        help="simulated seconds of the bare and closed-loop runs")
+    parser.add_argument("--controller-seconds", type=float, default=5.0,
+                        help="simulated seconds of the controller-alone run (200 ticks/s)")
+    parser.add_argument("--profile", action="store_true",
+                        help="profile 5 s of the closed loop with pyinstrument")
+    parser.add_argument("--skip-reproduce", action="store_true")
+    parser.add_argument("--quick-reproduce", action="store_true",
+                        help="time `vfdrake reproduce --quick` instead of the full run")
+    args = parser.parse_args()
+    scenario = LoadScenario(TRANSLATIONAL)
+    print("\n".join(machine()))
+    print(f"scenario {TRANSLATIONAL.name}: compensation {scenario.compensation}, "
+          f"plant and servo at {1 / PA10_SERVO_PERIOD:.0f} Hz, controller at "
+          f"{1 / CONTROLLER_PERIOD:.0f} Hz; Meshcat off")
+    print(TARGETS)
+    for duration in args.durations:
+        bare = wall_seconds(make_bare, scenario, duration)
+        closed = wall_seconds(make_closed_loop, scenario, duration)
+        print_row("bare", duration, bare)
+        print_row("closed loop", duration, closed, floor=bare)
+
+    ticks = round(args.controller_seconds / CONTROLLER_PERIOD)
+    wall = wall_seconds(make_controller, scenario, args.controller_seconds)
+    print(f"  controller   {1e6 * wall / ticks:8.1f} us/tick ({ticks} ticks, "
+          f"compensation {scenario.compensation}, incl. the Simulator's event dispatch)")
+
+    if not args.skip_reproduce:
+        wall, error = time_reproduce(args.quick_reproduce)
+        label = "vfdrake reproduce" + (" --quick" if args.quick_reproduce else "")
+        print(f"  {label}: " + (f"{wall:.1f} s wall" if wall is not None else f"failed: {error}"))
+
+    if args.profile:
+        from pyinstrument import Profiler
+
+        profiler = Profiler(interval=0.0005)
+        wall = wall_seconds(make_closed_loop, scenario, 5.0, profiler)
+        callbacks, own = profile_breakdown(profiler)
+        print(f"closed loop, 5 s simulated, profiled ({wall:.2f} s wall with the profiler)")
+        for title, rows in (("callbacks from Drake, inclusive", callbacks),
+                            ("functions by own time", own)):
+            print(f"  {title}:")
+            for share, seconds, name in rows:
+                print(f"    {100 * share:5.1f} %  {seconds:6.3f} s  {name}")
+
+
+if __name__ == "__main__":
+    main()
