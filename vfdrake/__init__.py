@@ -26,6 +26,8 @@ _EXPORTS = {
     "AddCooperativeController": "vfdrake.controller",
     "AddPA10": "vfdrake.pa10",
     "PA10Model": "vfdrake.pa10",
+    "MakePA10Plant": "vfdrake.pa10",
+    "PAPER_X_WT": "vfdrake.pa10",
     "SolveStartConfiguration": "vfdrake.pa10",
     "MakePA10Station": "vfdrake.station",
 }

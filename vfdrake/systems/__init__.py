@@ -9,6 +9,7 @@ from vfdrake._lazy import lazy_exports
 # public name -> module that defines it
 _EXPORTS = {
     "JointVelocityServo": "vfdrake.systems.servo",
+    "JointVelocityServoParams": "vfdrake.systems.servo",
     "VFProjector": "vfdrake.systems.vf_projector",
     "ManualCompensator": "vfdrake.systems.manual_compensator",
     "AutonomousCompensator": "vfdrake.systems.autonomous_compensator",
