@@ -1,0 +1,289 @@
+"""FTPreprocessor: unit tests on synthetic samples, and the chain on a small plant.
+
+Bounds asserted (deadband off unless stated):
+- synthetic, noiseless samples: the hand wrench at C in W recovered within 1e-6.
+- plant + FTSensor (default noise, drift, seeded), nobody touching, six orientations:
+  |f| < 0.1 N and |tau| < 5 mN*m (the averaged noise: 0.016 N Fz slow noise, sheet);
+  with the default deadband the output is exactly zero.
+- a wrench applied at C through the plant: within 0.1 N and 10 mN*m.
+- a bias drifting at 0.2 N/min for 1 min: residual < 0.03 N (0.2 N without compensation).
+"""
+
+import numpy as np
+import pytest
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.common.value import AbstractValue
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from test_ft_sensor import make_test_plant
+from vfdrake import mini45
+from vfdrake.status import WrenchStatus
+from vfdrake.systems.ft_preprocessing import FTPreprocessor, FTPreprocessorParams
+from vfdrake.systems.ft_sensor import FTSensor
+from vfdrake.tool_identification import ToolParams, cross3, gravity_wrench_S
+
+NO_DEADBAND = dict(deadband_force=0.0, deadband_torque=0.0)
+GAUGE_FROM_WRENCH = np.linalg.inv(mini45.CALIBRATION)
+SIX_POSTURES = [(0.0, 0.0), (0.0, np.pi / 2), (np.pi / 2, np.pi / 2), (0.0, np.pi),
+                (1.0, -2.0), (-2.0, 0.7)]
+BIAS = np.array([0.02, -0.03, 0.01, 1.5, -2.0, 0.8])
+HAND_C_W = np.array([0.3, -0.5, 0.8, 5.0, -12.0, 8.0])  # [tau; f] at C in W
+
+
+class PreprocessorBench:
+    """An FTPreprocessor fed with synthetic cumulative samples, ticked by hand."""
+
+    def __init__(self, tool=None, **params):
+        self.plant, _, self.S, self.C, _ = make_test_plant()
+        self.tool = tool if tool is not None else ToolParams()
+        self.block = FTPreprocessor(self.plant, self.S, self.C, FTPreprocessorParams(**params),
+                                    self.tool)
+        self.context = self.block.CreateDefaultContext()
+        self.plant_context = self.plant.CreateDefaultContext()
+        self.samples = np.zeros(9)
+        self.state = np.zeros(4)
+        self.block.GetInputPort("robot_state").FixValue(self.context, self.state)
+
+    def set_robot_state(self, q, v=(0.0, 0.0)):
+        self.state = np.concatenate([q, v])
+        self.plant.SetPositionsAndVelocities(self.plant_context, self.state)
+        self.block.GetInputPort("robot_state").FixValue(self.context, self.state)
+
+    def reading_S(self, hand_C_W=np.zeros(6), bias=BIAS):
+        """The tool-on-sensor wrench at S in S for the hand's wrench at C in W."""
+        R_SW = self.S.CalcPoseInWorld(self.plant_context).rotation().inverse().matrix()
+        p_SC = self.C.CalcPose(self.plant_context, self.S).translation()
+        force_S = R_SW @ hand_C_W[3:]
+        torque_S = R_SW @ hand_C_W[:3] + cross3(p_SC, force_S)
+        return bias + gravity_wrench_S(self.tool, R_SW) + np.concatenate([torque_S, force_S])
+
+    def feed(self, wrench_S, count=8, saturated=0, non_finite=0):
+        self.samples[:6] += count * (GAUGE_FROM_WRENCH @ wrench_S)
+        self.samples[6:] += [count, saturated, non_finite]
+
+    def tick(self, count=1, hand_C_W=np.zeros(6), bias=BIAS):
+        for _ in range(count):
+            self.feed(self.reading_S(hand_C_W, bias))
+            self.tick_without_feed()
+        return self.output()
+
+    def tick_without_feed(self):
+        self.block.GetInputPort("ft_samples").FixValue(self.context, self.samples)
+        self.context.SetDiscreteState(self.block.EvalUniquePeriodicDiscreteUpdate(self.context))
+        self.context.SetTime(self.context.get_time() + 0.005)
+
+    def output(self):
+        return (self.block.GetOutputPort("wrench").Eval(self.context).copy(),
+                WrenchStatus(int(self.block.GetOutputPort("status").Eval(self.context)[0])))
+
+
+def test_ports():
+    block = PreprocessorBench().block
+    assert block.GetInputPort("ft_samples").size() == 9
+    assert block.GetInputPort("robot_state").size() == 4
+    assert block.GetOutputPort("wrench").size() == 6
+    assert block.GetOutputPort("status").size() == 1
+
+
+def test_output_is_zero_during_bias_time_then_the_hand_wrench():
+    bench = PreprocessorBench(**NO_DEADBAND)
+    bench.set_robot_state([0.4, 1.1])
+    for _ in range(50):  # bias_time 0.25 s
+        wrench, status = bench.tick()
+        assert status == WrenchStatus.OK and not np.any(wrench)
+    wrench, status = bench.tick(60, hand_C_W=HAND_C_W)  # 0.3 s: the 10 Hz filter settles
+    assert status == WrenchStatus.OK
+    np.testing.assert_allclose(wrench, HAND_C_W, atol=1e-6)
+
+
+@pytest.mark.parametrize("q", SIX_POSTURES)
+def test_tool_gravity_is_compensated_after_reorientation(q):
+    bench = PreprocessorBench(**NO_DEADBAND)
+    bench.tick(50)  # bias at q = 0
+    bench.set_robot_state(q)
+    wrench, _ = bench.tick(60)
+    np.testing.assert_allclose(wrench, 0.0, atol=1e-9)
+    wrench, _ = bench.tick(60, hand_C_W=HAND_C_W)
+    np.testing.assert_allclose(wrench, HAND_C_W, atol=1e-6)
+
+
+def test_without_tool_model_the_weight_shows_up():
+    """The gravity test above can fail: a zero-mass tool model leaves ~4.4 N after tilting."""
+    bench = PreprocessorBench(tool=ToolParams(mass=0.0), **NO_DEADBAND)
+    bench.tool = ToolParams()  # the readings keep the real tool's weight
+    bench.tick(50)
+    bench.set_robot_state([0.0, np.pi / 2])
+    wrench, _ = bench.tick(60)
+    assert np.linalg.norm(wrench[3:]) > 4.0
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_torque_lands_on_its_own_axis(axis):
+    """Regression for a peer that wrote the y and z torque offsets both into x."""
+    bench = PreprocessorBench(**NO_DEADBAND)
+    bench.set_robot_state([0.3, 0.5])
+    bench.tick(50)
+    hand = np.zeros(6)
+    hand[axis] = 0.4
+    wrench, _ = bench.tick(60, hand_C_W=hand)
+    np.testing.assert_allclose(wrench, hand, atol=1e-6)
+
+
+def test_deadband_is_continuous():
+    bench = PreprocessorBench(deadband_force=0.3, deadband_torque=0.02)
+    bench.tick(50)
+    wrench, _ = bench.tick(60, hand_C_W=np.array([0.0, 0.015, 0.0, 0.0, 0.0, 0.2]))
+    np.testing.assert_array_equal(wrench, np.zeros(6))
+    wrench, _ = bench.tick(60, hand_C_W=np.array([0.0, 0.0, 0.05, 0.6, 0.0, 0.8]))
+    np.testing.assert_allclose(wrench, [0, 0, 0.03, 0.42, 0, 0.56], atol=1e-6)
+
+
+@pytest.mark.parametrize("flags, status", [
+    (dict(saturated=1), WrenchStatus.SATURATED),
+    (dict(non_finite=1), WrenchStatus.NON_FINITE),
+    (dict(saturated=1, non_finite=1), WrenchStatus.NON_FINITE),
+])
+def test_bad_samples_set_status_and_zero_the_wrench(flags, status):
+    bench = PreprocessorBench(**NO_DEADBAND)
+    bench.tick(50)
+    assert np.any(bench.tick(20, hand_C_W=HAND_C_W)[0])
+    bench.feed(bench.reading_S(HAND_C_W), **flags)
+    bench.tick_without_feed()
+    wrench, found = bench.output()
+    assert found == status and not np.any(wrench)
+    wrench, found = bench.tick(hand_C_W=HAND_C_W)  # the next clean cycle is OK again
+    assert found == WrenchStatus.OK and np.any(wrench)
+
+
+def test_nan_in_samples_or_state_is_non_finite():
+    bench = PreprocessorBench()
+    bench.tick(5)
+    bench.block.GetInputPort("robot_state").FixValue(bench.context, [np.nan, 0.0, 0.0, 0.0])
+    assert bench.tick()[1] == WrenchStatus.NON_FINITE
+    bench.set_robot_state([0.0, 0.0])
+    bench.samples[2] = np.nan
+    bench.tick_without_feed()
+    assert bench.output()[1] == WrenchStatus.NON_FINITE
+
+
+def test_no_new_samples_for_stale_cycles_is_stale():
+    bench = PreprocessorBench(**NO_DEADBAND)
+    bench.tick(80, hand_C_W=HAND_C_W)
+    bench.tick_without_feed()
+    wrench, status = bench.output()
+    assert status == WrenchStatus.OK and np.any(wrench)  # one missed cycle is tolerated
+    bench.tick_without_feed()
+    wrench, status = bench.output()
+    assert status == WrenchStatus.STALE and not np.any(wrench)
+
+
+def drifting_run(drift_time_constant, joint_speed=0.0, minutes=1.0):
+    bench = PreprocessorBench(drift_time_constant=drift_time_constant, **NO_DEADBAND)
+    bench.set_robot_state([0.0, 0.5], v=[joint_speed, 0.0])
+    drift = np.zeros(6)
+    for k in range(int(minutes * 60 / 0.005)):
+        drift[5] = 0.2 / 60 * k * 0.005  # 0.2 N/min on Fz
+        bench.tick(bias=BIAS + drift)
+    return np.linalg.norm(bench.output()[0][3:])  # |f|: the drift is along z of S, not W
+
+
+def test_drift_of_point_two_newton_per_minute_is_removed_while_not_held():
+    # Tracking lags a ramp by rate * drift_time_constant = 0.017 N.
+    assert drifting_run(5.0) < 0.03
+    assert drifting_run(0.0) > 0.18  # without compensation: 0.2 N of drift
+    # A moving robot counts as held: no tracking (0.05 N of drift in 0.25 min).
+    assert drifting_run(5.0, joint_speed=0.1, minutes=0.25) > 0.045
+
+
+def test_a_held_push_is_not_absorbed_as_drift():
+    bench = PreprocessorBench(**NO_DEADBAND)
+    bench.tick(50)
+    wrench, _ = bench.tick(2000, hand_C_W=HAND_C_W)  # 10 s of a steady push
+    np.testing.assert_allclose(wrench, HAND_C_W, atol=1e-6)
+
+
+def test_bad_arguments_are_named():
+    plant, _, S, C, _ = make_test_plant()
+    with pytest.raises(ValueError, match="filter_cutoff"):
+        FTPreprocessorParams(filter_cutoff=0.0)
+    with pytest.raises(ValueError, match="stale_cycles"):
+        FTPreprocessorParams(stale_cycles=0)
+    with pytest.raises(ValueError, match="calibration"):
+        FTPreprocessor(plant, S, C, calibration=np.eye(3))
+
+
+# ---- the chain on the plant: MultibodyPlant -> FTSensor -> FTPreprocessor ----
+
+def build_chain(sensor_params=None, **params):
+    plant, weld, S, C, tool = make_test_plant()
+    builder = DiagramBuilder()
+    builder.AddSystem(plant)
+    sensor = builder.AddSystem(FTSensor(weld, sensor_params))
+    block = builder.AddSystem(FTPreprocessor(plant, S, C, FTPreprocessorParams(**params)))
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port())
+    builder.Connect(sensor.GetOutputPort("ft_samples"), block.GetInputPort("ft_samples"))
+    builder.Connect(plant.get_state_output_port(), block.GetInputPort("robot_state"))
+    simulator = Simulator(builder.Build())
+    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    for name in ("yaw", "pitch"):
+        plant.GetJointByName(name).Lock(plant_context)
+    block_context = block.GetMyContextFromRoot(simulator.get_context())
+
+    def output():
+        return (block.GetOutputPort("wrench").Eval(block_context).copy(),
+                block.GetOutputPort("status").Eval(block_context)[0])
+    return simulator, plant, plant_context, tool, C, output
+
+
+def test_chain_untouched_at_six_orientations_stays_near_the_noise():
+    for deadband in (NO_DEADBAND, {}):
+        simulator, plant, plant_context, _, _, output = build_chain(**deadband)
+        simulator.AdvanceTo(0.3)  # start-up bias at q = 0
+        for q in SIX_POSTURES:
+            plant.SetPositions(plant_context, q)
+            time = simulator.get_context().get_time()
+            worst = np.zeros(2)
+            for step in range(1, 31):  # 0.15 s per orientation, checked after 0.05 s
+                simulator.AdvanceTo(time + 0.005 * step)
+                wrench, status = output()
+                assert status == WrenchStatus.OK
+                if step > 10:
+                    worst = np.maximum(worst, [np.linalg.norm(wrench[:3]),
+                                               np.linalg.norm(wrench[3:])])
+            if deadband is not NO_DEADBAND:
+                assert not np.any(worst), q
+            else:
+                assert worst[0] < 5e-3 and worst[1] < 0.1, (q, worst)
+
+
+def test_chain_recovers_a_wrench_applied_at_the_tcp_through_the_plant():
+    simulator, plant, plant_context, tool, C, output = build_chain(**NO_DEADBAND)
+    plant.SetPositions(plant_context, [0.7, -1.2])
+    simulator.AdvanceTo(0.3)
+    push = ExternallyAppliedSpatialForce()
+    push.body_index = tool.index()
+    push.p_BoBq_B = C.GetFixedPoseInBodyFrame().translation()
+    push.F_Bq_W = SpatialForce(HAND_C_W)
+    plant.get_applied_spatial_force_input_port().FixValue(
+        plant_context, AbstractValue.Make([push]))
+    simulator.AdvanceTo(0.6)
+    wrench, status = output()
+    assert status == WrenchStatus.OK
+    np.testing.assert_allclose(wrench[:3], HAND_C_W[:3], atol=0.01)
+    np.testing.assert_allclose(wrench[3:], HAND_C_W[3:], atol=0.1)
+
+
+def test_chain_overload_sets_saturated_and_zeroes_the_wrench():
+    """(The plant refuses NaN forces: NON_FINITE is covered by the unit tests above.)"""
+    simulator, plant, plant_context, tool, C, output = build_chain()
+    simulator.AdvanceTo(0.3)
+    push = ExternallyAppliedSpatialForce()
+    push.body_index = tool.index()
+    push.F_Bq_W = SpatialForce(np.array([0, 0, 0, 0, 0, 400.0]))  # beyond 290 N
+    port = plant.get_applied_spatial_force_input_port()
+    port.FixValue(plant_context, AbstractValue.Make([push]))
+    simulator.AdvanceTo(0.32)
+    wrench, status = output()
+    assert status == WrenchStatus.SATURATED and not np.any(wrench)
