@@ -1,0 +1,157 @@
+"""AddCooperativeController closed loop on an ideal kinematic robot, 6- and 7-DOF test arms."""
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm
+from vfdrake.controller import AddCooperativeController
+from vfdrake.fixtures import VirtualFixture, deviation_error
+from vfdrake.params import AdmittanceParams
+from vfdrake.status import WrenchStatus
+
+ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])  # the paper's translational fixture (sec. 5.1)
+# A 6-DOF offset of the target from the start pose: rotation (rad) and translation (m).
+OFFSET = RigidTransform(RollPitchYaw(0.05, -0.04, 0.03), [0.01, 0.02, -0.015])
+
+
+class Rig:
+    """Arm + ideal robot + controller; the hand wrench and the target are fixed inputs."""
+
+    def __init__(self, dof, fixture, compensation, params=None, target_offset=OFFSET):
+        self.plant, tcp = MakeTestArm(dof)
+        builder = DiagramBuilder()
+        robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
+        self.controller = AddCooperativeController(
+            builder, self.plant, tcp, fixture, compensation, params)
+        builder.Connect(robot.get_output_port(), self.controller.GetInputPort("robot_state"))
+        builder.Connect(self.controller.GetOutputPort("v_command"), robot.get_input_port())
+        for name in ("wrench", "X_WT", "status"):
+            builder.ExportInput(self.controller.GetInputPort(name), name)
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        self.context = self.simulator.get_mutable_context()
+        plant_context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(plant_context, Q_START[dof])
+        self.X_WC0 = tcp.CalcPoseInWorld(plant_context)
+        self.X_WT = RigidTransform(
+            target_offset.rotation().multiply(self.X_WC0.rotation()),
+            self.X_WC0.translation() + target_offset.translation())
+        self.fixture = fixture
+        self.diagram.GetInputPort("X_WT").FixValue(self.context, self.X_WT)
+        self.push(np.zeros(6))
+        self.diagram.GetInputPort("status").FixValue(self.context, [float(WrenchStatus.OK)])
+
+    def push(self, wrench):
+        self.diagram.GetInputPort("wrench").FixValue(self.context, np.asarray(wrench, float))
+
+    def run_for(self, seconds):
+        self.simulator.AdvanceTo(self.context.get_time() + seconds)
+        return self
+
+    def output(self, name):
+        return self.controller.GetOutputPort(name).Eval(
+            self.controller.GetMyContextFromRoot(self.context))
+
+    def X_WC(self):
+        return self.output("X_WC")
+
+
+DOFS = pytest.mark.parametrize("dof", [6, 7])
+
+
+@DOFS
+def test_autonomous_removes_a_6dof_offset_with_no_force(dof):
+    rig = Rig(dof, VirtualFixture(), "autonomous")  # empty fixture: all of e is deviation
+    assert np.linalg.norm(rig.output("e")) > 0.03
+    rig.run_for(2.0)  # k_V = 5/s: 10 time constants
+    assert np.linalg.norm(rig.output("e")) < 1e-4
+
+
+@DOFS
+def test_autonomous_keeps_the_free_direction_free(dof):
+    rig = Rig(dof, ALONG_Y, "autonomous").run_for(2.0)
+    assert np.linalg.norm(rig.output("e_V")) < 1e-4
+    assert rig.output("e")[4] == pytest.approx(OFFSET.translation()[1], abs=1e-4)
+
+
+@DOFS
+def test_manual_corrects_only_while_the_user_pushes(dof):
+    # Paper sec. 5.1: TCP 6 mm above the line of the y fixture, orientation on target.
+    rig = Rig(dof, ALONG_Y, "manual", target_offset=RigidTransform([0, 0, -0.006]))
+    e_V0 = rig.output("e_V")
+    rig.run_for(0.5)
+    np.testing.assert_array_equal(rig.output("e_V"), e_V0)  # no push: no motion at all
+    rig.push([0, 0, 0, 0, 10.0, 0])  # along the fixture only
+    rig.run_for(1.0)
+    assert np.linalg.norm(rig.output("e_V")[3:]) < 0.05 * 0.006  # 95 % of 6 mm corrected
+    assert rig.output("e")[4] < -0.02  # and it moved along +y
+
+
+@DOFS
+@pytest.mark.parametrize("compensation, tolerance", [
+    # "none" drifts off the line by the second-order error of holding joint velocities for a
+    # tick (about 1e-5 m per 50 mm here); the compensators hold it at a few um.
+    ("none", 5e-5), ("manual", 5e-6), ("autonomous", 5e-6), ("hybrid", 5e-6)])
+def test_hard_guidance_moves_only_along_the_fixture(dof, compensation, tolerance):
+    rig = Rig(dof, ALONG_Y, compensation, target_offset=RigidTransform())
+    rig.push([0.8, -0.5, 0.3, 6.0, 10.0, -4.0])  # off-axis force and torque
+    rig.run_for(1.0)
+    travel = rig.X_WC().translation() - rig.X_WC0.translation()
+    assert travel[1] > 0.04  # ~ 10 N * 5 mm/s/N * 1 s
+    e_V = deviation_error(ALONG_Y, rig.X_WT, rig.X_WC())
+    assert np.linalg.norm(e_V[3:]) < tolerance  # m
+    assert np.linalg.norm(e_V[:3]) < 2 * tolerance  # rad
+
+
+@DOFS
+def test_bad_status_stops_the_robot(dof):
+    rig = Rig(dof, ALONG_Y, "autonomous")
+    rig.diagram.GetInputPort("status").FixValue(rig.context, [float(WrenchStatus.SATURATED)])
+    rig.push([0, 0, 0, 0, 10.0, 0])
+    rig.run_for(0.5)
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == WrenchStatus.SATURATED
+    np.testing.assert_allclose(rig.X_WC().GetAsMatrix4(), rig.X_WC0.GetAsMatrix4(), atol=1e-15)
+
+
+def test_v_command_changes_only_at_controller_ticks():
+    rig = Rig(6, ALONG_Y, "autonomous")
+    rig.push([0, 0, 0, 0, 10.0, 0])
+    samples = []
+    for t in np.arange(0.0, 0.05, 0.001):
+        rig.simulator.AdvanceTo(t + 0.0005)
+        samples.append(rig.output("v_command").copy())
+    changes = [i for i in range(1, len(samples)) if not np.array_equal(samples[i], samples[i - 1])]
+    assert changes and all(i % 5 == 0 for i in changes)  # every 5 ms, never in between
+
+
+def test_the_controller_exposes_the_documented_ports():
+    rig = Rig(6, ALONG_Y, "hybrid")
+    inputs = [rig.controller.get_input_port(i).get_name()
+              for i in range(rig.controller.num_input_ports())]
+    outputs = [rig.controller.get_output_port(i).get_name()
+               for i in range(rig.controller.num_output_ports())]
+    assert inputs == ["wrench", "X_WT", "robot_state", "status", "rearm"]
+    assert outputs == ["v_command", "V_WC_command", "e", "e_V", "fault", "X_WC"]
+
+
+def test_bad_arguments_raise_clear_errors():
+    plant, tcp = MakeTestArm(6)
+    builder = DiagramBuilder()
+    with pytest.raises(ValueError, match="compensation: expected one of"):
+        AddCooperativeController(builder, plant, tcp, ALONG_Y, "automatic")
+    with pytest.raises(ValueError, match="plant: expected a finalized MultibodyPlant"):
+        AddCooperativeController(builder, MultibodyPlant(0.0), tcp, ALONG_Y, "none")
+    other_plant, other_tcp = MakeTestArm(7)
+    with pytest.raises(ValueError, match="tcp_frame: expected a Frame of `plant`"):
+        AddCooperativeController(builder, plant, other_tcp, ALONG_Y, "none")
+    with pytest.raises(TypeError, match="fixture: expected a VirtualFixture"):
+        AddCooperativeController(builder, plant, tcp, [[0, 1, 0]], "none")
+    with pytest.raises(TypeError, match="params: expected AdmittanceParams"):
+        AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", params={"k_V": 1})
+    with pytest.raises(ValueError, match="period: expected a number > 0"):
+        AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", period=0.0)
