@@ -1,4 +1,4 @@
-"""FTPreprocessor: unit tests on synthetic samples, and the chain on a small plant.
+"""FTPreprocessor: unit tests on synthetic samples, the chain on a small plant and on the PA10.
 
 Bounds asserted (deadband off unless stated):
 - synthetic, noiseless samples: the hand wrench at C in W recovered within 1e-6.
@@ -7,6 +7,13 @@ Bounds asserted (deadband off unless stated):
   with the default deadband the output is exactly zero.
 - a wrench applied at C through the plant: within 0.1 N and 10 mN*m.
 - a bias drifting at 0.2 N/min for 1 min: residual < 0.03 N (0.2 N without compensation).
+
+On the PA10 model (vfdrake.pa10, joints locked, the chain into the controller):
+- nobody touching, six orientations across the workspace: |f| < 0.1 N, |tau| < 10 mN*m
+  (the averaged noise: 0.016 N slow Fz noise; 10 mN*m covers |p_SC| = 0.14 m times it);
+- a wrench applied at the TCP through the plant, recovered at C in W within 0.1 N and
+  15 mN*m, including the 140 mm shift from S to C (1.7 N*m for this push if omitted);
+- saturation and NaN set the status, and the controller's v_command goes to zero.
 """
 
 import numpy as np
@@ -19,6 +26,9 @@ from pydrake.systems.framework import DiagramBuilder
 
 from test_ft_sensor import make_test_plant
 from vfdrake import mini45
+from vfdrake.controller import AddCooperativeController
+from vfdrake.fixtures import VirtualFixture
+from vfdrake.pa10 import PA10_NOMINAL_Q, TOOL_TIP_X_EC, MakePA10Plant
 from vfdrake.status import WrenchStatus
 from vfdrake.systems.ft_preprocessing import FTPreprocessor, FTPreprocessorParams
 from vfdrake.systems.ft_sensor import FTSensor
@@ -287,3 +297,159 @@ def test_chain_overload_sets_saturated_and_zeroes_the_wrench():
     simulator.AdvanceTo(0.32)
     wrench, status = output()
     assert status == WrenchStatus.SATURATED and not np.any(wrench)
+
+
+# ---- the chain on the PA10 model, into the controller ----
+
+PA10_NO_DEADBAND = FTPreprocessorParams(deadband_force=0.0, deadband_torque=0.0)
+PA10_POSTURES = [
+    PA10_NOMINAL_Q,
+    PA10_NOMINAL_Q + [0, 0, 0, 0, 0, np.pi / 2],
+    PA10_NOMINAL_Q + [0, 0, 0, 0, 1.4, 0],
+    np.array([0.8, 0.5, 1.2, 1.0, 0.8, 0.3]),
+    np.array([-1.2, -0.3, 1.9, -1.5, 1.2, 2.0]),
+    np.array([2.0, 0.7, 0.9, 2.5, -1.3, -2.5]),
+]
+PA10_HAND_C_W = np.array([0.4, -0.3, 0.6, 8.0, -5.0, 12.0])  # [tau; f] at C in W
+
+
+class PA10Chain:
+    def __init__(self, params=PA10_NO_DEADBAND, with_controller=False):
+        self.plant, self.model = MakePA10Plant(X_EC=TOOL_TIP_X_EC)
+        builder = DiagramBuilder()
+        builder.AddSystem(self.plant)
+        sensor = builder.AddSystem(FTSensor(self.model.sensor_weld))
+        self.block = builder.AddSystem(FTPreprocessor(
+            self.plant, self.model.S, self.model.C, params,
+            ToolParams(mass=0.45, p_SScm=[0.0, 0.0, 0.07])))  # the URDF's tool_handle
+        builder.Connect(self.plant.get_reaction_forces_output_port(), sensor.get_input_port())
+        builder.Connect(sensor.GetOutputPort("ft_samples"), self.block.GetInputPort("ft_samples"))
+        builder.Connect(self.plant.get_state_output_port(), self.block.GetInputPort("robot_state"))
+        if with_controller:
+            self.controller = AddCooperativeController(
+                builder, self.plant, self.model.C, VirtualFixture(linear=[[1.0, 0.0, 0.0]]),
+                "autonomous")
+            for name in ("wrench", "status"):
+                builder.Connect(self.block.GetOutputPort(name),
+                                self.controller.GetInputPort(name))
+            builder.Connect(self.plant.get_state_output_port(),
+                            self.controller.GetInputPort("robot_state"))
+        self.simulator = Simulator(builder.Build())
+        root = self.simulator.get_mutable_context()
+        self.plant_context = self.plant.GetMyMutableContextFromRoot(root)
+        self.pose(PA10_NOMINAL_Q)
+        for index in self.plant.GetJointIndices(self.model.instance):
+            joint = self.plant.get_joint(index)
+            if joint.num_positions() == 1:
+                joint.Lock(self.plant_context)
+        if with_controller:
+            self.controller_context = self.controller.GetMyMutableContextFromRoot(root)
+            X_WC = self.model.C.CalcPoseInWorld(self.plant_context)
+            self.controller.GetInputPort("X_WT").FixValue(self.controller_context, X_WC)
+
+    def pose(self, q):
+        self.plant.SetPositions(self.plant_context, self.model.instance, q)
+
+    def push(self, hand_C_W):
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = self.model.C.body().index()
+        force.p_BoBq_B = self.model.C.GetFixedPoseInBodyFrame().translation()
+        force.F_Bq_W = SpatialForce(np.asarray(hand_C_W, dtype=float))
+        self.plant.get_applied_spatial_force_input_port().FixValue(
+            self.plant_context, AbstractValue.Make([force]))
+
+    def advance(self, duration):
+        self.simulator.AdvanceTo(self.simulator.get_context().get_time() + duration)
+        context = self.block.GetMyContextFromRoot(self.simulator.get_context())
+        return (self.block.GetOutputPort("wrench").Eval(context).copy(),
+                WrenchStatus(int(self.block.GetOutputPort("status").Eval(context)[0])))
+
+    def v_command(self):
+        return self.controller.GetOutputPort("v_command").Eval(self.controller_context).copy()
+
+
+def test_pa10_untouched_handle_at_six_orientations_stays_near_the_noise():
+    chain = PA10Chain()
+    chain.push(np.zeros(6))
+    chain.advance(0.3)  # start-up bias at the nominal pose
+    for q in PA10_POSTURES:
+        chain.pose(q)
+        chain.advance(0.05)  # filter settles
+        worst = np.zeros(2)
+        for _ in range(20):
+            wrench, status = chain.advance(0.005)
+            assert status == WrenchStatus.OK
+            worst = np.maximum(worst, [np.linalg.norm(wrench[:3]), np.linalg.norm(wrench[3:])])
+        assert worst[0] < 0.01 and worst[1] < 0.1, (q, worst)
+
+
+@pytest.mark.parametrize("q", [PA10_POSTURES[0], PA10_POSTURES[4]])
+def test_pa10_wrench_applied_at_the_tcp_is_recovered_in_world(q):
+    chain = PA10Chain()
+    chain.push(np.zeros(6))
+    chain.pose(q)
+    chain.advance(0.3)
+    chain.push(PA10_HAND_C_W)
+    wrench, status = chain.advance(0.2)
+    assert status == WrenchStatus.OK
+    np.testing.assert_allclose(wrench[:3], PA10_HAND_C_W[:3], atol=0.015)
+    np.testing.assert_allclose(wrench[3:], PA10_HAND_C_W[3:], atol=0.1)
+
+
+def test_pa10_saturation_stops_the_controller():
+    chain = PA10Chain(params=FTPreprocessorParams(), with_controller=True)
+    chain.push(np.zeros(6))
+    chain.advance(0.3)
+    chain.push([0, 0, 0, 10.0, 0, 0])  # along the fixture's preferred x axis
+    chain.advance(0.1)
+    assert np.abs(chain.v_command()).max() > 1e-3
+    chain.push([0, 0, 0, 400.0, 0, 0])  # beyond the 145 N Fx range
+    _, status = chain.advance(0.02)
+    assert status == WrenchStatus.SATURATED
+    chain.advance(0.01)
+    np.testing.assert_array_equal(chain.v_command(), np.zeros(6))
+
+
+def test_pa10_nan_stops_the_controller():
+    """The plant refuses NaN forces, so NaN enters as a non-finite sensor sample."""
+    plant, model = MakePA10Plant(X_EC=TOOL_TIP_X_EC)
+    builder = DiagramBuilder()
+    block = builder.AddSystem(FTPreprocessor(plant, model.S, model.C))
+    controller = AddCooperativeController(
+        builder, plant, model.C, VirtualFixture(linear=[[1.0, 0.0, 0.0]]), "autonomous")
+    for name in ("wrench", "status"):
+        builder.Connect(block.GetOutputPort(name), controller.GetInputPort(name))
+    builder.ExportInput(block.GetInputPort("ft_samples"), "ft_samples")
+    builder.ExportInput(block.GetInputPort("robot_state"), "robot_state")
+    builder.ExportInput(controller.GetInputPort("robot_state"), "controller_state")
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    state = np.concatenate([PA10_NOMINAL_Q, np.zeros(6)])
+    diagram.GetInputPort("robot_state").FixValue(context, state)
+    diagram.GetInputPort("controller_state").FixValue(context, state)
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, PA10_NOMINAL_Q)
+    controller.GetInputPort("X_WT").FixValue(
+        controller.GetMyMutableContextFromRoot(context),
+        model.C.CalcPoseInWorld(plant_context))
+    R_SW = model.S.CalcPoseInWorld(plant_context).rotation().inverse().matrix()
+    push_S = np.concatenate([np.zeros(3), R_SW @ [10.0, 0.0, 0.0]])  # 10 N along x of W
+    samples = np.zeros(9)
+    samples_port = diagram.GetInputPort("ft_samples")
+    controller_context = controller.GetMyContextFromRoot(context)
+    for tick in range(80):  # 0.4 s: bias (a constant reading), then the push
+        reading_S = np.array([0.1, 0.2, 0.0, 1.0, -2.0, 4.4]) + (push_S if tick > 60 else 0)
+        samples[:6] += 8 * np.linalg.solve(mini45.CALIBRATION, reading_S)
+        samples[6] += 8
+        samples_port.FixValue(context, samples)
+        simulator.AdvanceTo(0.005 * tick + 0.001)
+    assert np.abs(controller.GetOutputPort("v_command").Eval(controller_context)).max() > 1e-3
+    samples[6] += 8
+    samples[8] += 1  # one non-finite sample
+    samples_port.FixValue(context, samples)
+    simulator.AdvanceTo(0.005 * 81 + 0.001)
+    block_context = block.GetMyContextFromRoot(context)
+    assert block.GetOutputPort("status").Eval(block_context)[0] == WrenchStatus.NON_FINITE
+    np.testing.assert_array_equal(
+        controller.GetOutputPort("v_command").Eval(controller_context), np.zeros(6))
