@@ -1,6 +1,8 @@
-"""The ``vfdrake`` command."""
+"""The ``vfdrake`` command: ``vfdrake reproduce`` and ``vfdrake run SCENARIO.yaml``."""
 
 import argparse
+import json
+import pathlib
 import sys
 
 import vfdrake
@@ -12,8 +14,43 @@ def _parser():
         description="Virtual fixtures with manual and autonomous error compensation, on Drake.",
     )
     parser.add_argument("--version", action="version", version=f"vfdrake {vfdrake.__version__}")
-    parser.add_subparsers(dest="command", metavar="COMMAND")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    reproduce = commands.add_parser(
+        "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)")
+    reproduce.add_argument("--out", default="vfdrake-results", help="output directory")
+    reproduce.add_argument("--quick", action="store_true", help="short trials (< 30 s)")
+    reproduce.add_argument("--workers", type=int, default=2, help="parallel processes")
+    reproduce.add_argument("--no-replay", action="store_true",
+                           help="skip the Meshcat replay HTML of each trial")
+    run = commands.add_parser("run", help="run one scenario YAML file")
+    run.add_argument("scenario", help="scenario YAML (see models/scenarios/)")
+    run.add_argument("--out", default=None, help="also write metrics.json and a replay here")
     return parser
+
+
+def _reproduce(args):
+    from vfdrake import experiments
+    if args.workers < 1:
+        raise ValueError(f"--workers: expected an integer >= 1, got {args.workers}")
+    results = experiments.reproduce(args.out, quick=args.quick, workers=args.workers,
+                                    replay=not args.no_replay)
+    print(experiments.format_tables(results))
+    print(f"results in {pathlib.Path(args.out).resolve()}")
+
+
+def _run(args):
+    from vfdrake import experiments
+    from vfdrake.scenario import LoadScenario
+    scenario = LoadScenario(args.scenario)
+    out = pathlib.Path(args.out) if args.out else None
+    if out:
+        out.mkdir(parents=True, exist_ok=True)
+    trial = experiments.simulate(scenario, replay_path=out / f"{scenario.name}.html" if out else None)
+    text = json.dumps({k: (v if v != float("inf") else None) for k, v in trial.metrics.items()},
+                      indent=2)
+    print(text)
+    if out:
+        (out / "metrics.json").write_text(text)
 
 
 def main(argv=None):
@@ -23,6 +60,11 @@ def main(argv=None):
     if args.command is None:
         parser.print_help()
         return 2
+    try:
+        {"reproduce": _reproduce, "run": _run}[args.command](args)
+    except (ValueError, TypeError, OSError) as error:
+        print(f"vfdrake {args.command}: error: {error}", file=sys.stderr)
+        return 1
     return 0
 
 

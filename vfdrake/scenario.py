@@ -12,15 +12,15 @@ import pathlib
 import typing
 
 from pydrake.common.schema import Transform
-from pydrake.common.yaml import yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 
 from vfdrake.hand_motion import MOTION_KINDS
 from vfdrake.mini45 import FTSensorParams
 from vfdrake.params import AdmittanceParams
 from vfdrake.systems.ft_preprocessing import FTPreprocessorParams
+from vfdrake.systems.servo import JointVelocityServoParams
 
 COMPENSATIONS = ("none", "manual", "autonomous", "hybrid")
-WRENCH_SOURCES = ("ft_sensor", "ideal")
 TCP_CHOICES = ("flange", "tool_tip")
 FIXTURE_FRAMES = ("world", "target", "tcp")
 
@@ -163,8 +163,7 @@ class Scenario:
         sensor: FTSensorParams of the simulated mini45 (its ``seed`` is replaced by
             ``seed``).
         preprocessing: FTPreprocessorParams of the 200 Hz F/T chain.
-        wrench_source: "ft_sensor" (plant reaction -> FTSensor -> FTPreprocessor, the real
-            chain) or "ideal" (the hand's wrench shifted to C, straight to the controller).
+        servo: JointVelocityServoParams of the PA10's joint velocity loop.
         log_period: period of the logged signals, s.
     """
 
@@ -181,7 +180,7 @@ class Scenario:
     hand: HandConfig = dataclasses.field(default_factory=HandConfig)
     sensor: FTSensorParams = dataclasses.field(default_factory=FTSensorParams)
     preprocessing: FTPreprocessorParams = dataclasses.field(default_factory=FTPreprocessorParams)
-    wrench_source: str = "ft_sensor"
+    servo: JointVelocityServoParams = dataclasses.field(default_factory=JointVelocityServoParams)
     log_period: float = 0.01
 
     def __post_init__(self):
@@ -194,7 +193,10 @@ class Scenario:
                              f"got {self.start_offset!r}")
         _check_choice("scenario", "tcp", self.tcp, TCP_CHOICES)
         _check_choice("scenario", "compensation", self.compensation, COMPENSATIONS)
-        _check_choice("scenario", "wrench_source", self.wrench_source, WRENCH_SOURCES)
+
+    def __reduce__(self):
+        # Drake's schema.Transform does not pickle; the YAML round trip does (and validates).
+        return ParseScenario, (yaml_dump_typed(self),)
 
 
 def ParseScenario(text, name="<string>"):

@@ -1,0 +1,13 @@
+# Paper section 5.1: manual compensation from a 6 mm offset along z, fixture along world y,
+# c_V = 0. `vfdrake reproduce` runs it for each k_d of the sweep; this file runs k_d = 0.5.
+name: kd_sweep
+duration: 15.0
+X_WT:                      # paper: p_TAR = [621, 0, 548] mm, rpy = [-90, 0, -90] deg
+  translation: [0.621, 0.0, 0.548]
+  rotation: !Rpy { deg: [-90.0, 0.0, -90.0] }
+start_offset: [0.0, 0.0, 0.006]   # paper: p_EE = [621, 0, 554] mm
+tcp: flange
+compensation: manual
+controller: { c_U: 1.0, c_V: 0.0, k_d: 0.5 }
+fixture: { linear: [[0.0, 1.0, 0.0]], frame: world }
+motion: { kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.15, period: 10.0 }   # m, s (est)

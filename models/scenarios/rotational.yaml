@@ -1,0 +1,14 @@
+# Paper section 5.2.2: rotational virtual fixture about world z through the tool tip (TCP),
+# tool inclined 45 deg from the axis, a 360 deg pivot back and forth. `vfdrake reproduce` runs
+# it with none, manual and autonomous; this file runs autonomous.
+name: rotational
+duration: 30.0
+X_WT:                      # the paper's target point, tool axis 45 deg below horizontal (est)
+  translation: [0.621, 0.0, 0.548]
+  rotation: !Rpy { deg: [-135.0, 0.0, -90.0] }
+start_offset: [0.0, 0.0, 0.0]
+tcp: tool_tip
+compensation: autonomous
+controller: { c_U: 1.0, c_V: 0.0, k_d: 0.9, k_V: 5.0, angular_admittance: 0.5 }  # (est) peak ~1.3 N*m
+fixture: { angular: [[0.0, 0.0, 1.0]], frame: world }
+motion: { kind: pivot, axis: [0.0, 0.0, 1.0], amplitude: -6.283185307179586, period: 30.0 }

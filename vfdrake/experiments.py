@@ -1,0 +1,290 @@
+"""The paper's section 5, end to end: the three protocols, their metrics, tables and figures.
+
+- 5.1, the k_d sweep: manual compensation from a 6 mm offset along z (models/scenarios/
+  kd_sweep.yaml), k_d in ``KD_VALUES``.
+- 5.2.1, translational: fixture along world y, none / manual (k_d 0.9) / autonomous (k_V 5)
+  (models/scenarios/translational.yaml).
+- 5.2.2, rotational: TCP at the tool tip, 45 deg inclination, a 360 deg pivot back and forth
+  about world z, fixture angular about world z (models/scenarios/rotational.yaml).
+
+Every number comes from a simulation of the station (``vfdrake.station``); the paper's
+values (``PAPER_TABLE_I``, ``PAPER_TABLE_II``) are only printed beside them. ``--quick``
+runs each trial shorter with its motion scaled in time and amplitude by the same factor, so
+the hand's speeds and forces are those of the full run.
+"""
+
+import concurrent.futures
+import dataclasses
+import json
+import multiprocessing
+import pathlib
+import platform
+import sys
+import time
+
+import numpy as np
+
+from vfdrake.metrics import trial_metrics
+from vfdrake.scenario import LoadScenario
+
+SCENARIO_DIR = pathlib.Path(__file__).resolve().parent.parent / "models" / "scenarios"
+"""The protocols' scenario files (repository root ``models/scenarios/``)."""
+
+KD_VALUES = (0.0, 0.3, 0.6, 0.9, 1.0)
+QUICK_KD_VALUES = (0.0, 0.5, 0.9)
+COMPENSATIONS = ("none", "manual", "autonomous")
+QUICK_TIME_SCALE = {"kd_sweep": 0.3, "translational": 0.3, "rotational": 0.2}
+
+PAPER_TABLE_I = {"none": (6.4582, 0.3044), "manual": (0.1006, 0.3492),
+                 "autonomous": (0.1012, 0.0831)}
+"""Paper, Table I (translational): (mean position error mm, mean orientation error deg)."""
+PAPER_TABLE_II = {"none": (3.1758, 2.4977), "manual": (3.4864, 0.0440),
+                  "autonomous": (0.435, 0.0495)}
+"""Paper, Table II (rotational), as Table I."""
+
+
+@dataclasses.dataclass
+class TrialResult:
+    """One simulated trial: its logs (columns are samples, every scenario.log_period) and
+    metrics. Arrays: times (N,) s; e_V (6, N) [rad; m]; p_WC (3, N) m and rpy_WC (3, N)
+    rad, the TCP pose; F_H_W and wrench (6, N), the true hand wrench at the grasp and the
+    F/T chain's estimate at C [N*m; N]."""
+
+    name: str
+    times: np.ndarray
+    e_V: np.ndarray
+    p_WC: np.ndarray
+    rpy_WC: np.ndarray
+    F_H_W: np.ndarray
+    wrench: np.ndarray
+    metrics: dict
+    sim_seconds: float
+    wall_seconds: float
+
+
+def simulate(scenario, replay_path=None):
+    """Runs ``scenario`` and returns its TrialResult.
+
+    Args:
+        scenario: vfdrake.scenario.Scenario.
+        replay_path: if given, a Meshcat replay (HTML) of the trial is written there
+            (``vfdrake.visualization``; skipped with a note on stderr if unavailable).
+    """
+    from pydrake.math import RollPitchYaw
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import LogVectorOutput
+
+    from vfdrake.station import MakePA10Station
+
+    start = time.perf_counter()
+    builder = DiagramBuilder()
+    station = builder.AddNamedSystem("station", MakePA10Station(scenario))
+    loggers = {name: LogVectorOutput(station.GetOutputPort(name), builder, scenario.log_period)
+               for name in ("robot_state", "e_V", "F_H_W", "wrench")}
+    meshcat = _add_replay(builder, station) if replay_path else None
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    station.InitializeContext(context)
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.duration)
+    if meshcat is not None:
+        _export_replay(meshcat, replay_path)
+    logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
+    times = logs["e_V"].sample_times()
+    q = logs["robot_state"].data()[:station.plant.num_positions()]
+    poses = [station.X_WC(q[:, i]) for i in range(q.shape[1])]
+    trial = _from_grasp(times, scenario.hand.grasp_time)
+    e_V = logs["e_V"].data()
+    return TrialResult(
+        name=scenario.name, times=times, e_V=e_V,
+        p_WC=np.column_stack([X.translation() for X in poses]),
+        rpy_WC=np.column_stack([RollPitchYaw(X.rotation()).vector() for X in poses]),
+        F_H_W=logs["F_H_W"].data(), wrench=logs["wrench"].data(),
+        metrics=trial_metrics(times[trial], e_V[:, trial]),  # inf: never settles
+        sim_seconds=scenario.duration, wall_seconds=time.perf_counter() - start)
+
+
+def _from_grasp(times, grasp_time):
+    """Samples of the trial proper: from the hand's grasp on (the start-up bias before)."""
+    return times >= grasp_time - 1e-9
+
+
+def _add_replay(builder, station):
+    try:
+        from pydrake.geometry import Meshcat
+
+        from vfdrake import visualization
+        meshcat = Meshcat()
+        visualization.AddStationVisualization(builder, station, meshcat)
+        visualization.start_replay_recording(meshcat)
+        return meshcat
+    except (ImportError, AttributeError, RuntimeError) as error:
+        print(f"vfdrake: no Meshcat replay ({error})", file=sys.stderr)
+        return None
+
+
+def _export_replay(meshcat, path):
+    from vfdrake import visualization
+    visualization.export_replay(meshcat, path)
+
+
+def run_trial(scenario):
+    """The metrics (dict of floats) of one simulated trial; ``vfdrake.sweep``'s trial."""
+    return simulate(scenario).metrics
+
+
+def protocol_scenarios(quick=False):
+    """The reproduction's trials: list of (group, label, Scenario), group one of
+    "kd_sweep", "translational", "rotational"; label the k_d or the compensation."""
+    trials = []
+    kd_base = _scaled(LoadScenario(SCENARIO_DIR / "kd_sweep.yaml"), quick, "kd_sweep")
+    for k_d in (QUICK_KD_VALUES if quick else KD_VALUES):
+        controller = dataclasses.replace(kd_base.controller, k_d=k_d)
+        trials.append(("kd_sweep", k_d, dataclasses.replace(
+            kd_base, name=f"kd_sweep_kd{k_d:g}", compensation="manual", controller=controller)))
+    for group in ("translational", "rotational"):
+        base = _scaled(LoadScenario(SCENARIO_DIR / f"{group}.yaml"), quick, group)
+        for compensation in COMPENSATIONS:
+            trials.append((group, compensation, dataclasses.replace(
+                base, name=f"{group}_{compensation}", compensation=compensation)))
+    return trials
+
+
+def _scaled(scenario, quick, group):
+    """The quick variant: duration, motion period and amplitude times the group's factor,
+    which keeps the hand's speeds (and so its forces) those of the full trial."""
+    if not quick:
+        return scenario
+    factor = QUICK_TIME_SCALE[group]
+    grasp = scenario.hand.grasp_time
+    motion = dataclasses.replace(scenario.motion, period=factor * scenario.motion.period,
+                                 amplitude=factor * scenario.motion.amplitude)
+    return dataclasses.replace(scenario, motion=motion,
+                               duration=grasp + factor * (scenario.duration - grasp))
+
+
+def reproduce(out_dir, quick=False, workers=2, replay=True, progress=None):
+    """Runs every trial, writes results.json, tables.md and the figures to ``out_dir``.
+
+    Args:
+        out_dir: output directory (created).
+        quick: shorter trials (see QUICK_TIME_SCALE) and a 3-value k_d sweep.
+        workers: parallel worker processes (1 runs in this process).
+        replay: write a Meshcat replay HTML per trial into ``out_dir/replays``.
+        progress: callable(done, total, label) after each trial; None prints a bar to stderr.
+
+    Returns:
+        the results dict (DESIGN's results.json schema).
+    """
+    from vfdrake import plots
+
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if replay:
+        (out_dir / "replays").mkdir(exist_ok=True)
+    progress = progress or _print_progress
+    trials = protocol_scenarios(quick)
+    start = time.perf_counter()
+    jobs = [(scenario, str(out_dir / "replays" / f"{scenario.name}.html") if replay else None)
+            for _, _, scenario in trials]
+    outcomes = [None] * len(trials)
+    with _executor(workers) as executor:
+        futures = {executor.submit(simulate, *job): i for i, job in enumerate(jobs)}
+        for done, future in enumerate(concurrent.futures.as_completed(futures), start=1):
+            i = futures[future]
+            outcomes[i] = future.result()
+            progress(done, len(trials), outcomes[i].name)
+    results = _results(trials, outcomes, quick, time.perf_counter() - start)
+    (out_dir / "results.json").write_text(json.dumps(results, indent=2, default=_json_default))
+    tables = format_tables(results)
+    (out_dir / "tables.md").write_text(tables)
+    plots.write_figures(out_dir, {(g, label): r for (g, label, _), r in zip(trials, outcomes)})
+    return results
+
+
+class _InlineExecutor(concurrent.futures.Executor):
+    """Runs each job at submit, in this process (workers=1)."""
+
+    def submit(self, fn, *args):
+        future = concurrent.futures.Future()
+        future.set_result(fn(*args))
+        return future
+
+
+def _executor(workers):
+    if workers <= 1:
+        return _InlineExecutor()
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers, mp_context=multiprocessing.get_context("fork"))
+
+
+def _print_progress(done, total, label):
+    width = 30
+    filled = round(width * done / total)
+    print(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {label:<28}",
+          end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+
+def _results(trials, outcomes, quick, wall_seconds):
+    import drake
+
+    results = {"translational": {}, "rotational": {}, "kd_sweep": []}
+    for (group, label, _), outcome in zip(trials, outcomes):
+        metrics = {k: (v if np.isfinite(v) else None) for k, v in outcome.metrics.items()}
+        if group == "kd_sweep":
+            results["kd_sweep"].append({"k_d": label, **metrics})
+        else:
+            results[group][label] = metrics
+    results["meta"] = {
+        "quick": quick,
+        "versions": {"vfdrake": _vfdrake_version(), "drake": getattr(drake, "__version__", "?"),
+                     "numpy": np.__version__, "python": platform.python_version()},
+        "simulated_seconds": float(sum(o.sim_seconds for o in outcomes)),
+        "wall_seconds": float(wall_seconds),
+        "trial_wall_seconds": {o.name: float(o.wall_seconds) for o in outcomes},
+    }
+    return results
+
+
+def _vfdrake_version():
+    import vfdrake
+    return vfdrake.__version__
+
+
+def _json_default(value):
+    if isinstance(value, (np.floating, np.integer)):
+        return value.item()
+    raise TypeError(f"not JSON serializable: {value!r}")
+
+
+def format_tables(results):
+    """Tables I and II (simulated beside the paper) and the k_d sweep, as Markdown."""
+    lines = []
+    for title, group, paper in (("Table I: translational VF", "translational", PAPER_TABLE_I),
+                                ("Table II: rotational VF", "rotational", PAPER_TABLE_II)):
+        lines += [f"### {title} (mean errors over the trial, eq. 19)", "",
+                  "| control | position (mm), sim | position (mm), paper "
+                  "| orientation (deg), sim | orientation (deg), paper |",
+                  "|---|---|---|---|---|"]
+        for compensation in COMPENSATIONS:
+            row = results[group][compensation]
+            lines.append(f"| {compensation} | {row['mean_position_error_mm']:.4f} "
+                         f"| {paper[compensation][0]:.4f} "
+                         f"| {row['mean_orientation_error_deg']:.4f} "
+                         f"| {paper[compensation][1]:.4f} |")
+        lines.append("")
+    lines += ["### Section 5.1: k_d sweep (manual compensation from 6 mm along z)", "",
+              "| k_d | mean position (mm) | final position (mm) | settles to 10 % at (s) "
+              "| mean orientation (deg) |", "|---|---|---|---|---|"]
+    for row in results["kd_sweep"]:
+        settle = row["position_settling_time_s"]
+        lines.append(f"| {row['k_d']:g} | {row['mean_position_error_mm']:.4f} "
+                     f"| {row['final_position_error_mm']:.4f} "
+                     f"| {'never' if settle is None else f'{settle:.2f}'} "
+                     f"| {row['mean_orientation_error_deg']:.4f} |")
+    meta = results["meta"]
+    lines += ["", f"{meta['simulated_seconds']:.1f} s simulated in {meta['wall_seconds']:.1f} s "
+              f"of wall time{' (quick)' if meta['quick'] else ''}.", ""]
+    return "\n".join(lines)
