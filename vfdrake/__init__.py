@@ -30,6 +30,11 @@ _EXPORTS = {
     "PAPER_X_WT": "vfdrake.pa10",
     "SolveStartConfiguration": "vfdrake.pa10",
     "MakePA10Station": "vfdrake.station",
+    "VisualizationParams": "vfdrake.visualization",
+    "AddRunVisualization": "vfdrake.visualization",
+    "AddStationVisualization": "vfdrake.visualization",
+    "export_replay": "vfdrake.visualization",
+    "run_live": "vfdrake.visualization",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -18,6 +18,7 @@ _EXPORTS = {
     "FTSensor": "vfdrake.systems.ft_sensor",
     "FTPreprocessor": "vfdrake.systems.ft_preprocessing",
     "SimulatedSurgeon": "vfdrake.systems.surgeon",
+    "FixtureVisualizer": "vfdrake.systems.fixture_visualizer",
 }
 
 __all__ = sorted(_EXPORTS)
