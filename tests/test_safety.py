@@ -164,7 +164,7 @@ def make_governor(**kwargs):
                           np.full(6, 2.0))
 
 
-GOOD = dict(status=0.0, wrench=np.zeros(6), X_WT_matrix=np.eye(4), robot_state=np.zeros(12))
+GOOD = dict(status=0.0, wrench=np.zeros(6), pose_error=np.zeros(6), robot_state=np.zeros(12))
 
 
 @pytest.mark.parametrize("bad, expected", [
@@ -173,7 +173,7 @@ GOOD = dict(status=0.0, wrench=np.zeros(6), X_WT_matrix=np.eye(4), robot_state=n
     (dict(wrench=np.full(6, np.nan)), ControllerFault.NON_FINITE),
     (dict(wrench=np.array([0, 0, 0, 0, 0, 200.0])), ControllerFault.SATURATED),
     (dict(wrench=np.array([0, 0, 0, 0, 0, 100.0])), ControllerFault.IMPLAUSIBLE_JUMP),
-    (dict(X_WT_matrix=np.full((4, 4), np.inf)), ControllerFault.NON_FINITE_TARGET),
+    (dict(pose_error=np.full(6, np.inf)), ControllerFault.NON_FINITE_TARGET),
     (dict(robot_state=np.r_[np.zeros(11), np.nan]), ControllerFault.NON_FINITE_STATE),
 ])
 def test_governor_latches_each_fault_until_rearmed(bad, expected):
@@ -182,7 +182,7 @@ def test_governor_latches_each_fault_until_rearmed(bad, expected):
     assert governor.detect(memory, **GOOD) == ControllerFault.OK
     governor.limit_twist(memory, np.zeros(3), np.r_[0, 0, 0, 0.1, 0, 0], np.zeros(6))
     assert governor.detect(memory, **{**GOOD, **bad}) == expected
-    np.testing.assert_array_equal(memory[1:19], 0.0)  # the rate-limiter history is cleared
+    np.testing.assert_array_equal(memory[1:13], 0.0)  # the rate-limiter history is cleared
     assert governor.detect(memory, **GOOD) == expected  # good input again: still latched
     SafetyGovernor.rearm(memory)
     assert governor.detect(memory, **GOOD) == ControllerFault.OK
@@ -203,13 +203,16 @@ def test_governor_twist_caps_correction_then_limits_then_walls():
     np.testing.assert_allclose(V, [0, 0, 0, rise / np.sqrt(2), 0, 0])  # at the wall: no -z
 
 
-def test_governor_joint_scaling_scales_the_stored_twist_and_guards_non_finite():
-    governor = make_governor()
+def test_governor_joints_accelerate_within_the_cap_scale_into_limits_and_guard_nan():
+    governor = make_governor(max_joint_acceleration=100.0)  # 0.5 rad/s per tick
     memory = governor.initial_memory()
-    governor.limit_twist(memory, np.zeros(3), np.r_[0, 0, 0, 0.01, 0, 0], np.zeros(6))
-    v = governor.limit_joint_velocity(memory, np.r_[4.0, 0, 0, 0, 0, 0], np.zeros(6))
-    np.testing.assert_allclose(v, [2.0, 0, 0, 0, 0, 0])
-    np.testing.assert_allclose(memory[4], 0.005)  # the twist stored for the next tick, halved
-    v = governor.limit_joint_velocity(memory, np.r_[np.nan, 0, 0, 0, 0, 0], np.zeros(6))
+    J = np.eye(6)
+    v = governor.limit_joint_velocity(memory, np.r_[4.0, 1.0, 0, 0, 0, 0], np.zeros(6), J)
+    np.testing.assert_allclose(v, [0.5, 0.125, 0, 0, 0, 0])  # the segment toward the request
+    for _ in range(10):
+        v = governor.limit_joint_velocity(memory, np.r_[4.0, 1.0, 0, 0, 0, 0], np.zeros(6), J)
+    np.testing.assert_allclose(v, [2.0, 0.5, 0, 0, 0, 0])  # then scaled to the 2 rad/s limit
+    np.testing.assert_allclose(memory[1:7], J @ v)  # the twist it makes, for the next tick
+    v = governor.limit_joint_velocity(memory, np.r_[np.nan, 0, 0, 0, 0, 0], np.zeros(6), J)
     np.testing.assert_array_equal(v, 0.0)
     assert SafetyGovernor.fault(memory) == ControllerFault.NON_FINITE_COMMAND

@@ -21,7 +21,7 @@ The rules, in the order the controller applies them each tick:
    a TCP moving with the limited velocity never crosses a wall (:class:`WallSet`).
    Walls win over the acceleration limit; with ``wall_slow_zone >= v_max**2 / a_max``
    (validated) the braking a straight approach needs stays within the limit.
-5. Joint limits: the joint velocity is scaled as a whole (direction preserving, so the
+5. Joint limits: the joint acceleration is capped, and the joint velocity is scaled as a whole (direction preserving, so the
    TCP stays on its commanded direction) so that no joint exceeds its velocity limit and
    no joint approaches a position limit faster than ``distance / time_constant``
    (:func:`joint_velocity_scale`).
@@ -136,6 +136,8 @@ class SafetyParams:
         boxes: the box walls.
         joint_limit_time_constant: a joint approaches a position limit at most at
             ``distance / joint_limit_time_constant`` (s); at least the controller period.
+        max_joint_acceleration: cap on any joint's commanded acceleration (rad/s^2 or
+            m/s^2) (est: the PA10 wrist's 2 pi rad/s in 0.3 s).
         max_force: wrench force magnitude (N) above which the sensor counts as saturated;
             145 N is the mini45 SI-145-5 Fx/Fy range (ATI).
         max_torque: wrench torque magnitude (N*m) counted as saturated; 5 N*m is the
@@ -160,6 +162,7 @@ class SafetyParams:
     planes: list[PlaneWall] = dataclasses.field(default_factory=list)
     boxes: list[BoxWall] = dataclasses.field(default_factory=list)
     joint_limit_time_constant: float = 0.1
+    max_joint_acceleration: float = 20.0
     max_force: float = 145.0
     max_torque: float = 5.0
     max_force_rate: float = 5000.0
@@ -403,18 +406,19 @@ class SafetyGovernor:
 
     The memory (``memory_size`` floats; a Drake system keeps it as discrete state) holds
     the latched fault, the previous commanded twist, the previous autonomous correction,
-    the previous wrench and how many ticks it has repeated. Each tick: :meth:`detect`,
-    then (only if it returned OK) :meth:`limit_twist` and :meth:`limit_joint_velocity`.
+    the previous wrench, how many ticks it has repeated, and the previous joint velocity.
+    Each tick: :meth:`detect`, then (only if it returned OK) :meth:`limit_twist` and
+    :meth:`limit_joint_velocity`.
 
     Args:
         params: SafetyParams.
         period: controller period (s).
-        q_lower, q_upper: joint position limits (rad or m; +-inf allowed).
+        q_lower, q_upper: where joints must stop (rad or m; +-inf allowed): the position
+            limits, less any margin the caller keeps.
         v_max: joint velocity limits (rad/s or m/s; inf allowed).
     """
 
-    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH = 0, 1, 7, 13, 19, 20
-    memory_size = 21
+    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _JOINTS = 0, 1, 7, 13, 19, 20, 21
 
     def __init__(self, params, period, q_lower, q_upper, v_max):
         if not isinstance(params, SafetyParams):
@@ -423,6 +427,7 @@ class SafetyGovernor:
         self.params, self.period = params, period
         self._q_lower, self._q_upper = np.asarray(q_lower, float), np.asarray(q_upper, float)
         self._v_max = np.abs(np.asarray(v_max, float))
+        self.memory_size = self._JOINTS + self._v_max.size
         self.walls = WallSet(params)
 
     def initial_memory(self):
@@ -434,18 +439,20 @@ class SafetyGovernor:
 
     @classmethod
     def rearm(cls, memory):
-        """Clears the latched fault and the rate-limiter history (motion ramps up from 0)."""
+        """Clears the latched fault and all history: motion ramps up from rest."""
         memory[:] = 0.0
 
     def _latch(self, memory, fault):
         memory[self._FAULT] = latch_fault(memory[self._FAULT], fault)
-        if memory[self._FAULT] != ControllerFault.OK:
-            memory[self._V:self._REPEATS] = 0.0  # stopped: nothing to ramp down from
+        if memory[self._FAULT] != ControllerFault.OK:  # stopped: nothing to ramp down from
+            memory[self._V:self._WRENCH] = 0.0
+            memory[self._JOINTS:] = 0.0
         return self.fault(memory)
 
-    def detect(self, memory, status, wrench, X_WT_matrix, robot_state):
-        """Checks this tick's inputs, updates the wrench history and latches any fault.
-        Returns the latched fault (OK: go on)."""
+    def detect(self, memory, status, wrench, pose_error, robot_state):
+        """Checks this tick's inputs (F/T status, wrench [tau; f], the pose error [rad; m]
+        whose finiteness stands for the target's, and the robot state), updates the wrench
+        history and latches any fault. Returns the latched fault (OK: go on)."""
         wrench = np.asarray(wrench, dtype=float)
         has_previous = memory[self._HAS_WRENCH] > 0
         previous = memory[self._WRENCH:self._REPEATS]
@@ -455,10 +462,10 @@ class SafetyGovernor:
         if fault == ControllerFault.OK:
             fault = wrench_fault(wrench, previous if has_previous else None, repeats,
                                  self.params, self.period)
-        if fault == ControllerFault.OK and not np.all(np.isfinite(X_WT_matrix)):
-            fault = ControllerFault.NON_FINITE_TARGET
         if fault == ControllerFault.OK and not np.all(np.isfinite(robot_state)):
             fault = ControllerFault.NON_FINITE_STATE
+        if fault == ControllerFault.OK and not np.all(np.isfinite(pose_error)):
+            fault = ControllerFault.NON_FINITE_TARGET
         if np.all(np.isfinite(wrench)):
             memory[self._WRENCH:self._REPEATS] = wrench
             memory[self._REPEATS] = repeats
@@ -466,25 +473,33 @@ class SafetyGovernor:
         return self._latch(memory, fault)
 
     def limit_twist(self, memory, p_WC, V_guidance, V_correction):
-        """The commanded twist of C: correction capped (:func:`cap_correction`), the sum
-        speed/acceleration limited (:func:`limit_twist`), then the walls. Stores it."""
+        """The twist of C to command: the correction capped (:func:`cap_correction`), the
+        sum speed/acceleration limited (:func:`limit_twist`), then the walls."""
         correction = cap_correction(V_correction, memory[self._CORRECTION:self._WRENCH],
                                     self.params, self.period)
         V = limit_twist(np.asarray(V_guidance, float) + correction,
                         memory[self._V:self._CORRECTION], self.params, self.period)
         V[3:] = self.walls.limit(p_WC, V[3:])
         memory[self._CORRECTION:self._WRENCH] = correction
-        memory[self._V:self._CORRECTION] = V
         return V
 
-    def limit_joint_velocity(self, memory, v, q):
-        """Joint velocity scaled into the joint limits (the stored twist scaled alike); a
-        non-finite v latches NON_FINITE_COMMAND and gives zero."""
+    def limit_joint_velocity(self, memory, v, q, J_WC):
+        """The joint velocity to command: moved from the previous one by at most
+        ``max_joint_acceleration * period`` per joint (along the segment between them),
+        then scaled as a whole into the joint limits (:func:`joint_velocity_scale`).
+        Stores it and the twist ``J_WC v`` it makes. A non-finite v latches
+        NON_FINITE_COMMAND and gives zero."""
         v = np.asarray(v, dtype=float)
         if not np.all(np.isfinite(v)):
             self._latch(memory, ControllerFault.NON_FINITE_COMMAND)
             return np.zeros_like(v)
-        scale = joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
+        previous = memory[self._JOINTS:]
+        step = np.abs(v - previous).max(initial=0.0)
+        max_step = self.params.max_joint_acceleration * self.period
+        if step > max_step:
+            v = previous + (v - previous) * (max_step / step)
+        v = v * joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
                                      self.params.joint_limit_time_constant)
-        memory[self._V:self._CORRECTION] *= scale
-        return v * scale
+        memory[self._JOINTS:] = v
+        memory[self._V:self._CORRECTION] = J_WC @ v
+        return v
