@@ -12,11 +12,12 @@ import json
 
 import numpy as np
 import pytest
+from pydrake.common.yaml import yaml_load_typed
 
 from vfdrake import sweep
 
 TOY_TRIAL = f"{__name__}:toy_trial"
-TOY_SCENARIO = f"{__name__}:ToyScenario"
+TOY_LOADER = f"{__name__}:load_toy"
 
 
 @dataclasses.dataclass
@@ -31,30 +32,40 @@ class ToyScenario:
     controller: ToyGains = dataclasses.field(default_factory=ToyGains)
     noise_std: float = 0.01
     steps: int = 10
+    compensation: str = "manual"
+    bias: list[float] = dataclasses.field(default_factory=lambda: [0.5, 2.0])
 
     def __post_init__(self):
         if self.noise_std < 0:
             raise ValueError("ToyScenario.noise_std: expected a non-negative float")
 
 
+def load_toy(path):
+    """A stand-in for vfdrake.scenario.LoadScenario."""
+    return yaml_load_typed(schema=ToyScenario, filename=str(path))
+
+
 def toy_trial(scenario):
-    """A deterministic stand-in for run_trial: error falls with k_d, grows with noise; k_d
-    above 1 fails like a diverging simulation."""
+    """A deterministic stand-in for run_trial: error falls with k_d (not at all without
+    compensation), grows with noise; k_d above 1 fails like a diverging simulation."""
     if scenario.controller.k_d > 1.0:
         raise RuntimeError(f"diverged at k_d={scenario.controller.k_d}")
     rng = np.random.default_rng(scenario.seed)
     noise = scenario.noise_std * rng.standard_normal(scenario.steps)
-    error = (1.0 - scenario.controller.k_d) + np.abs(noise).mean()
-    return {"mean_position_error_mm": 10.0 * error, "max_noise": float(np.abs(noise).max())}
+    k_d = scenario.controller.k_d if scenario.compensation == "manual" else 0.0
+    error = (1.0 - k_d) + np.abs(noise).mean()
+    return {"mean_position_error_mm": 10.0 * error, "max_noise": float(np.abs(noise).max()),
+            "settling_time_s": float("inf") if k_d == 0.0 else 1.0 / k_d}
 
 
 def write_sweep(tmp_path, grid, seeds=(0, 1), extra=""):
-    (tmp_path / "base.yaml").write_text("noise_std: 0.02\ncontroller:\n  k_V: 4.0\n")
+    (tmp_path / "base.yaml").write_text("noise_std: 0.01\ncontroller:\n  k_V: 4.0\n")
     grid_yaml = "".join(f"  {k}: {list(v)}\n" for k, v in grid.items())
     path = tmp_path / "sweep.yaml"
     path.write_text(
-        f"scenario: base.yaml\nseeds: {list(seeds)}\ntrial: {TOY_TRIAL}\n"
-        f"scenario_type: {TOY_SCENARIO}\ngrid:\n{grid_yaml}{extra}")
+        f"scenario: base.yaml\nfixed: {{noise_std*: 2.0}}\nseeds: {list(seeds)}\n"
+        f"trial: {TOY_TRIAL}\n"
+        f"scenario_loader: {TOY_LOADER}\ngrid:\n{grid_yaml}{extra}")
     return path
 
 
@@ -67,11 +78,20 @@ def test_with_overrides_sets_nested_fields_and_keeps_the_base():
     assert base.controller.k_d == 0.5 and base.seed == 0
 
 
+def test_a_path_ending_in_star_scales_numbers_and_lists():
+    changed = sweep.with_overrides(ToyScenario(), {"bias*": 3.0, "controller.k_V*": 0.5})
+    assert changed.bias == [1.5, 6.0] and changed.controller.k_V == 2.5
+    with pytest.raises(ValueError, match="scaling expects a float or a list of numbers"):
+        sweep.with_overrides(ToyScenario(), {"compensation*": 2.0})
+
+
 @pytest.mark.parametrize("overrides, message", [
     ({"controller.kd": 1.0}, "'controller.kd': ToyGains has no field 'kd'"),
     ({"seed.x": 1.0}, "int has no field 'x'"),
     ({"seed": 1.5}, "'seed': expected an integer"),
-    ({"controller": 1.0}, "expected a numeric field, found ToyGains"),
+    ({"controller": 1.0}, "expected a numeric field for a number"),
+    ({"compensation": 1.0}, "found str for 1.0"),
+    ({"noise_std": "high"}, "found float for 'high'"),
     ({"noise_std": -1.0}, "ToyScenario.noise_std"),
 ])
 def test_with_overrides_rejects_bad_paths_and_values(overrides, message):
@@ -167,10 +187,33 @@ def test_write_results_writes_table_json_and_one_plot_per_grid_field(tmp_path):
     assert all(p.stat().st_size > 0 for p in paths)
     saved = json.loads((tmp_path / "out" / "results.json").read_text())
     assert len(saved["rows"]) == 12 and len(saved["failed"]) == 4
+    assert saved["rows"][0]["controller.k_d"] == 0.0 and saved["rows"][0]["settling_time_s"] is None
     table = (tmp_path / "out" / "results.md").read_text()
     assert table.splitlines()[0] == (
-        "| controller.k_d | noise_std | seed | mean_position_error_mm | max_noise | status |")
+        "| controller.k_d | noise_std | seed | mean_position_error_mm | max_noise "
+        "| settling_time_s | status |")
     assert "4 of 12 variants failed:" in table
+
+
+def test_options_sweep_string_fields_alongside_the_grid(tmp_path):
+    config = sweep.load_sweep(write_sweep(
+        tmp_path, {"controller.k_d": [0.5, 0.9]}, seeds=(0,),
+        extra="options:\n  compensation: [none, manual]\n"))
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as executor:
+        rows = sweep.run_sweep(config, executor)
+    assert [row["variant"] for row in rows] == [
+        "controller.k_d=0.5 compensation=none seed=0",
+        "controller.k_d=0.5 compensation=manual seed=0",
+        "controller.k_d=0.9 compensation=none seed=0",
+        "controller.k_d=0.9 compensation=manual seed=0"]
+    errors = [row["mean_position_error_mm"] for row in rows]
+    assert errors[0] == errors[2] > errors[1] > errors[3]
+    fixed_noise = toy_trial(sweep.with_overrides(ToyScenario(), {"noise_std": 0.02}))
+    assert rows[0]["max_noise"] == fixed_noise["max_noise"]  # base 0.01 scaled by `fixed`
+    paths = sweep.plot_sweep(config, rows, tmp_path)
+    assert [p.name for p in paths] == ["sweep_controller_k_d.png"]
+    with pytest.raises(ValueError, match="expected fields not already in grid"):
+        sweep.SweepConfig(scenario="x.yaml", grid={"k": [1.0]}, options={"k": ["a"]})
 
 
 def test_metrics_field_selects_and_orders_the_table_columns(tmp_path):
@@ -213,3 +256,24 @@ def test_sweep_command_reports_configuration_errors(tmp_path, capsys):
     args = parse(["sweep", str(tmp_path / "missing.yaml")])
     assert sweep.run_sweep_command(args) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_the_real_trial_runs_through_the_sweep_in_worker_processes(tmp_path):
+    """vfdrake.experiments.run_trial on the translational scenario, cut to 1 s (the hand
+    grasps at 0.5 s): the default trial and loader plug in, and a worker's metrics equal
+    an in-process run's."""
+    experiments = pytest.importorskip("vfdrake.experiments")
+    scenario_file = experiments.SCENARIO_DIR / "translational.yaml"
+    path = tmp_path / "real.yaml"
+    path.write_text(f"scenario: {scenario_file}\nfixed: {{duration: 1.0}}\nseeds: [3]\n"
+                    "options: {compensation: [none, autonomous]}\n"
+                    "metrics: [mean_position_error_mm]\n")
+    config = sweep.load_sweep(path)
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as executor:
+        rows = sweep.run_sweep(config, executor)
+    assert [row["status"] for row in rows] == ["ok", "ok"], [row["error"] for row in rows]
+    scenario = sweep.with_overrides(sweep.import_reference(config.scenario_loader)(
+        scenario_file), {"duration": 1.0, "seed": 3, "compensation": "autonomous"})
+    expected = experiments.run_trial(scenario)
+    assert {k: rows[1][k] for k in expected} == expected
+    assert rows[1]["mean_position_error_mm"] != rows[0]["mean_position_error_mm"]

@@ -25,7 +25,9 @@ import time
 import traceback
 
 DEFAULT_TRIAL = "vfdrake.experiments:run_trial"
-DEFAULT_SCENARIO_TYPE = "vfdrake.scenario:Scenario"
+DEFAULT_SCENARIO_LOADER = "vfdrake.scenario:LoadScenario"
+SCALE_SUFFIX = "*"
+"""Ends a swept field path that scales the field (e.g. ``sensor.noise_std*``)."""
 
 
 @dataclasses.dataclass
@@ -35,34 +37,51 @@ class SweepConfig:
     Args:
         scenario: path of the base scenario YAML file; a relative path is taken relative
             to the sweep file (or to the working directory when the sweep is not a file).
+        fixed: dotted path of a numeric scenario field -> value set in every variant
+            (e.g. a shorter ``duration``); ``*`` scales as in ``grid``.
         seeds: each variant runs once per seed; the seed goes into ``seed_field``.
         seed_field: dotted path of the scenario's integer seed field.
-        grid: dotted scenario field path -> list of values; the variants are all the
-            combinations (cartesian product), in the order written.
+        grid: dotted path of a numeric scenario field -> list of values; the variants are
+            all the combinations (cartesian product) of ``grid`` and ``options``, in the
+            order written. A path ending in ``*`` scales the field (a number or a list of
+            numbers) by each value: ``sensor.noise_std*: [0, 1, 4]``.
+        options: dotted path of a string scenario field (e.g. ``compensation``) -> list of
+            choices, combined with ``grid`` as above.
         metrics: metric names shown in the Markdown table and the plots, in this order;
             empty shows every metric the trial returns. ``results.json`` has them all.
         trial: ``"module:function"``; ``function(scenario)`` returns a dict of name ->
             float metrics.
-        scenario_type: ``"module:Class"``, the dataclass the scenario YAML is loaded into.
+        scenario_loader: ``"module:function"``; ``function(path)`` returns the scenario
+            dataclass of a YAML file (raising ValueError on a bad file).
     """
 
     scenario: str = ""
+    fixed: dict[str, float] = dataclasses.field(default_factory=dict)
     seeds: list[int] = dataclasses.field(default_factory=lambda: [0])
     seed_field: str = "seed"
     grid: dict[str, list[float]] = dataclasses.field(default_factory=dict)
+    options: dict[str, list[str]] = dataclasses.field(default_factory=dict)
     metrics: list[str] = dataclasses.field(default_factory=list)
     trial: str = DEFAULT_TRIAL
-    scenario_type: str = DEFAULT_SCENARIO_TYPE
+    scenario_loader: str = DEFAULT_SCENARIO_LOADER
 
     def __post_init__(self):
         if not self.seeds:
             raise ValueError("SweepConfig.seeds: expected a non-empty list of integers")
-        for field_path, values in self.grid.items():
-            if not values:
-                raise ValueError(
-                    f"SweepConfig.grid[{field_path!r}]: expected a non-empty list of numbers")
-        for name in ("trial", "scenario_type"):
+        for name, kind in (("grid", "numbers"), ("options", "strings")):
+            for field_path, values in getattr(self, name).items():
+                if not values:
+                    raise ValueError(f"SweepConfig.{name}[{field_path!r}]: expected a "
+                                     f"non-empty list of {kind}")
+        if set(self.grid) & set(self.options):
+            raise ValueError("SweepConfig.options: expected fields not already in grid, got "
+                             f"{sorted(set(self.grid) & set(self.options))}")
+        for name in ("trial", "scenario_loader"):
             _split_reference(getattr(self, name), f"SweepConfig.{name}")
+
+    def swept_fields(self):
+        """Dotted path -> values of every swept field: ``grid`` then ``options``."""
+        return {**self.grid, **self.options}
 
 
 @dataclasses.dataclass
@@ -72,7 +91,7 @@ class Variant:
     Args:
         name: unique label, e.g. ``"controller.k_d=0.9 seed=1"``.
         seed: the seed written into the scenario.
-        overrides: dotted field path -> value, as taken from the grid.
+        overrides: dotted field path -> value, from ``grid`` and ``options``.
         scenario: the scenario dataclass to run.
     """
 
@@ -86,7 +105,14 @@ def load_sweep(filename):
     """Loads and validates a ``SweepConfig`` from a YAML file; a relative ``scenario``
     path is resolved against the file's directory."""
     path = pathlib.Path(filename)
-    config = _load_yaml(SweepConfig, path, "sweep file")
+    if not path.is_file():
+        raise ValueError(f"sweep file: {str(path)!r} does not exist; expected a YAML file")
+    from pydrake.common.yaml import yaml_load_typed  # here: `vfdrake --help` skips pydrake
+
+    try:
+        config = yaml_load_typed(schema=SweepConfig, filename=str(path))
+    except RuntimeError as e:
+        raise ValueError(f"sweep file {str(path)!r}: {e}") from None
     if not config.scenario:
         raise ValueError(f"{path}: scenario: expected the path of a scenario YAML file")
     scenario_path = pathlib.Path(config.scenario)
@@ -96,21 +122,13 @@ def load_sweep(filename):
     return dataclasses.replace(config, scenario=str(scenario_path))
 
 
-def _load_yaml(schema, path, what):
-    from pydrake.common.yaml import yaml_load_typed  # here: `vfdrake --help` skips pydrake
-
-    if not pathlib.Path(path).is_file():
-        raise ValueError(f"{what}: {str(path)!r} does not exist; expected a YAML file")
-    try:
-        return yaml_load_typed(schema=schema, filename=str(path))
-    except RuntimeError as e:
-        raise ValueError(f"{what} {str(path)!r}: {e}") from None
-
-
 def import_reference(reference, what="reference"):
     """Returns the attribute named by ``"module:attribute"``."""
     module_name, attribute = _split_reference(reference, what)
-    module = importlib.import_module(module_name)
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as e:
+        raise ValueError(f"{what}: cannot import {module_name!r} ({e})") from None
     try:
         return getattr(module, attribute)
     except AttributeError:
@@ -127,15 +145,20 @@ def _split_reference(reference, what):
 def with_overrides(scenario, overrides):
     """Returns a copy of the dataclass ``scenario`` with each dotted field path set.
 
-    An integer field accepts only integral values (a YAML grid holds floats). Raises
-    ValueError naming the path when a field does not exist.
+    A numeric field takes a number (an integer field only an integral one: a YAML grid
+    holds floats), a string field a string. A path ending in ``*`` (``sensor.noise_std*``)
+    scales the field, a number or a list of numbers, by the value instead of setting it:
+    the way to sweep a per-component level such as sensor noise. Raises ValueError naming
+    the path when a field does not exist or the value does not fit it.
     """
     for field_path, value in overrides.items():
-        scenario = _replace_path(scenario, field_path.split("."), value, field_path)
+        scale = field_path.endswith(SCALE_SUFFIX)
+        names = field_path.removesuffix(SCALE_SUFFIX).split(".")
+        scenario = _replace_path(scenario, names, value, field_path, scale)
     return scenario
 
 
-def _replace_path(obj, names, value, field_path):
+def _replace_path(obj, names, value, field_path, scale):
     name = names[0]
     if not dataclasses.is_dataclass(obj) or name not in {f.name for f in dataclasses.fields(obj)}:
         fields = [f.name for f in dataclasses.fields(obj)] if dataclasses.is_dataclass(obj) else []
@@ -144,17 +167,32 @@ def _replace_path(obj, names, value, field_path):
             f"expected one of {fields}")
     current = getattr(obj, name)
     if len(names) > 1:
-        new = _replace_path(current, names[1:], value, field_path)
+        new = _replace_path(current, names[1:], value, field_path, scale)
+    elif scale:
+        new = _scaled(current, value, field_path)
     else:
         new = _coerce(current, value, field_path)
     return dataclasses.replace(obj, **{name: new})
 
 
+def _scaled(current, factor, field_path):
+    if isinstance(current, list) and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in current):
+        return [float(x) * factor for x in current]
+    if isinstance(current, float):
+        return current * factor
+    raise ValueError(f"sweep override {field_path!r}: scaling expects a float or a list of "
+                     f"numbers, found {type(current).__name__}")
+
+
 def _coerce(current, value, field_path):
-    if isinstance(current, bool) or not isinstance(current, (int, float)):
+    if isinstance(current, str) and isinstance(value, str):
+        return value
+    if isinstance(current, bool) or not isinstance(current, (int, float)) or isinstance(
+            value, str):
         raise ValueError(
-            f"sweep override {field_path!r}: expected a numeric field, "
-            f"found {type(current).__name__}")
+            f"sweep override {field_path!r}: expected a numeric field for a number or a "
+            f"string field for a string, found {type(current).__name__} for {value!r}")
     if isinstance(current, int):
         if float(value) != int(value):
             raise ValueError(f"sweep override {field_path!r}: expected an integer, got {value}")
@@ -163,15 +201,16 @@ def _coerce(current, value, field_path):
 
 
 def make_variants(config, base_scenario):
-    """Returns the list of ``Variant``s of ``config`` applied to ``base_scenario``:
-    the grid's cartesian product (in order), each with every seed."""
-    paths = list(config.grid)
+    """Returns the list of ``Variant``s of ``config`` applied to ``base_scenario``: the
+    cartesian product of the swept fields (in order), each with every seed."""
+    swept = config.swept_fields()
     variants = []
-    for values in itertools.product(*(config.grid[p] for p in paths)):
-        overrides = dict(zip(paths, values))
+    for values in itertools.product(*swept.values()):
+        overrides = dict(zip(swept, values))
         for seed in config.seeds:
             scenario = with_overrides(base_scenario, {**overrides, config.seed_field: seed})
-            label = " ".join([f"{p}={v:g}" for p, v in overrides.items()] + [f"seed={seed}"])
+            label = " ".join([f"{p}={v if isinstance(v, str) else format(v, 'g')}"
+                              for p, v in overrides.items()] + [f"seed={seed}"])
             variants.append(Variant(label, seed, overrides, scenario))
     return variants
 
@@ -207,8 +246,8 @@ def run_sweep(config, executor, progress=None):
         ``status``, ``error``, ``wall_s`` and the metrics. A variant whose worker died
         (the future itself failed) is reported as failed like one whose trial raised.
     """
-    scenario_type = import_reference(config.scenario_type, "SweepConfig.scenario_type")
-    base = _load_yaml(scenario_type, config.scenario, "SweepConfig.scenario")
+    base = with_overrides(import_reference(
+        config.scenario_loader, "SweepConfig.scenario_loader")(config.scenario), config.fixed)
     variants = make_variants(config, base)
     futures = {executor.submit(run_variant, config.trial, v.scenario): i
                for i, v in enumerate(variants)}
@@ -237,7 +276,7 @@ def metric_names(config, rows):
     """The metrics to show: ``config.metrics``, or every metric found in ``rows``."""
     if config.metrics:
         return list(config.metrics)
-    fixed = {"variant", "seed", "status", "error", "wall_s", *config.grid}
+    fixed = {"variant", "seed", "status", "error", "wall_s", *config.swept_fields()}
     names = []
     for row in rows:
         names += [k for k in row if k not in fixed and k not in names]
@@ -247,7 +286,7 @@ def metric_names(config, rows):
 def markdown_table(config, rows):
     """Returns the rows as a Markdown table (grid fields, seed, metrics, status), followed
     by the list of failed variants with their errors."""
-    columns = [*config.grid, "seed", *metric_names(config, rows), "status"]
+    columns = [*config.swept_fields(), "seed", *metric_names(config, rows), "status"]
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for row in rows:
         lines.append("| " + " | ".join(_cell(row.get(c, "")) for c in columns) + " |")
@@ -265,9 +304,9 @@ def _cell(value):
 
 
 def plot_sweep(config, rows, out_dir):
-    """Writes ``sweep_<field>.png`` for each grid field: each metric against that field,
-    one line per combination of the other grid fields, mean over seeds, min/max bars.
-    Returns the paths written."""
+    """Writes ``sweep_<field>.png`` for each numeric (``grid``) field: each metric against
+    that field, one line per combination of the other swept fields, mean over seeds,
+    min/max bars (non-finite values left out). Returns the paths written."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -277,22 +316,25 @@ def plot_sweep(config, rows, out_dir):
     ok_rows = [row for row in rows if row["status"] == "ok"]
     paths = []
     for field_path in config.grid:
-        others = [p for p in config.grid if p != field_path]
+        others = [p for p in config.swept_fields() if p != field_path]
         fig, axes = plt.subplots(1, max(len(metrics), 1), squeeze=False,
                                  figsize=(4.5 * max(len(metrics), 1), 3.5))
         for ax, metric in zip(axes[0], metrics):
             for key in sorted({tuple(row[p] for p in others) for row in ok_rows}):
                 group = [row for row in ok_rows if tuple(row[p] for p in others) == key]
                 xs, means, lows, highs = _seed_statistics(group, field_path, metric)
-                label = ", ".join(f"{p}={v:g}" for p, v in zip(others, key)) or None
+                label = ", ".join(f"{p}={v}" for p, v in zip(others, key)) or None
                 ax.errorbar(xs, means, yerr=[lows, highs], marker="o", capsize=3, label=label)
-            ax.set_xlabel(field_path)
+            ax.set_xlabel(field_path.removesuffix(SCALE_SUFFIX) + (
+                " (scale factor)" if field_path.endswith(SCALE_SUFFIX) else ""))
             ax.set_ylabel(metric)
             ax.grid(True, alpha=0.3)
             if others:
                 ax.legend(fontsize="small")
         fig.tight_layout()
-        path = pathlib.Path(out_dir) / f"sweep_{field_path.replace('.', '_')}.png"
+        stem = field_path.removesuffix(SCALE_SUFFIX).replace(".", "_")
+        suffix = "_scale" if field_path.endswith(SCALE_SUFFIX) else ""
+        path = pathlib.Path(out_dir) / f"sweep_{stem}{suffix}.png"
         fig.savefig(path, dpi=100)
         plt.close(fig)
         paths.append(path)
@@ -300,10 +342,11 @@ def plot_sweep(config, rows, out_dir):
 
 
 def _seed_statistics(rows, field_path, metric):
-    xs = sorted({row[field_path] for row in rows if metric in row})
+    finite = [row for row in rows if math.isfinite(row.get(metric, math.nan))]
+    xs = sorted({row[field_path] for row in finite})
     means, lows, highs = [], [], []
     for x in xs:
-        values = [row[metric] for row in rows if row[field_path] == x and metric in row]
+        values = [row[metric] for row in finite if row[field_path] == x]
         mean = sum(values) / len(values)
         means.append(mean)
         lows.append(mean - min(values))
@@ -312,17 +355,23 @@ def _seed_statistics(rows, field_path, metric):
 
 
 def write_results(config, rows, out_dir):
-    """Writes ``results.json`` (the config and every row), ``results.md`` and the plots
-    into ``out_dir``; returns the paths written."""
+    """Writes ``results.json`` (the config and every row; non-finite numbers as null, so
+    that it is strict JSON), ``results.md`` and the plots into ``out_dir``; returns the
+    paths written."""
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     json_path, md_path = out / "results.json", out / "results.md"
     failed = [row["variant"] for row in rows if row["status"] != "ok"]
+    strict_rows = [{k: _finite_or_none(v) for k, v in row.items()} for row in rows]
     json_path.write_text(json.dumps(
-        {"config": dataclasses.asdict(config), "rows": rows, "failed": failed},
-        indent=2, default=str))
+        {"config": dataclasses.asdict(config), "rows": strict_rows, "failed": failed},
+        indent=2, allow_nan=False))
     md_path.write_text(markdown_table(config, rows))
     return [json_path, md_path, *plot_sweep(config, rows, out)]
+
+
+def _finite_or_none(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
 class _DaskExecutor:
