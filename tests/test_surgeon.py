@@ -47,12 +47,15 @@ def test_spring_pulls_grasp_point_toward_hand_target():
     np.testing.assert_allclose(F, [0, 0, 0, 3.0, -6.0, 0.0], atol=1e-6)
 
 
-def test_hand_mass_lags_the_force_by_mass_over_damping():
+def test_hand_mass_lags_the_force_with_time_constant_mass_over_damping():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
     motion = VoluntaryMotion("hold", RigidTransform([0.51, 0.0, 0.57]))
     surgeon, context = make_surgeon(X_WB, motion=motion)
-    F_one_tau = settle(surgeon, context, steps=25)  # 25 * 2 ms = mass / damping = 50 ms
-    assert F_one_tau[3] == pytest.approx(3.0 * (1.0 - np.exp(-1.0)), rel=1e-9)
+    steps = 12
+    elapsed = steps * QUIET_HAND.period
+    F = settle(surgeon, context, steps=steps)
+    tau = QUIET_HAND.mass / QUIET_HAND.damping  # 50 ms
+    assert F[3] == pytest.approx(3.0 * (1.0 - np.exp(-elapsed / tau)), rel=1e-9)
 
 
 def test_wrist_spring_turns_the_handle_toward_the_target_orientation():
@@ -90,8 +93,8 @@ def test_no_wrench_before_the_grasp():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
     motion = VoluntaryMotion("hold", RigidTransform([0.51, 0.0, 0.57]))
     surgeon, context = make_surgeon(X_WB, motion=motion, config=HandConfig(grasp_time=0.5))
-    np.testing.assert_array_equal(settle(surgeon, context, steps=200), 0.0)  # 0.4 s
-    assert np.linalg.norm(settle(surgeon, context, steps=100)) > 1.0
+    np.testing.assert_array_equal(settle(surgeon, context, steps=100), 0.0)  # 0.4 s
+    assert np.linalg.norm(settle(surgeon, context, steps=50)) > 1.0
 
 
 def test_same_seed_repeats_and_other_seed_differs():
@@ -111,6 +114,13 @@ def test_tremor_is_band_limited_with_the_requested_rms():
     freq = np.fft.rfftfreq(len(t), 1e-3)
     in_band = (freq >= 7.9) & (freq <= 12.1)
     assert power[in_band].sum() / power.sum() > 0.95
+
+
+def test_sum_of_noises_is_their_pointwise_sum():
+    a = BandLimitedNoise(0.2, [8.0, 12.0], 6, np.random.default_rng(1))
+    b = BandLimitedNoise([0.1] * 3 + [0.5] * 3, [0.05, 0.5], 6, np.random.default_rng(2))
+    for t in (0.0, 0.37, 5.1):
+        np.testing.assert_allclose((a + b)(t), a(t) + b(t), atol=1e-12)
 
 
 def test_linear_motion_goes_out_and_back_along_the_axis():

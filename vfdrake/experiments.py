@@ -33,7 +33,7 @@ SCENARIO_DIR = pathlib.Path(__file__).resolve().parent.parent / "models" / "scen
 KD_VALUES = (0.0, 0.3, 0.6, 0.9, 1.0)
 QUICK_KD_VALUES = (0.0, 0.5, 0.9)
 COMPENSATIONS = ("none", "manual", "autonomous")
-QUICK_TIME_SCALE = {"kd_sweep": 0.3, "translational": 0.3, "rotational": 0.2}
+QUICK_TIME_SCALE = {"kd_sweep": 0.2, "translational": 0.2, "rotational": 0.15}
 
 PAPER_TABLE_I = {"none": (6.4582, 0.3044), "manual": (0.1006, 0.3492),
                  "autonomous": (0.1012, 0.0831)}
@@ -228,7 +228,7 @@ def _print_progress(done, total, label):
 
 
 def _results(trials, outcomes, quick, wall_seconds):
-    import drake
+    from importlib.metadata import version
 
     results = {"translational": {}, "rotational": {}, "kd_sweep": []}
     for (group, label, _), outcome in zip(trials, outcomes):
@@ -239,7 +239,7 @@ def _results(trials, outcomes, quick, wall_seconds):
             results[group][label] = metrics
     results["meta"] = {
         "quick": quick,
-        "versions": {"vfdrake": _vfdrake_version(), "drake": getattr(drake, "__version__", "?"),
+        "versions": {"vfdrake": _vfdrake_version(), "drake": version("drake"),
                      "numpy": np.__version__, "python": platform.python_version()},
         "simulated_seconds": float(sum(o.sim_seconds for o in outcomes)),
         "wall_seconds": float(wall_seconds),

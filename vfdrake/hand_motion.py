@@ -102,6 +102,16 @@ class BandLimitedNoise:
         # Each sinusoid of amplitude a has mean square a^2 / 2.
         self._amplitude = (rms * np.sqrt(2.0 / components))[:, np.newaxis]
 
+    def __add__(self, other):
+        """The sum of two signals of the same size, evaluated in one call."""
+        total = object.__new__(BandLimitedNoise)
+        total._omega = np.hstack([self._omega, other._omega])
+        total._phase = np.hstack([self._phase, other._phase])
+        total._amplitude = np.hstack([
+            np.broadcast_to(self._amplitude, self._omega.shape),
+            np.broadcast_to(other._amplitude, other._omega.shape)])
+        return total
+
     def __call__(self, t):
         """Returns the signal (size,) at time t (s)."""
         return np.sum(self._amplitude * np.sin(self._omega * t + self._phase), axis=1)

@@ -77,7 +77,7 @@ class HandConfig:
     wrist_torque_rms: float = 0.05
     imprecision_band_hz: list[float] = dataclasses.field(default_factory=lambda: [0.05, 0.5])
     grasp_offset: float = 0.07
-    period: float = 0.002
+    period: float = 0.004
     grasp_time: float = 0.5
 
     def __post_init__(self):

@@ -73,11 +73,12 @@ class SimulatedSurgeon(LeafSystem):
         self._gains = _SpringDamperGains(self._config)
         rng = np.random.default_rng(seed)
         cfg = self._config
-        self._tremor = BandLimitedNoise(
+        tremor = BandLimitedNoise(
             [cfg.tremor_torque_rms] * 3 + [cfg.tremor_force_rms] * 3, cfg.tremor_band_hz, 6, rng)
-        self._imprecision = BandLimitedNoise(
+        imprecision = BandLimitedNoise(
             [cfg.wrist_torque_rms] * 3 + [cfg.off_axis_force_rms] * 3,
             cfg.imprecision_band_hz, 6, rng)
+        self._noise = tremor + imprecision
         self._lag = 1.0 - np.exp(-cfg.period * cfg.damping / cfg.mass)
 
         self._poses = self.DeclareAbstractInputPort(
@@ -114,7 +115,7 @@ class SimulatedSurgeon(LeafSystem):
         lowpassed = lowpassed + self._lag * (spring - lowpassed)
         discrete_state.set_value(self._spring_state, lowpassed)
         discrete_state.set_value(self._wrench_state,
-                                 lowpassed + self._tremor(t) + self._imprecision(t))
+                                 lowpassed + self._noise(t))
 
     def _calc_applied_force(self, context, output):
         F = context.get_discrete_state(self._wrench_state).value()

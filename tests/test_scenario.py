@@ -1,0 +1,75 @@
+"""Scenario dataclasses and their YAML loading (vfdrake.scenario)."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+from vfdrake.scenario import LoadScenario, ParseScenario, Scenario
+from vfdrake.experiments import SCENARIO_DIR
+
+
+@pytest.mark.parametrize("name", ["kd_sweep", "translational", "rotational"])
+def test_protocol_files_load_with_the_papers_target(name):
+    scenario = LoadScenario(SCENARIO_DIR / f"{name}.yaml")
+    X_WT = scenario.X_WT.GetDeterministicValue()
+    np.testing.assert_allclose(X_WT.translation(), [0.621, 0.0, 0.548])
+    assert scenario.name == name
+    assert scenario.controller.c_V == 0.0  # hard guidance, paper section 5
+
+
+def test_kd_sweep_starts_6_mm_above_the_target():
+    scenario = LoadScenario(SCENARIO_DIR / "kd_sweep.yaml")
+    np.testing.assert_allclose(scenario.start_offset, [0.0, 0.0, 0.006])
+
+
+def test_inline_yaml_sets_nested_fields():
+    scenario = ParseScenario("""
+        duration: 2.5
+        compensation: autonomous
+        controller: {k_V: 3.0, c_V: [0, 0, 0, 0, 0, 0.5]}
+        hand: {stiffness: 500.0, tremor_band_hz: [6.0, 10.0]}
+        fixture: {angular: [[0, 0, 1]]}
+    """)
+    assert scenario.duration == 2.5 and scenario.compensation == "autonomous"
+    assert scenario.controller.k_V == 3.0
+    assert scenario.hand.stiffness == 500.0 and scenario.hand.tremor_band_hz == [6.0, 10.0]
+    assert scenario.fixture.angular == [[0.0, 0.0, 1.0]]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("{durration: 1.0}", "durration: unknown key"),
+    ("{hand: {stifness: 1.0}}", "hand.stifness: unknown key"),
+    ("{hand: {stiffness: soft}}", "hand.stiffness: expected a number"),
+    ("{seed: 1.5}", "seed: expected an integer"),
+    ("{controller: {c_U: [1, a]}}", "controller.c_U: expected"),
+    ("{fixture: {linear: [[0, 1]]}}", "fixture.linear"),
+    ("{compensation: magic}", "compensation: expected one of"),
+    ("{hand: {mass: 0.0}}", "hand.mass"),
+    ("{controller: {k_d: 2.0}}", "k_d"),
+    ("{motion: {kind: circle}}", "motion.kind"),
+])
+def test_bad_keys_and_values_are_errors_naming_them(text, message):
+    with pytest.raises(ValueError, match=message.replace("[", r"\[")):
+        ParseScenario(text)
+
+
+def test_missing_file_is_a_clear_error(tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        LoadScenario(tmp_path / "nope.yaml")
+
+
+def test_error_from_a_file_names_the_file(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("hand: {stifness: 1.0}\n")
+    with pytest.raises(ValueError, match=r"bad\.yaml: hand\.stifness"):
+        LoadScenario(path)
+
+
+def test_scenario_pickles_through_yaml():
+    scenario = LoadScenario(SCENARIO_DIR / "rotational.yaml")
+    copy = pickle.loads(pickle.dumps(scenario))
+    assert isinstance(copy, Scenario)
+    assert copy.controller == scenario.controller and copy.motion == scenario.motion
+    assert copy.X_WT.GetDeterministicValue().IsExactlyEqualTo(
+        scenario.X_WT.GetDeterministicValue())
