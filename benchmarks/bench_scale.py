@@ -37,7 +37,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 import vfdrake
 from vfdrake.controller import AddCooperativeController
 from vfdrake.fixtures import VirtualFixture
-from vfdrake.pa10 import PA10_SERVO_PERIOD, AddPA10, SolveStartConfiguration
+from vfdrake.pa10 import PA10_SERVO_PERIOD, AddPA10, MakePA10Plant, SolveStartConfiguration
 from vfdrake.scenario import LoadScenario
 from vfdrake.station import MakePA10Station
 from vfdrake.systems.servo import JointVelocityServo
@@ -60,22 +60,26 @@ def machine():
             f"numpy {np.__version__}, vfdrake {vfdrake.__version__}"]
 
 
+def _start_pose(scenario):
+    """(X_WT, X_WC0): the scenario's target and the TCP's start pose."""
+    X_WT = scenario.X_WT.GetDeterministicValue()
+    return X_WT, RigidTransform(X_WT.rotation(), X_WT.translation() + scenario.start_offset)
+
+
 def _add_plant(builder, scenario):
     """The station's plant recipe (see vfdrake.station), with the arm at the scenario's start."""
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=PA10_SERVO_PERIOD, discrete_contact_approximation="tamsi"), builder)
     model = AddPA10(plant)
     plant.Finalize()
-    X_WT = scenario.X_WT.GetDeterministicValue()
-    X_WC0 = RigidTransform(X_WT.rotation(), X_WT.translation() + scenario.start_offset)
-    plant.SetDefaultPositions(SolveStartConfiguration(plant, model.C, X_WC0))
-    return plant, model, X_WT
+    plant.SetDefaultPositions(SolveStartConfiguration(plant, model.C, _start_pose(scenario)[1]))
+    return plant
 
 
 def make_bare(scenario):
     """(diagram, initialize(context)) of plant + servo holding zero velocity."""
     builder = DiagramBuilder()
-    plant, _, _ = _add_plant(builder, scenario)
+    plant = _add_plant(builder, scenario)
     servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo))
     hold = builder.AddSystem(ConstantVectorSource(np.zeros(plant.num_velocities())))
     builder.Connect(plant.get_state_output_port(), servo.GetInputPort("state"))
@@ -97,10 +101,12 @@ def make_closed_loop(scenario):
 
 
 def make_controller(scenario):
-    """(diagram, initialize(context)) of the controller alone, inputs fixed: a 5 N push along
-    the fixture's first unit (world y for the translational file), target 6 mm above C."""
+    """(diagram, initialize(context)) of the controller alone (its model plant is not
+    simulated), inputs fixed: a 5 N push along world y, target 6 mm above C."""
     builder = DiagramBuilder()
-    plant, model, X_WT = _add_plant(builder, scenario)
+    plant, model = MakePA10Plant()
+    X_WT, X_WC0 = _start_pose(scenario)
+    q0 = SolveStartConfiguration(plant, model.C, X_WC0)
     fixture = VirtualFixture(linear=scenario.fixture.linear, angular=scenario.fixture.angular,
                              frame=scenario.fixture.frame)
     controller = AddCooperativeController(builder, plant, model.C, fixture,
@@ -108,7 +114,6 @@ def make_controller(scenario):
                                           period=CONTROLLER_PERIOD)
     builder.ExportInput(controller.GetInputPort("robot_state"), "robot_state")
     diagram = builder.Build()
-    q0 = plant.GetDefaultPositions()
     X_WT_offset = RigidTransform(X_WT.rotation(), X_WT.translation() + [0.0, 0.0, 0.006])
 
     def initialize(context):
