@@ -2,7 +2,7 @@
 
 Bounds asserted: without noise, C @ voltages equals the tool-on-sensor wrench within the
 ADC's quantisation (|C| * LSB / 2 per axis, < 0.02 N, < 0.5 mN*m); white-noise sigma within
-10 % of the configured figure over 4096 samples; drift within quantisation of rate * t.
+10 % of the configured figure over 4096 samples; drift within quantisation of rate * t (t = sample index x period).
 """
 
 import numpy as np
@@ -138,7 +138,8 @@ def test_slow_noise_survives_averaging():
 def test_bias_drifts_at_the_configured_rate():
     rate = [0.0, 0.0, 1e-4, 0.0, 0.0, 0.2 / 60]
     bench = SensorBench(**{**QUIET, "drift_rate": rate})
-    bench.context.SetTime(600.0 - PERIOD)
+    samples = bench.context.get_mutable_discrete_state(1).get_mutable_value()
+    samples[6] = round(600.0 / PERIOD) - 1  # the next sample is the one at t = 600 s
     measured = mini45.wrench_from_voltages(bench.tick())
     np.testing.assert_array_less(np.abs(measured - np.array(rate) * 600.0),
                                  QUANTISATION + 1e-9)
@@ -177,3 +178,11 @@ def test_bad_arguments_are_named():
         FTSensor(weld, calibration=np.eye(5))
     with pytest.raises(ValueError, match="seed"):
         mini45.FTSensorParams(seed=-1)
+
+
+def test_a_sample_depends_only_on_seed_and_index_across_noise_blocks():
+    from_start = SensorBench()
+    from_start.tick(4100)  # past the first 4096-sample block
+    jumped = SensorBench()
+    jumped.context.get_mutable_discrete_state(1).get_mutable_value()[6] = 4099
+    np.testing.assert_array_equal(jumped.tick(), from_start.volts())

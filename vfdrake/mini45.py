@@ -79,7 +79,8 @@ class FTSensorParams:
         seed: seed of the noise and of the initial bias; equal seeds give equal runs.
         noise_std: white noise per sample, 1 sigma, N*m and N (sheet, 2 kHz figures).
         slow_noise_std: stationary 1 sigma of the slow AR(1) noise, N*m and N (sheet, est).
-        slow_noise_time_constant: correlation time of the slow noise, s (est).
+        slow_noise_time_constant: correlation time of the slow noise, s (est), at least
+            sample_period.
         initial_bias_std: 1 sigma of the zero offset the sensor starts with, N*m and N (est:
             strain-gauge offsets are arbitrary until biased).
         drift_rate: linear drift of the zero offset, N*m/s and N/s (sheet).
@@ -108,9 +109,10 @@ class FTSensorParams:
             raise ValueError(f"sample_period must be a float > 0 (s), got {self.sample_period!r}")
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an int >= 0, got {self.seed!r}")
-        if not (np.isfinite(self.slow_noise_time_constant) and self.slow_noise_time_constant > 0):
-            raise ValueError("slow_noise_time_constant must be a float > 0 (s), got "
-                             f"{self.slow_noise_time_constant!r}")
+        if not (np.isfinite(self.slow_noise_time_constant)
+                and self.slow_noise_time_constant >= self.sample_period):
+            raise ValueError("slow_noise_time_constant must be a float >= sample_period (s; "
+                             f"faster noise is white), got {self.slow_noise_time_constant!r}")
         for name in ("noise_std", "slow_noise_std", "initial_bias_std", "calibration_range"):
             require_vector(name, getattr(self, name), 6, nonnegative=True)
         require_vector("drift_rate", self.drift_rate, 6)

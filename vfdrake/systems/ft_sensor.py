@@ -7,9 +7,11 @@ from pydrake.systems.framework import LeafSystem
 
 from vfdrake import mini45
 
-# Samples per block of pre-drawn noise; block b is drawn from the seed sequence
-# [seed, 1, b], so a sample's noise depends only on (seed, sample index).
+# Samples per block of pre-drawn offsets (bias + drift + noise); block b's white noise and
+# slow-noise innovations come from the seed sequence [seed, 1, b], so a sample's offset
+# depends only on (seed, sample index).
 _NOISE_BLOCK = 4096
+_RAIL = min(-mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
 
 
 class FTSensor(LeafSystem):
@@ -21,9 +23,10 @@ class FTSensor(LeafSystem):
 
         v = C^-1 (w_S + bias0 + drift_rate * t + white + slow),  then a 16-bit ADC on +-10 V,
 
-    with C the calibration matrix, ``bias0`` a seeded offset, ``white`` and ``slow`` (AR(1))
-    seeded noise. Noise is a pure function of (seed, sample index), so equal seeds give
-    equal runs. A sample is *saturated* when ``|w_S|`` exceeds the calibration range on any
+    with C the calibration matrix, ``bias0`` a seeded offset, ``t`` the sample's time
+    (sample index x period, from the first sample at one period), ``white`` and ``slow``
+    (AR(1)) seeded noise. All of it is a pure function of (seed, sample index), drawn in
+    blocks ahead of use, so equal seeds give equal runs. A sample is *saturated* when ``|w_S|`` exceeds the calibration range on any
     axis or a gauge is at the ADC's rail; *non-finite* when the reaction force is NaN/inf
     (its voltages are then NaN and it is left out of the sum).
 
@@ -72,19 +75,22 @@ class FTSensor(LeafSystem):
         bias_rng = np.random.default_rng([params.seed, 0])
         self._bias_volts = self._gauge_from_wrench @ (
             np.array(params.initial_bias_std) * bias_rng.standard_normal(6))
-        self._drift_volts = self._gauge_from_wrench @ np.array(params.drift_rate)
+        self._drift_volts_per_sample = (self._gauge_from_wrench @ np.array(params.drift_rate)
+                                        * params.sample_period)
         self._slow_decay = np.exp(-params.sample_period / params.slow_noise_time_constant)
         self._slow_std_volts = self._gauge_from_wrench * np.array(params.slow_noise_std)
-        self._noise_block_index = -1
-        self._white_block = self._slow_block = None
+        # The slow noise starts from its stationary distribution; block b starts from
+        # _slow_start[b] (the end of block b-1), so blocks chain without a restart.
+        self._slow_start = {0: self._slow_std_volts @ bias_rng.standard_normal(6)}
+        self._offset_block_index = -1
+        self._offset_block = None
+        self._inverse_lsb = 1.0 / mini45.ADC_LSB
+        self._counts_from_wrench = self._gauge_from_wrench * self._inverse_lsb
 
         self._reaction = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._voltages = self.DeclareDiscreteState(6)
         self._samples = self.DeclareDiscreteState(9)
-        # The slow noise starts from its stationary distribution.
-        self._slow = self.DeclareDiscreteState(
-            self._slow_std_volts @ bias_rng.standard_normal(6))
         self.DeclareStateOutputPort("voltages", self._voltages)
         self.DeclareStateOutputPort("ft_samples", self._samples)
         # First sample one period in: a discrete plant's sampled reaction forces are zero
@@ -92,38 +98,63 @@ class FTSensor(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(
             params.sample_period, params.sample_period, self._sample)
 
-    def _noise(self, sample_index):
-        """Returns (white, slow innovation) gauge-noise voltages of one sample."""
+    def _offsets(self, sample_index):
+        """Returns the gauge offset (bias + drift + noise) of one sample, in ADC counts."""
         block, row = divmod(sample_index, _NOISE_BLOCK)
-        if block != self._noise_block_index:
-            rng = np.random.default_rng([self._params.seed, 1, block])
-            gauge_T = self._gauge_from_wrench.T
-            self._white_block = (rng.standard_normal((_NOISE_BLOCK, 6))
-                                 * self._params.noise_std) @ gauge_T
-            innovation_scale = np.sqrt(1.0 - self._slow_decay**2)
-            self._slow_block = (rng.standard_normal((_NOISE_BLOCK, 6))
-                                * innovation_scale) @ self._slow_std_volts.T
-            self._noise_block_index = block
-        return self._white_block[row], self._slow_block[row]
+        if block != self._offset_block_index:
+            self._offset_block = self._draw_offset_block(block)
+            self._offset_block_index = block
+        return self._offset_block[row]
+
+    def _draw_offset_block(self, block):
+        while block not in self._slow_start:  # chain the slow noise from the last known block
+            self._draw_offset_block(max(b for b in self._slow_start if b < block))
+        rng = np.random.default_rng([self._params.seed, 1, block])
+        white = (rng.standard_normal((_NOISE_BLOCK, 6)) * self._params.noise_std
+                 ) @ self._gauge_from_wrench.T
+        innovations = (rng.standard_normal((_NOISE_BLOCK, 6)) * np.sqrt(1 - self._slow_decay**2)
+                       ) @ self._slow_std_volts.T
+        slow = _first_order_series(self._slow_start[block], self._slow_decay, innovations)
+        self._slow_start[block + 1] = slow[-1]
+        sample_numbers = np.arange(block * _NOISE_BLOCK, (block + 1) * _NOISE_BLOCK) + 1.0
+        volts = (self._bias_volts + np.outer(sample_numbers, self._drift_volts_per_sample)
+                 + white + slow)
+        return volts * self._inverse_lsb
+
 
     def _sample(self, context, discrete_state):
         samples = discrete_state.get_mutable_vector(self._samples).get_mutable_value()
-        slow = discrete_state.get_mutable_vector(self._slow).get_mutable_value()
-        wrench = -self._reaction.Eval(context)[self._joint_index].get_coeffs()
-        white, slow_innovation = self._noise(int(samples[6]))
-        slow[:] = self._slow_decay * slow + slow_innovation
+        wrench = self._reaction.Eval(context)[self._joint_index].get_coeffs()
+        offsets = self._offsets(int(samples[6]))
         samples[6] += 1.0
-        if not np.all(np.isfinite(wrench)):
-            samples[8] += 1.0
-            discrete_state.get_mutable_vector(self._voltages).SetFromVector(np.full(6, np.nan))
-            return
-        volts = (self._gauge_from_wrench @ wrench + self._bias_volts
-                 + self._drift_volts * context.get_time() + white + slow)
-        counts = np.clip(np.rint(volts / mini45.ADC_LSB), mini45.ADC_MIN_COUNT,
-                         mini45.ADC_MAX_COUNT)
-        if (np.any(np.abs(wrench) > self._range) or counts.max() >= mini45.ADC_MAX_COUNT
-                or counts.min() <= mini45.ADC_MIN_COUNT):
+        # -wrench: the tool on the sensor is minus the sensor on the tool.
+        counts = np.rint(offsets - self._counts_from_wrench @ wrench)
+        if not np.abs(counts).max() < _RAIL or not np.all(np.abs(wrench) <= self._range):
+            if not np.all(np.isfinite(wrench)):
+                samples[8] += 1.0
+                discrete_state.get_mutable_vector(self._voltages).SetFromVector(
+                    np.full(6, np.nan))
+                return
             samples[7] += 1.0
+            counts = np.clip(counts, mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
         volts = counts * mini45.ADC_LSB
         samples[:6] += volts
         discrete_state.get_mutable_vector(self._voltages).SetFromVector(volts)
+
+
+def _first_order_series(start, decay, innovations):
+    """Returns x_k = decay * x_(k-1) + innovations_k (k = 1..N, rows), from x_0 = start.
+
+    Vectorised as x_k = decay^k (x_0 + sum_j decay^-j e_j), in chunks short enough that
+    decay^-j stays below 1e6.
+    """
+    chunk = max(1, int(np.log(1e6) / -np.log(decay))) if decay < 1 else len(innovations)
+    # (decay >= exp(-1): FTSensorParams keeps the time constant >= the sample period.)
+    series = np.empty_like(innovations)
+    value = np.asarray(start, dtype=float)
+    for begin in range(0, len(innovations), chunk):
+        part = innovations[begin:begin + chunk]
+        powers = decay ** np.arange(1, len(part) + 1)[:, None]
+        series[begin:begin + len(part)] = powers * (value + np.cumsum(part / powers, axis=0))
+        value = series[begin + len(part) - 1]
+    return series
