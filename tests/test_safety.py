@@ -60,8 +60,8 @@ def test_check_period_rejects_a_slow_zone_crossable_in_one_tick():
 
 
 def test_approach_speed_is_zero_at_and_beyond_the_wall_and_ramps_continuously():
-    s = np.array([-0.01, 0.0, 0.005, 0.01, 0.03, 0.1])
-    np.testing.assert_allclose(approach_speed_limit(s, 0.25, 0.1),
+    s = [-0.01, 0.0, 0.005, 0.01, 0.03, 0.1]
+    np.testing.assert_allclose([approach_speed_limit(d, 0.25, 0.1) for d in s],
                                [0.0, 0.0, 0.05, 0.1, 0.25, 0.25])
 
 

@@ -199,20 +199,42 @@ class SafetyParams:
                              f"controller period {period} s, got {self.joint_limit_time_constant}")
 
 
+# The per-tick math below works on lists of Python floats: for 3- and 6-vectors that is
+# several times faster than numpy calls (each ~2-6 us here), and a tick has dozens of them.
+
+def _floats(x):
+    """``x`` as a list of Python numbers (a list is passed through as it is)."""
+    if type(x) is list:
+        return x
+    return x.tolist() if isinstance(x, np.ndarray) else [float(value) for value in x]
+
+
+def _finite(values):
+    return all(map(math.isfinite, values))
+
+
+def _dot3(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _scaled(x, scale):
+    return [scale * value for value in x]
+
+
 def approach_speed_limit(distance, max_speed, time_constant):
-    """The fastest allowed approach toward a limit at ``distance`` (>= 0): ramps linearly
-    from 0 at the limit to ``max_speed``; 0 at or beyond the limit. Vectorised."""
-    return np.clip(np.asarray(distance, dtype=float) / time_constant, 0.0, max_speed)
+    """The fastest allowed approach (>= 0) toward a limit at ``distance``: ramps linearly
+    from 0 at the limit to ``max_speed``; 0 at or beyond the limit."""
+    return min(max(distance / time_constant, 0.0), max_speed)
 
 
-def _cap_norm(vector, max_norm):
-    norm = math.hypot(*vector)
-    return vector * (max_norm / norm) if norm > max_norm else vector
+def _cap_norm(x, max_norm):
+    norm = math.hypot(*x)
+    return _scaled(x, max_norm / norm) if norm > max_norm else x
 
 
 def _step_toward(previous, desired, max_step):
-    step = desired - previous
-    return previous + _cap_norm(step, max_step)
+    step = _cap_norm([d - p for d, p in zip(desired, previous)], max_step)
+    return [p + d for p, d in zip(previous, step)]
 
 
 def limit_twist(V_desired, V_previous, params, period):
@@ -227,21 +249,20 @@ def limit_twist(V_desired, V_previous, params, period):
         params: SafetyParams.
         period: controller period (s).
     """
-    V_desired = np.asarray(V_desired, dtype=float)
-    V_previous = np.asarray(V_previous, dtype=float)
-    if not (np.all(np.isfinite(V_desired)) and np.all(np.isfinite(V_previous))):
+    V, previous = _floats(V_desired), _floats(V_previous)
+    if not _finite(V + previous):
         return np.zeros(6)
-    w = _step_toward(V_previous[:3], _cap_norm(V_desired[:3], params.max_angular_speed),
+    w = _step_toward(previous[:3], _cap_norm(V[:3], params.max_angular_speed),
                      params.max_angular_acceleration * period)
-    v = _step_toward(V_previous[3:], _cap_norm(V_desired[3:], params.max_linear_speed),
+    v = _step_toward(previous[3:], _cap_norm(V[3:], params.max_linear_speed),
                      params.max_linear_acceleration * period)
-    return np.concatenate([w, v])
+    return np.array(w + v)
 
 
 def _cap_rising_speed(desired, previous, max_speed, max_rise):
     norm = math.hypot(*desired)
     allowed = min(norm, max_speed, math.hypot(*previous) + max_rise)
-    return desired * (allowed / norm) if norm > allowed else desired
+    return _scaled(desired, allowed / norm) if norm > allowed else desired
 
 
 def cap_correction(V_correction, V_previous, params, period):
@@ -251,15 +272,14 @@ def cap_correction(V_correction, V_previous, params, period):
     by at most ``acceleration * period`` per tick above the previous tick's norm. It may
     fall at once (stopping the correction is always safe). Non-finite input gives zero.
     """
-    V_correction = np.asarray(V_correction, dtype=float)
-    V_previous = np.asarray(V_previous, dtype=float)
-    if not (np.all(np.isfinite(V_correction)) and np.all(np.isfinite(V_previous))):
+    V, previous = _floats(V_correction), _floats(V_previous)
+    if not _finite(V + previous):
         return np.zeros(6)
-    w = _cap_rising_speed(V_correction[:3], V_previous[:3], params.correction_max_angular_speed,
+    w = _cap_rising_speed(V[:3], previous[:3], params.correction_max_angular_speed,
                           params.correction_max_angular_acceleration * period)
-    v = _cap_rising_speed(V_correction[3:], V_previous[3:], params.correction_max_linear_speed,
+    v = _cap_rising_speed(V[3:], previous[3:], params.correction_max_linear_speed,
                           params.correction_max_linear_acceleration * period)
-    return np.concatenate([w, v])
+    return np.array(w + v)
 
 
 class WallSet:
@@ -270,75 +290,76 @@ class WallSet:
     ``n . v <= approach_speed_limit(s)``. Plane and box-inside walls are half-spaces; a
     box-outside wall uses the distance to the box, whose convexity guarantees that one tick
     of a limited velocity never brings the TCP closer than ``s - period * limit(s) >= 0``.
+    The walls act like a c_U that falls to zero along the wall's normal as the TCP nears
+    it: the paper's "boundaries along preferred directions" (sec. 4).
     """
 
     def __init__(self, params):
-        normals, offsets = [], []
+        self._planes = []  # (unit normal toward the forbidden side, offset n . point)
         for plane in params.planes:
             n = np.asarray(plane.normal, dtype=float)
-            n /= np.linalg.norm(n)
-            normals.append(n)
-            offsets.append(n @ np.asarray(plane.point, dtype=float))
+            n = n / np.linalg.norm(n)
+            self._planes.append((n.tolist(), float(n @ np.asarray(plane.point, dtype=float))))
         for box in (b for b in params.boxes if b.keep == "inside"):
             for axis in range(3):
-                normals += [np.eye(3)[axis], -np.eye(3)[axis]]
-                offsets += [box.upper[axis], -box.lower[axis]]
-        self._normals = np.array(normals).reshape(-1, 3)
-        self._offsets = np.array(offsets, dtype=float)
-        self._obstacles = [(np.asarray(b.lower, float), np.asarray(b.upper, float))
+                self._planes.append((np.eye(3)[axis].tolist(), float(box.upper[axis])))
+                self._planes.append(((-np.eye(3)[axis]).tolist(), -float(box.lower[axis])))
+        self._obstacles = [(_floats(b.lower), _floats(b.upper))
                            for b in params.boxes if b.keep == "outside"]
         self._max_speed = params.max_linear_speed
         self._time_constant = params.wall_slow_zone / params.max_linear_speed
 
     @property
     def empty(self):
-        return len(self._offsets) == 0 and not self._obstacles
+        return not (self._planes or self._obstacles)
+
+    def _constraints(self, p):
+        """[(unit normal toward the forbidden side, signed distance)] at p (floats)."""
+        constraints = [(n, offset - _dot3(n, p)) for n, offset in self._planes]
+        constraints += [_box_outside_normal_and_distance(p, lower, upper)
+                        for lower, upper in self._obstacles]
+        return constraints
 
     def constraints(self, p_WC):
-        """Returns (normals (m, 3) toward the forbidden sides, signed distances (m,))."""
-        normals, distances = [self._normals], [self._offsets - self._normals @ p_WC]
-        for lower, upper in self._obstacles:
-            n, s = _box_outside_normal_and_distance(p_WC, lower, upper)
-            normals.append(n[None, :])
-            distances.append(np.array([s]))
-        return np.concatenate(normals), np.concatenate(distances)
+        """(normals (m, 3) toward the forbidden sides, signed distances (m,)) as arrays."""
+        constraints = self._constraints(_floats(p_WC))
+        return (np.array([n for n, _ in constraints]).reshape(-1, 3),
+                np.array([s for _, s in constraints]))
 
     def signed_distances(self, p_WC):
         """Distances (m) from p_WC to each wall; negative means beyond the wall."""
-        return self.constraints(np.asarray(p_WC, dtype=float))[1]
+        return self.constraints(p_WC)[1]
 
     def limit(self, p_WC, v_WC):
         """Returns the linear velocity of C closest to ``v_WC`` (one clipping pass, then a
-        uniform scaling that guarantees every wall constraint) with no norm increase."""
-        p_WC = np.asarray(p_WC, dtype=float)
-        v = np.asarray(v_WC, dtype=float).copy()
-        if not (np.all(np.isfinite(p_WC)) and np.all(np.isfinite(v))):
+        uniform scaling that guarantees every wall constraint) with no norm increase.
+        Non-finite input gives zero."""
+        p, v = _floats(p_WC), _floats(v_WC)
+        if not _finite(p + v):
             return np.zeros(3)
-        if self.empty:
-            return v
-        normals, distances = self.constraints(p_WC)
-        allowed = approach_speed_limit(distances, self._max_speed, self._time_constant)
-        for n, limit in zip(normals, allowed):
-            excess = n @ v - limit
+        limits = [(n, approach_speed_limit(s, self._max_speed, self._time_constant))
+                  for n, s in self._constraints(p)]
+        for n, limit in limits:
+            excess = _dot3(n, v) - limit
             if excess > 0:
-                v -= excess * n
-        approach = normals @ v
-        violated = approach > allowed
-        if np.any(violated):
-            v *= np.min(allowed[violated] / approach[violated])
-        return v
+                v = [vi - excess * ni for vi, ni in zip(v, n)]
+        scale = 1.0
+        for n, limit in limits:
+            approach = _dot3(n, v)
+            if approach > limit:
+                scale = min(scale, limit / approach)
+        return np.array(_scaled(v, scale))
 
 
 def _box_outside_normal_and_distance(p, lower, upper):
     """Unit normal from p toward the box and the signed distance (negative inside)."""
-    closest = np.clip(p, lower, upper)
-    offset = closest - p
+    offset = [min(max(pi, lo), hi) - pi for pi, lo, hi in zip(p, lower, upper)]
     distance = math.hypot(*offset)
     if distance > 0:
-        return offset / distance, distance
-    depths = np.concatenate([p - lower, upper - p])  # distance to each face, inside
-    face = int(np.argmin(depths))
-    normal = np.zeros(3)
+        return _scaled(offset, 1.0 / distance), distance
+    depths = [pi - lo for pi, lo in zip(p, lower)] + [hi - pi for pi, hi in zip(p, upper)]
+    face = depths.index(min(depths))  # the nearest face, from inside
+    normal = [0.0, 0.0, 0.0]
     normal[face % 3] = 1.0 if face < 3 else -1.0  # deeper into the box from that face
     return normal, -depths[face]
 
@@ -349,15 +370,17 @@ def joint_velocity_scale(v, q, q_lower, q_upper, v_max, time_constant):
     limit faster than ``distance / time_constant``. Non-finite v or q gives 0; infinite
     limits are fine.
     """
-    v = np.asarray(v, dtype=float)
-    q = np.asarray(q, dtype=float)
-    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(q))):
+    v, q = _floats(v), _floats(q)
+    if not _finite(v + q):
         return 0.0
-    distance = np.where(v > 0, q_upper - q, q - q_lower)
-    allowed = np.minimum(v_max, np.maximum(distance, 0.0) / time_constant)
-    speed = np.abs(v)
-    moving = speed > allowed
-    return float(np.min(allowed[moving] / speed[moving])) if np.any(moving) else 1.0
+    scale = 1.0
+    for vi, qi, lower, upper, limit in zip(v, q, _floats(q_lower), _floats(q_upper),
+                                           _floats(v_max)):
+        distance = upper - qi if vi > 0 else qi - lower
+        allowed = min(limit, max(distance, 0.0) / time_constant)
+        if abs(vi) > allowed:
+            scale = min(scale, allowed / abs(vi))
+    return scale
 
 
 def wrench_fault(wrench, previous_wrench, repeats, params, period):
@@ -370,35 +393,32 @@ def wrench_fault(wrench, previous_wrench, repeats, params, period):
         params: SafetyParams.
         period: controller period (s).
     """
-    wrench = np.asarray(wrench, dtype=float)
-    if not np.all(np.isfinite(wrench)):
+    wrench = _floats(wrench)
+    if not _finite(wrench):
         return ControllerFault.NON_FINITE
-    tau, f = wrench[:3], wrench[3:]
-    if f @ f > params.max_force**2 or tau @ tau > params.max_torque**2:
+    if math.hypot(*wrench[3:]) > params.max_force or math.hypot(*wrench[:3]) > params.max_torque:
         return ControllerFault.SATURATED
     if params.stale_cycles and repeats > params.stale_cycles:
         return ControllerFault.STALE
-    if previous_wrench is not None and np.all(np.isfinite(previous_wrench)):
-        d_tau, d_f = tau - previous_wrench[:3], f - previous_wrench[3:]
-        if (d_f @ d_f > (params.max_force_rate * period)**2
-                or d_tau @ d_tau > (params.max_torque_rate * period)**2):
+    if previous_wrench is not None:
+        change = [now - before for now, before in zip(wrench, _floats(previous_wrench))]
+        if (math.hypot(*change[3:]) > params.max_force_rate * period
+                or math.hypot(*change[:3]) > params.max_torque_rate * period):
             return ControllerFault.IMPLAUSIBLE_JUMP
     return ControllerFault.OK
 
 
+_STATUS_FAULTS = {float(code): ControllerFault(code) for code in WrenchStatus}
+
+
 def status_fault(status):
     """The ControllerFault for an F/T chain ``status`` value (a float holding a code)."""
-    if not math.isfinite(status) or status != int(status):
-        return ControllerFault.UNKNOWN_STATUS
-    try:
-        return ControllerFault(WrenchStatus(int(status)))
-    except ValueError:
-        return ControllerFault.UNKNOWN_STATUS
+    return _STATUS_FAULTS.get(float(status), ControllerFault.UNKNOWN_STATUS)
 
 
 def latch_fault(latched, detected):
     """Fault latching: a latched fault stays (with its first reason) until re-armed."""
-    return ControllerFault(latched) if latched != ControllerFault.OK else ControllerFault(detected)
+    return ControllerFault(latched if latched != ControllerFault.OK else detected)
 
 
 class SafetyGovernor:
@@ -425,9 +445,9 @@ class SafetyGovernor:
             raise TypeError(f"safety: expected SafetyParams, got {type(params).__name__}")
         params.check_period(period)
         self.params, self.period = params, period
-        self._q_lower, self._q_upper = np.asarray(q_lower, float), np.asarray(q_upper, float)
-        self._v_max = np.abs(np.asarray(v_max, float))
-        self.memory_size = self._JOINTS + self._v_max.size
+        self._q_lower, self._q_upper = _floats(q_lower), _floats(q_upper)
+        self._v_max = [abs(limit) for limit in _floats(v_max)]
+        self.memory_size = self._JOINTS + len(self._v_max)
         self.walls = WallSet(params)
 
     def initial_memory(self):
@@ -443,30 +463,32 @@ class SafetyGovernor:
         memory[:] = 0.0
 
     def _latch(self, memory, fault):
-        memory[self._FAULT] = latch_fault(memory[self._FAULT], fault)
-        if memory[self._FAULT] != ControllerFault.OK:  # stopped: nothing to ramp down from
+        latched = int(memory[self._FAULT])  # (a numpy float compared with an IntEnum is slow)
+        if latched == 0:
+            latched = int(fault)
+            memory[self._FAULT] = latched
+        if latched != 0:  # stopped: nothing to ramp down from
             memory[self._V:self._WRENCH] = 0.0
             memory[self._JOINTS:] = 0.0
-        return self.fault(memory)
+        return ControllerFault(latched)
 
     def detect(self, memory, status, wrench, pose_error, robot_state):
         """Checks this tick's inputs (F/T status, wrench [tau; f], the pose error [rad; m]
         whose finiteness stands for the target's, and the robot state), updates the wrench
         history and latches any fault. Returns the latched fault (OK: go on)."""
-        wrench = np.asarray(wrench, dtype=float)
+        wrench = _floats(wrench)
         has_previous = memory[self._HAS_WRENCH] > 0
-        previous = memory[self._WRENCH:self._REPEATS]
-        repeats = memory[self._REPEATS] + 1 if has_previous and np.array_equal(
-            wrench, previous) else 0
+        previous = memory[self._WRENCH:self._REPEATS].tolist()
+        repeats = memory[self._REPEATS] + 1 if has_previous and wrench == previous else 0
         fault = status_fault(status)
         if fault == ControllerFault.OK:
             fault = wrench_fault(wrench, previous if has_previous else None, repeats,
                                  self.params, self.period)
-        if fault == ControllerFault.OK and not np.all(np.isfinite(robot_state)):
+        if fault == ControllerFault.OK and not _finite(_floats(robot_state)):
             fault = ControllerFault.NON_FINITE_STATE
-        if fault == ControllerFault.OK and not np.all(np.isfinite(pose_error)):
+        if fault == ControllerFault.OK and not _finite(_floats(pose_error)):
             fault = ControllerFault.NON_FINITE_TARGET
-        if np.all(np.isfinite(wrench)):
+        if _finite(wrench):
             memory[self._WRENCH:self._REPEATS] = wrench
             memory[self._REPEATS] = repeats
             memory[self._HAS_WRENCH] = 1.0
@@ -479,7 +501,8 @@ class SafetyGovernor:
                                     self.params, self.period)
         V = limit_twist(np.asarray(V_guidance, float) + correction,
                         memory[self._V:self._CORRECTION], self.params, self.period)
-        V[3:] = self.walls.limit(p_WC, V[3:])
+        if not self.walls.empty:
+            V[3:] = self.walls.limit(p_WC, V[3:])
         memory[self._CORRECTION:self._WRENCH] = correction
         return V
 
@@ -489,17 +512,19 @@ class SafetyGovernor:
         then scaled as a whole into the joint limits (:func:`joint_velocity_scale`).
         Stores it and the twist ``J_WC v`` it makes. A non-finite v latches
         NON_FINITE_COMMAND and gives zero."""
-        v = np.asarray(v, dtype=float)
-        if not np.all(np.isfinite(v)):
+        v = _floats(v)
+        if not _finite(v):
             self._latch(memory, ControllerFault.NON_FINITE_COMMAND)
-            return np.zeros_like(v)
-        previous = memory[self._JOINTS:]
-        step = np.abs(v - previous).max(initial=0.0)
+            return np.zeros(len(v))
+        previous = memory[self._JOINTS:].tolist()
+        change = [now - before for now, before in zip(v, previous)]
+        step = max(map(abs, change), default=0.0)
         max_step = self.params.max_joint_acceleration * self.period
         if step > max_step:
-            v = previous + (v - previous) * (max_step / step)
-        v = v * joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
+            v = [before + (max_step / step) * delta for before, delta in zip(previous, change)]
+        scale = joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
                                      self.params.joint_limit_time_constant)
+        v = np.array(v) * scale
         memory[self._JOINTS:] = v
         memory[self._V:self._CORRECTION] = J_WC @ v
         return v
