@@ -454,6 +454,12 @@ class SafetyGovernor:
         return np.zeros(self.memory_size)
 
     @classmethod
+    def memory_groups(cls, nv):
+        """Sizes of the memory's parts, in order: fault, twist (the commanded V_WC),
+        history (correction, wrench, repeats), joint velocity command."""
+        return (1, 6, cls._JOINTS - cls._CORRECTION, nv)
+
+    @classmethod
     def fault(cls, memory):
         return ControllerFault(int(memory[cls._FAULT]))
 
@@ -473,26 +479,32 @@ class SafetyGovernor:
         return ControllerFault(latched)
 
     def detect(self, memory, status, wrench, pose_error, robot_state):
-        """Checks this tick's inputs (F/T status, wrench [tau; f], the pose error [rad; m]
-        whose finiteness stands for the target's, and the robot state), updates the wrench
-        history and latches any fault. Returns the latched fault (OK: go on)."""
-        wrench = _floats(wrench)
-        has_previous = memory[self._HAS_WRENCH] > 0
-        previous = memory[self._WRENCH:self._REPEATS].tolist()
-        repeats = memory[self._REPEATS] + 1 if has_previous and wrench == previous else 0
+        """Checks this tick's inputs (F/T status, wrench [tau; f] or None for unchecked, the
+        pose error [rad; m] whose finiteness stands for the target's, and the robot state),
+        updates the wrench history and latches any fault. Returns the latched fault (OK:
+        go on)."""
         fault = status_fault(status)
-        if fault == ControllerFault.OK:
-            fault = wrench_fault(wrench, previous if has_previous else None, repeats,
-                                 self.params, self.period)
+        if wrench is not None:
+            fault = self._check_wrench(memory, _floats(wrench), fault)
         if fault == ControllerFault.OK and not _finite(_floats(robot_state)):
             fault = ControllerFault.NON_FINITE_STATE
         if fault == ControllerFault.OK and not _finite(_floats(pose_error)):
             fault = ControllerFault.NON_FINITE_TARGET
+        return self._latch(memory, fault)
+
+    def _check_wrench(self, memory, wrench, fault):
+        """``fault`` if not OK, else the wrench's; remembers the wrench if finite."""
+        has_previous = memory[self._HAS_WRENCH] > 0
+        previous = memory[self._WRENCH:self._REPEATS].tolist()
+        repeats = memory[self._REPEATS] + 1 if has_previous and wrench == previous else 0
+        if fault == ControllerFault.OK:
+            fault = wrench_fault(wrench, previous if has_previous else None, repeats,
+                                 self.params, self.period)
         if _finite(wrench):
             memory[self._WRENCH:self._REPEATS] = wrench
             memory[self._REPEATS] = repeats
             memory[self._HAS_WRENCH] = 1.0
-        return self._latch(memory, fault)
+        return fault
 
     def limit_twist(self, memory, p_WC, V_guidance, V_correction):
         """The twist of C to command: the correction capped (:func:`cap_correction`), the
