@@ -164,3 +164,10 @@ def test_bad_fixture_raises_naming_the_unit(kwargs, message):
 def test_projection_rejects_a_wrong_shape():
     with pytest.raises(ValueError, match=r"shape \(6, m\)"):
         projection_matrices(np.zeros((3, 1)))
+
+
+@given(fixtures, poses, poses)
+def test_fast_projection_equals_eq3(fixture, X_WT, X_WC):
+    np.testing.assert_allclose(
+        fixture.projection(X_WT, X_WC),
+        projection_matrices(fixture.direction_matrix(X_WT, X_WC))[0], atol=1e-12)

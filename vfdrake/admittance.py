@@ -23,7 +23,8 @@ class AdmittanceLaw:
 
     Args:
         params: AdmittanceParams. Per-component gains are diagonal in the TCP frame (eq. 7)
-            and are rotated into W with R_WC every call; scalar gains need no R_WC.
+            and are rotated into W with R_WC every call; gains equal within the rotational
+            and within the translational block need no R_WC.
     """
 
     def __init__(self, params):
@@ -32,26 +33,28 @@ class AdmittanceLaw:
         self.params = params
         self._A = params.admittance()
         self._weights = params.error_weights()
-        self._c_U = gain_vector(params.c_U, "c_U", high=1.0)
-        self._c_V = gain_vector(params.c_V, "c_V", high=1.0)
-        self._k_V = gain_vector(params.k_V, "k_V")
-        self.needs_tcp_rotation = any(
-            np.ptp(g[:3]) > 0 or np.ptp(g[3:]) > 0 for g in (self._c_U, self._c_V, self._k_V))
+        self._weighted_A = self._weights * self._A
+        self._c_U = self._tcp_gain(gain_vector(params.c_U, "c_U", high=1.0))
+        self._c_V = self._tcp_gain(gain_vector(params.c_V, "c_V", high=1.0))
+        self._k_V = self._tcp_gain(gain_vector(params.k_V, "k_V"))
+        self.needs_tcp_rotation = any(g[1] for g in (self._c_U, self._c_V, self._k_V))
 
     @staticmethod
-    def _in_world(diagonal, R_WC):
-        """diag(diagonal) written in the TCP frame, expressed in W (6x6), or a scalar."""
-        if R_WC is None:
-            return diagonal[0] if np.ptp(diagonal) == 0 else np.diag(diagonal)
-        matrix = np.zeros((6, 6))
-        for block in (slice(0, 3), slice(3, 6)):
-            matrix[block, block] = (R_WC * diagonal[block]) @ R_WC.T
-        return matrix
+    def _tcp_gain(diagonal):
+        """(diagonal, needs_rotation): a gain equal on each 3-block commutes with rotations,
+        so it applies in W as it is; others are diagonal in the TCP frame only."""
+        return diagonal, bool(np.ptp(diagonal[:3]) > 0 or np.ptp(diagonal[3:]) > 0)
 
-    def _gain(self, diagonal, R_WC, vector):
-        """The gain diag(diagonal), TCP frame, applied to a vector in W."""
-        gain = self._in_world(diagonal, R_WC)
-        return gain @ vector if np.ndim(gain) else gain * vector
+    @staticmethod
+    def _gain(gain, R_WC, vector):
+        """The gain, diagonal in the TCP frame, applied to a vector in W."""
+        diagonal, needs_rotation = gain
+        if not needs_rotation:
+            return diagonal * vector
+        result = np.empty(6)
+        result[:3] = R_WC @ (diagonal[:3] * (R_WC.T @ vector[:3]))
+        result[3:] = R_WC @ (diagonal[3:] * (R_WC.T @ vector[3:]))
+        return result
 
     def _guide(self, P_U, P_V, x, R_WC):
         """C_U (P_U x + C_V P_V x), the guidance law (eqs. 6-7) applied to x."""
@@ -65,7 +68,7 @@ class AdmittanceLaw:
         """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected
         toward U along e_V, with pushes that increase the error (eq. 17) filtered out."""
         k_d = self.params.k_d
-        x = self._weights * self._A * gamma
+        x = self._weighted_A * gamma
         error = self._weights * e_V
         x_along_U = P_U @ x
         direction = (1.0 - k_d) * x_along_U + (k_d * np.sqrt(x @ x)) * error  # eq. 15

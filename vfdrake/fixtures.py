@@ -6,9 +6,9 @@ Drake order, rotational first: ``[w; v]``, ``[tau; f]``, ``[e_r; e_p]`` (the pap
 """
 
 import dataclasses
+import math
 
 import numpy as np
-from pydrake.math import RotationMatrix
 
 FIXTURE_FRAMES = ("world", "target", "tcp")
 
@@ -50,6 +50,14 @@ def _orthonormal_basis(units):
     return q
 
 
+def _block_projection(angular_basis, linear_basis):
+    """blockdiag(B_a B_a^T, B_l B_l^T): the projection onto the units' span (eq. 3)."""
+    P_U = np.zeros((6, 6))
+    P_U[:3, :3] = angular_basis @ angular_basis.T
+    P_U[3:, 3:] = linear_basis @ linear_basis.T
+    return P_U
+
+
 @dataclasses.dataclass(frozen=True, init=False)
 class VirtualFixture:
     """The preferred subspace U of a virtual fixture (paper eqs. 1-2).
@@ -79,6 +87,8 @@ class VirtualFixture:
         # Orthonormal bases of the units' spans in the fixture frame, for the errors.
         object.__setattr__(self, "_linear_basis", _orthonormal_basis(self.linear))
         object.__setattr__(self, "_angular_basis", _orthonormal_basis(self.angular))
+        object.__setattr__(self, "_P_U_in_F", _block_projection(
+            self._angular_basis, self._linear_basis))
 
     def rotation_to_world(self, X_WT, X_WC):
         """R_WF (3x3), the rotation from the fixture frame F into W."""
@@ -101,8 +111,21 @@ class VirtualFixture:
             D[3:, k:] = R_WF @ np.column_stack(self.linear)
         return D
 
+    def projection(self, X_WT, X_WC):
+        """P_U in W (6x6): eq. 3 from the units' orthonormal bases, without a solve."""
+        if self.frame == "world":
+            return self._P_U_in_F
+        R_WF = self.rotation_to_world(X_WT, X_WC)
+        P_U = np.empty((6, 6))
+        P_U[:3, :3] = R_WF @ self._P_U_in_F[:3, :3] @ R_WF.T
+        P_U[3:, 3:] = R_WF @ self._P_U_in_F[3:, 3:] @ R_WF.T
+        P_U[:3, 3:] = P_U[3:, :3] = 0.0
+        return P_U
+
     def world_bases(self, X_WT, X_WC):
         """Orthonormal bases (3, k) of the angular and (3, p) of the linear span, in W."""
+        if self.frame == "world":
+            return self._angular_basis, self._linear_basis
         R_WF = self.rotation_to_world(X_WT, X_WC)
         return R_WF @ self._angular_basis, R_WF @ self._linear_basis
 
@@ -123,76 +146,72 @@ def projection_matrices(D):
     return P_U, np.eye(6) - P_U
 
 
-def _quaternion_wxyz(R):
-    """Unit quaternion [w, x, y, z] of rotation matrix R, hemisphere w >= 0."""
-    q = RotationMatrix(R).ToQuaternion().wxyz()
-    return q if q[0] >= 0 else -q
+# Quaternions on the hot path are tuples (w, x, y, z) of Python floats: scalar math on
+# floats is several times cheaper than on numpy scalars.
 
 
-def _rotation_vector(q_wxyz):
+def _rotation_vector(q):
     """The rotation vector (axis * angle, angle in [0, pi]) of a unit quaternion."""
-    w, xyz = q_wxyz[0], q_wxyz[1:]
+    w, x, y, z = q
     if w < 0:
-        w, xyz = -w, -xyz
-    s = np.linalg.norm(xyz)
-    if s < 1e-12:
-        return 2.0 * xyz  # first order, exact in the limit
-    return (2.0 * np.arctan2(s, w) / s) * xyz
+        w, x, y, z = -w, -x, -y, -z
+    s = math.sqrt(x * x + y * y + z * z)
+    scale = 2.0 if s < 1e-12 else 2.0 * math.atan2(s, w) / s  # first order near identity
+    return np.array([scale * x, scale * y, scale * z])
 
 
 def _quaternion_product(a, b):
-    """Hamilton product a * b of [w, x, y, z] quaternions (cross product written by hand)."""
+    """Hamilton product a * b (cross product written by hand)."""
     aw, ax, ay, az = a
     bw, bx, by, bz = b
-    return np.array([
-        aw * bw - ax * bx - ay * by - az * bz,
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-    ])
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+def _conjugate(q):
+    return (q[0], -q[1], -q[2], -q[3])
 
 
 def _error_quaternion(X_WT, X_WC):
-    """q of R_WT R_WC^T, the rotation that takes C's orientation onto T's, in W."""
-    return _quaternion_wxyz(X_WT.rotation().matrix() @ X_WC.rotation().matrix().T)
+    """q of R_WT R_WC^T (takes C's orientation onto T's, in W), hemisphere w >= 0."""
+    q = tuple(X_WT.rotation().multiply(X_WC.rotation().inverse()).ToQuaternion().wxyz().tolist())
+    return q if q[0] >= 0 else tuple(-c for c in q)
 
 
 def pose_error(X_WT, X_WC):
     """``[e_r; e_p]`` in W (eqs. 10-13 in Drake order): ``R_WT = exp([e_r]x) R_WC``, ``e_p =
     p_WT - p_WC``; the shortest rotation, so that ``w = k e_r`` moves C toward T."""
-    e = np.empty(6)
-    e[:3] = _rotation_vector(_error_quaternion(X_WT, X_WC))
-    e[3:] = X_WT.translation() - X_WC.translation()
-    return e
+    return pose_and_deviation_errors(None, X_WT, X_WC)[0]
 
 
-def _swing(q_wxyz, axis):
+def _swing(q, axis):
     """The swing of the decomposition ``q = q_twist * q_swing``, q_twist a rotation about the
-    unit vector ``axis`` and q_swing a rotation about an axis normal to it."""
-    w, xyz = q_wxyz[0], q_wxyz[1:]
-    along = xyz @ axis
-    norm = np.hypot(w, along)
+    unit vector ``axis`` (3 floats) and q_swing a rotation about an axis normal to it."""
+    w, x, y, z = q
+    ax, ay, az = axis
+    along = x * ax + y * ay + z * az
+    norm = math.hypot(w, along)
     if norm < 1e-12:  # a half turn about an axis normal to ``axis``: no twist part
-        return q_wxyz
-    twist_inverse = np.concatenate(([w], -along * axis)) / norm
-    return _quaternion_product(twist_inverse, q_wxyz)
+        return q
+    k = -along / norm
+    return _quaternion_product((w / norm, k * ax, k * ay, k * az), q)
 
 
 def _rotational_deviation(q_err, angular_basis):
-    """e_Vr in W: the part of the error rotation that no rotation about U can remove."""
+    """e_Vr in W (1 to 3 angular units): the part of the error rotation that no rotation
+    about U can remove."""
     k = angular_basis.shape[1]
-    if k == 0:
-        return _rotation_vector(q_err)
     if k == 3:
         return np.zeros(3)
     if k == 1:
-        return _rotation_vector(_swing(q_err, angular_basis[:, 0]))
+        return _rotation_vector(_swing(q_err, angular_basis[:, 0].tolist()))
     # k == 2: V's single rotational direction is the plane's normal n; the error is the twist
     # about n (what remains after removing the swing, a rotation about an axis inside U).
-    a, b = angular_basis[:, 0], angular_basis[:, 1]
-    n = np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-    swing_conjugate = _swing(q_err, n) * np.array([1.0, -1.0, -1.0, -1.0])
-    twist = _quaternion_product(q_err, swing_conjugate)
+    (a0, b0), (a1, b1), (a2, b2) = angular_basis.tolist()
+    n = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+    twist = _quaternion_product(q_err, _conjugate(_swing(q_err, n)))
     return _rotation_vector(twist)
 
 
@@ -210,9 +229,22 @@ def deviation_error(fixture, X_WT, X_WC):
       - none: e_Vr = e_r; three: e_Vr = 0.
     With the swing on the right, ``w = k e_Vr`` rotates C exactly onto the fixture's orbit of T.
     """
+    return pose_and_deviation_errors(fixture, X_WT, X_WC)[1]
+
+
+def pose_and_deviation_errors(fixture, X_WT, X_WC):
+    """``(e, e_V)`` as pose_error and deviation_error, sharing their work (e_V None when
+    fixture is None)."""
+    q_err = _error_quaternion(X_WT, X_WC)
+    e = np.empty(6)
+    e[:3] = _rotation_vector(q_err)
+    e[3:] = X_WT.translation() - X_WC.translation()
+    if fixture is None:
+        return e, None
     angular_basis, linear_basis = fixture.world_bases(X_WT, X_WC)
-    e_p = X_WT.translation() - X_WC.translation()
     e_V = np.empty(6)
-    e_V[:3] = _rotational_deviation(_error_quaternion(X_WT, X_WC), angular_basis)
+    e_V[:3] = e[:3] if angular_basis.shape[1] == 0 else _rotational_deviation(
+        q_err, angular_basis)
+    e_p = e[3:]
     e_V[3:] = e_p - linear_basis @ (linear_basis.T @ e_p)
-    return e_V
+    return e, e_V

@@ -3,6 +3,8 @@
 Pure numpy; DifferentialIK (vfdrake.systems.diff_ik) wraps it as the controller's last stage.
 """
 
+import math
+
 import numpy as np
 
 from vfdrake.params import DifferentialIKParams
@@ -11,10 +13,11 @@ from vfdrake.params import DifferentialIKParams
 class JointVelocitySolver:
     """``v`` with ``J v ~= V``, limited so the arm never runs into its limits.
 
-    1. Damped least squares from the SVD of J: ``v = sum_i s_i / (s_i^2 + lambda^2) u_i^T V
-       v_i``, with ``lambda^2 = max_damping^2 (1 - (s_min / singular_value_threshold)^2)`` when
-       the smallest singular value s_min is below the threshold, else 0: exact away from
-       singularities, bounded near them (Nakamura & Hanafusa / Maciejewski's rule).
+    1. Damped least squares ``v = J^T (J J^T + lambda^2 I)^-1 V``, with ``lambda^2 =
+       max_damping^2 (1 - (s_min / singular_value_threshold)^2)`` when J's smallest singular
+       value s_min (from the eigen-decomposition of J J^T, which also gives the solve) is below the threshold, else 0: the exact
+       least-norm solution away from singularities, bounded near them (Maciejewski & Klein's
+       rule).
     2. A joint within ``joint_limit_margin`` of a position limit whose solution moves it
        further toward that limit is frozen (its Jacobian column removed) and step 1 repeats,
        so the other joints carry the motion when they can.
@@ -37,6 +40,8 @@ class JointVelocitySolver:
         self._v_limit = params.velocity_limit_scale * np.asarray(v_limit, dtype=float)
         self._params = params
         self._period = period
+        self._upper_margin = self._q_upper - params.joint_limit_margin
+        self._lower_margin = self._q_lower + params.joint_limit_margin
 
     def damping_squared(self, smallest_singular_value):
         """lambda^2 of step 1 (0 away from singularities)."""
@@ -44,35 +49,35 @@ class JointVelocitySolver:
         return 0.0 if ratio >= 1.0 else self._params.max_damping ** 2 * (1.0 - ratio * ratio)
 
     def _damped_least_squares(self, J, V):
-        U, s, Vt = np.linalg.svd(J, full_matrices=False)
-        denominator = s * s + self.damping_squared(s[-1])
-        gains = np.divide(s, denominator, out=np.zeros_like(s), where=denominator > 0.0)
-        return Vt.T @ (gains * (U.T @ V))
+        eigenvalues, E = np.linalg.eigh(J @ J.T)  # J J^T = E diag(s_i^2) E^T
+        denominators = eigenvalues + self.damping_squared(math.sqrt(max(eigenvalues[0], 0.0)))
+        if denominators[0] <= 0.0:
+            return np.zeros(J.shape[1])  # singular and undamped: no safe answer, stand still
+        return J.T @ (E @ ((E.T @ V) / denominators))
 
     def _pushing_into_limit(self, v, q):
-        margin = self._params.joint_limit_margin
-        return (((q >= self._q_upper - margin) & (v > 0.0))
-                | ((q <= self._q_lower + margin) & (v < 0.0)))
+        """Joints inside the margin of a limit whose velocity points further into it."""
+        return np.where(v > 0.0, q >= self._upper_margin, q <= self._lower_margin) & (v != 0.0)
 
     def _limit_scale(self, v, q):
         """The largest s in [0, 1] with s v inside the speed and position bounds."""
-        upper = np.maximum(np.minimum(self._v_limit, (self._q_upper - q) / self._period), 0.0)
-        lower = np.minimum(np.maximum(-self._v_limit, (self._q_lower - q) / self._period), 0.0)
-        bound = np.where(v > 0.0, upper, -lower)
+        room = np.minimum(np.where(v > 0.0, self._q_upper - q, q - self._q_lower) / self._period,
+                          self._v_limit)
         speed = np.abs(v)
-        moving = speed > 0.0
-        if not moving.any():
+        too_fast = speed > room
+        if not too_fast.any():
             return 1.0
-        return float(min(1.0, np.min(bound[moving] / speed[moving])))
+        return float(np.min(np.maximum(room[too_fast], 0.0) / speed[too_fast]))
 
     def solve(self, J, V, q):
         """Joint velocities (n,) for the twist V (6,) with Jacobian J (6, n) at positions q."""
-        active = np.ones(J.shape[1], dtype=bool)
         v = self._damped_least_squares(J, V)
-        for _ in range(J.shape[1]):
-            pushing = active & self._pushing_into_limit(v, q)
-            if not pushing.any():
-                break
-            active &= ~pushing
-            v = self._damped_least_squares(J * active, V) * active
+        if ((q >= self._upper_margin) | (q <= self._lower_margin)).any():
+            active = np.ones(J.shape[1], dtype=bool)
+            for _ in range(J.shape[1]):
+                pushing = active & self._pushing_into_limit(v, q)
+                if not pushing.any():
+                    break
+                active &= ~pushing
+                v = self._damped_least_squares(J * active, V) * active
         return v * self._limit_scale(v, q)

@@ -1,5 +1,7 @@
 """DifferentialIK: the controller's last stage, holding the joint velocity command."""
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
@@ -88,10 +90,10 @@ class DifferentialIK(LeafSystem):
         """(v_command, fault) for a healthy tick."""
         V = self._V.Eval(context)
         J = self._J.Eval(context).reshape(6, -1)
-        if not (np.all(np.isfinite(V)) and np.all(np.isfinite(J))):
-            return None
+        if not (math.isfinite(V @ V) and math.isfinite(np.einsum("ij,ij", J, J))):
+            return None  # (a sum of squares is finite exactly when every entry is, or huge)
         v = self._solver.solve(J, V, self._state.Eval(context)[:self._nq])
-        return v if np.all(np.isfinite(v)) else None
+        return v if math.isfinite(v @ v) else None
 
     def _update(self, context, discrete_state):
         fault = self._latched_fault(context)

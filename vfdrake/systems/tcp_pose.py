@@ -4,7 +4,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 
 class TcpPose(LeafSystem):
@@ -25,7 +25,8 @@ class TcpPose(LeafSystem):
       - ``J_WC`` (6 nv): J_WC with V_WC = J_WC v, rows [w; v] in W, 6 x nv row-major
         (rad/s and m/s per unit joint velocity).
 
-    The system owns a context of the model plant; both outputs share its kinematics cache.
+    The system owns a context of the model plant; both outputs come from one cached
+    kinematics evaluation per change of robot_state.
 
     Args:
         plant: a finalized MultibodyPlant, the controller's model of the arm.
@@ -37,30 +38,27 @@ class TcpPose(LeafSystem):
         self._plant = plant
         self._frame = tcp_frame
         self._plant_context = plant.CreateDefaultContext()
-        self._q = None
-        nq = plant.num_positions()
-        self._nq = nq
-        self._state = self.DeclareVectorInputPort("robot_state", nq + plant.num_velocities())
+        self._world = plant.world_frame()
+        self._origin = np.zeros(3)
+        self._nq = plant.num_positions()
+        self._state = self.DeclareVectorInputPort(
+            "robot_state", self._nq + plant.num_velocities())
+        self._kinematics = self.DeclareCacheEntry(
+            "X_WC and J_WC", ValueProducer(
+                allocate=AbstractValue.Make((RigidTransform(), np.zeros(0))).Clone,
+                calc=self._calc_kinematics), {self._state.ticket()})
         self.DeclareAbstractOutputPort(
-            "X_WC", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose,
-            {self._state.ticket()})
+            "X_WC", lambda: AbstractValue.Make(RigidTransform()),
+            lambda context, output: output.set_value(self._kinematics.Eval(context)[0]),
+            {self._kinematics.ticket()})
         self.DeclareVectorOutputPort(
-            "J_WC", 6 * plant.num_velocities(), self._calc_jacobian, {self._state.ticket()})
+            "J_WC", 6 * plant.num_velocities(),
+            lambda context, output: output.SetFromVector(self._kinematics.Eval(context)[1]),
+            {self._kinematics.ticket()})
 
-    def _kinematics_context(self, context):
-        """The model plant's context at the input's q (positions set only when they change)."""
-        q = self._state.Eval(context)[:self._nq]
-        if self._q is None or not np.array_equal(q, self._q):
-            self._plant.SetPositions(self._plant_context, q)
-            self._q = q.copy()
-        return self._plant_context
-
-    def _calc_pose(self, context, output):
-        output.set_value(self._frame.CalcPoseInWorld(self._kinematics_context(context)))
-
-    def _calc_jacobian(self, context, output):
-        plant_context = self._kinematics_context(context)
-        world = self._plant.world_frame()
+    def _calc_kinematics(self, context, abstract_value):
+        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[:self._nq])
         J_WC = self._plant.CalcJacobianSpatialVelocity(
-            plant_context, JacobianWrtVariable.kV, self._frame, np.zeros(3), world, world)
-        output.SetFromVector(J_WC.ravel())
+            self._plant_context, JacobianWrtVariable.kV, self._frame, self._origin, self._world,
+            self._world)
+        abstract_value.set_value((self._frame.CalcPoseInWorld(self._plant_context), J_WC.ravel()))

@@ -5,8 +5,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from vfdrake.fixtures import (VirtualFixture, deviation_error, pose_error,
-                              projection_matrices)
+from vfdrake.fixtures import VirtualFixture, pose_and_deviation_errors
 
 
 class VFProjector(LeafSystem):
@@ -44,6 +43,7 @@ class VFProjector(LeafSystem):
         if not isinstance(fixture, VirtualFixture):
             raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
         self._fixture = fixture
+        self._identity = np.eye(6).ravel()
         pose = AbstractValue.Make(RigidTransform())
         self._X_WT = self.DeclareAbstractInputPort("X_WT", pose)
         self._X_WC = self.DeclareAbstractInputPort("X_WC", pose)
@@ -60,10 +60,13 @@ class VFProjector(LeafSystem):
     def _calc(self, context, abstract_value):
         X_WT = self._X_WT.Eval(context)
         X_WC = self._X_WC.Eval(context)
-        P_U, P_V = projection_matrices(self._fixture.direction_matrix(X_WT, X_WC))
-        abstract_value.set_value(np.concatenate((
-            P_U.ravel(), P_V.ravel(), pose_error(X_WT, X_WC),
-            deviation_error(self._fixture, X_WT, X_WC))))
+        P_U = self._fixture.projection(X_WT, X_WC)
+        e, e_V = pose_and_deviation_errors(self._fixture, X_WT, X_WC)
+        results = abstract_value.get_mutable_value()
+        results[:36] = P_U.ravel()
+        results[36:72] = self._identity - results[:36]
+        results[72:78] = e
+        results[78:] = e_V
 
     def _output(self, part):
         def calc(context, output):

@@ -1,0 +1,80 @@
+"""Cost of the whole cooperative controller per 200 Hz tick (us), for each compensation.
+
+One tick = a new robot_state (FixValue, whose own cost is measured and subtracted) and the
+controller's periodic update, which evaluates TcpPose, VFProjector, the compensator and
+DifferentialIK once. CPU time (time.process_time), best of several repeats, so other
+processes on the shared cores inflate it less. Also prints the cost of a 6x6
+np.linalg.solve as a yardstick for this machine (DESIGN.md measured ~4 us). Not a test.
+
+    /work/venv/bin/python benchmarks/bench_controller.py
+"""
+
+import pathlib
+import sys
+import time
+import timeit
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.framework import DiagramBuilder
+
+sys.path.insert(0, str(pathlib.Path(__file__).parents[1] / "tests"))
+from ideal_kinematic_robot import Q_START, MakeTestArm  # noqa: E402
+
+from vfdrake.controller import AddCooperativeController  # noqa: E402
+from vfdrake.fixtures import VirtualFixture  # noqa: E402
+
+TICKS = 400
+REPEATS = 7
+FIXTURE = VirtualFixture(linear=[[0, 1, 0]], angular=[[0, 0, 1]], frame="target")
+
+
+def best_us_per_call(function, calls):
+    return 1e6 * min(timeit.repeat(function, number=calls, repeat=REPEATS,
+                                   timer=time.process_time)) / calls
+
+
+def tick_us(dof, compensation):
+    """us of CPU per controller tick, and of the robot_state FixValue alone."""
+    plant, tcp = MakeTestArm(dof)
+    builder = DiagramBuilder()
+    controller = AddCooperativeController(builder, plant, tcp, FIXTURE, compensation)
+    builder.Build()
+    context = controller.CreateDefaultContext()
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, Q_START[dof])
+    X_WC = tcp.CalcPoseInWorld(plant_context)
+    controller.GetInputPort("X_WT").FixValue(context, RigidTransform(
+        RollPitchYaw(0.02, 0.01, 0).ToRotationMatrix().multiply(X_WC.rotation()),
+        X_WC.translation() + [0, 0, 0.003]))
+    controller.GetInputPort("wrench").FixValue(context, [0.1, 0, 0.3, 0.5, 8.0, -0.4])
+    robot_state = controller.GetInputPort("robot_state")
+    states = [np.concatenate((Q_START[dof] + 1e-4 * i, np.zeros(dof))) for i in range(TICKS)]
+    index = iter(range(10 ** 9))
+
+    def fix_only():
+        robot_state.FixValue(context, states[next(index) % TICKS])
+
+    def tick():
+        fix_only()
+        controller.EvalUniquePeriodicDiscreteUpdate(context)
+
+    fix = best_us_per_call(fix_only, TICKS)
+    return best_us_per_call(tick, TICKS) - fix
+
+
+def main():
+    A, b = np.eye(6) * 6 + np.full((6, 6), 0.1), np.ones(6)
+    solve = best_us_per_call(lambda: np.linalg.solve(A, b), 2000)
+    print(f"yardstick: np.linalg.solve 6x6 = {solve:.1f} us CPU on this machine "
+          "(DESIGN.md: ~4 us)")
+    print("controller CPU per tick (us), fixture = 1 linear + 1 angular unit, frame 'target'")
+    for dof in (6, 7):
+        for compensation in ("none", "manual", "autonomous", "hybrid"):
+            us = tick_us(dof, compensation)
+            print(f"  {dof}-DOF {compensation:>10}: {us:6.1f} us  ({us / solve:4.1f} solves, "
+                  f"{100 * us / 5000:.1f} % of the 5 ms budget)")
+
+
+if __name__ == "__main__":
+    main()
