@@ -12,7 +12,8 @@ Side by side in one run, each from a fresh Simulator, Meshcat off, no loggers:
 
 Prints ms of wall time per simulated second, the real-time factor, the ratio closed loop /
 bare at 5, 10 and 20 s simulated (linear growth keeps ms / sim-s constant), the controller's
-cost per tick, and the machine. ``--profile`` adds the closed loop's top functions by own
+cost per tick, and the machine with its load average (other processes share the CPUs: each
+figure is the best of ``--repeat`` runs, as timeit does). ``--profile`` adds the closed loop's top functions by own
 time (pyinstrument), C++ time being the share of the Simulator's own frame.
 
     python benchmarks/bench_scale.py [--durations 5 10 20] [--profile] [--skip-reproduce]
@@ -20,6 +21,7 @@ time (pyinstrument), C++ time being the share of the Simulator's own frame.
 
 import argparse
 import collections
+import os
 import pathlib
 import platform
 import subprocess
@@ -32,7 +34,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine
 
 import vfdrake
 from vfdrake.controller import AddCooperativeController
@@ -57,7 +59,9 @@ def machine():
     return [f"CPU: {facts.get('Model name', '?').strip()}, {facts.get('CPU(s)', '?').strip()} "
             f"CPUs ({platform.machine()}, {platform.system()} {platform.release()})",
             f"Python {platform.python_version()}, drake {version('drake')}, "
-            f"numpy {np.__version__}, vfdrake {vfdrake.__version__}"]
+            f"numpy {np.__version__}, vfdrake {vfdrake.__version__}",
+            "load average (1, 5, 15 min) at start: "
+            + ", ".join(f"{x:.2f}" for x in os.getloadavg())]
 
 
 def _start_pose(scenario):
@@ -102,7 +106,9 @@ def make_closed_loop(scenario):
 
 def make_controller(scenario):
     """(diagram, initialize(context)) of the controller alone (its model plant is not
-    simulated), inputs fixed: a 5 N push along world y, target 6 mm above C."""
+    simulated): a 5 N push along world y, target 6 mm above C, and joint positions that
+    sway by 1 mrad about the start (a C++ Sine) so that every tick recomputes the TCP pose,
+    errors and Jacobian as in the closed loop (fixed inputs would leave them cached)."""
     builder = DiagramBuilder()
     plant, model = MakePA10Plant()
     X_WT, X_WC0 = _start_pose(scenario)
@@ -112,7 +118,14 @@ def make_controller(scenario):
     controller = AddCooperativeController(builder, plant, model.C, fixture,
                                           scenario.compensation, scenario.controller,
                                           period=CONTROLLER_PERIOD)
-    builder.ExportInput(controller.GetInputPort("robot_state"), "robot_state")
+    n = plant.num_velocities()
+    sway = builder.AddSystem(Sine(np.r_[np.full(n, 1e-3), np.zeros(n)], np.full(2 * n, 3.0),
+                                  np.zeros(2 * n)))
+    start = builder.AddSystem(ConstantVectorSource(np.r_[q0, np.zeros(n)]))
+    robot_state = builder.AddSystem(Adder(2, 2 * n))
+    builder.Connect(sway.get_output_port(0), robot_state.get_input_port(0))
+    builder.Connect(start.get_output_port(), robot_state.get_input_port(1))
+    builder.Connect(robot_state.get_output_port(), controller.GetInputPort("robot_state"))
     diagram = builder.Build()
     X_WT_offset = RigidTransform(X_WT.rotation(), X_WT.translation() + [0.0, 0.0, 0.006])
 
@@ -122,9 +135,13 @@ def make_controller(scenario):
                                                    [0, 0, 0, 0, 5.0, 0])
         controller.GetInputPort("X_WT").FixValue(controller_context, X_WT_offset)
         controller.GetInputPort("status").FixValue(controller_context, [0.0])
-        diagram.GetInputPort("robot_state").FixValue(context, np.concatenate([q0, 0 * q0]))
 
     return diagram, initialize
+
+
+def best_wall_seconds(make, scenario, duration, repeat):
+    """The least of ``repeat`` runs of ``wall_seconds``."""
+    return min(wall_seconds(make, scenario, duration) for _ in range(repeat))
 
 
 def wall_seconds(make, scenario, duration, profiler=None):
@@ -206,6 +223,8 @@ def main():
                         help="simulated seconds of the bare and closed-loop runs")
     parser.add_argument("--controller-seconds", type=float, default=5.0,
                         help="simulated seconds of the controller-alone run (200 ticks/s)")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="runs per figure; the best is printed")
     parser.add_argument("--profile", action="store_true",
                         help="profile 5 s of the closed loop with pyinstrument")
     parser.add_argument("--skip-reproduce", action="store_true")
@@ -219,13 +238,13 @@ def main():
           f"{1 / CONTROLLER_PERIOD:.0f} Hz; Meshcat off")
     print(TARGETS)
     for duration in args.durations:
-        bare = wall_seconds(make_bare, scenario, duration)
-        closed = wall_seconds(make_closed_loop, scenario, duration)
+        bare = best_wall_seconds(make_bare, scenario, duration, args.repeat)
+        closed = best_wall_seconds(make_closed_loop, scenario, duration, args.repeat)
         print_row("bare", duration, bare)
         print_row("closed loop", duration, closed, floor=bare)
 
     ticks = round(args.controller_seconds / CONTROLLER_PERIOD)
-    wall = wall_seconds(make_controller, scenario, args.controller_seconds)
+    wall = best_wall_seconds(make_controller, scenario, args.controller_seconds, args.repeat)
     print(f"  controller   {1e6 * wall / ticks:8.1f} us/tick ({ticks} ticks, "
           f"compensation {scenario.compensation}, incl. the Simulator's event dispatch)")
 
