@@ -5,7 +5,6 @@ import pytest
 from hypothesis import assume, given, strategies as st
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake.admittance import CompensationMode
 from vfdrake.fixtures import VirtualFixture, projection_matrices

@@ -10,7 +10,6 @@ from pydrake.systems.framework import DiagramBuilder
 from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm
 from vfdrake.controller import AddCooperativeController
 from vfdrake.fixtures import VirtualFixture, deviation_error
-from vfdrake.params import AdmittanceParams
 from vfdrake.status import WrenchStatus
 
 ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])  # the paper's translational fixture (sec. 5.1)

@@ -114,9 +114,6 @@ def make_diff_ik(dof=6):
 def test_v_command_is_state_and_changes_only_at_ticks():
     system, context, J = make_diff_ik()
     V = np.array([0, 0, 0.1, 0, 0.02, 0])
-    system.GetInputPort("V_WC_desired").FixValue(context, V)
-    system.GetInputPort("J_WC").FixValue(context, J.ravel())
-    system.GetInputPort("robot_state").FixValue(context, np.concatenate((Q_START[6], 0 * Q_START[6])))
     np.testing.assert_array_equal(system.GetOutputPort("v_command").Eval(context), 0.0)
     assert not system.HasDirectFeedthrough(0, 0)  # no input reaches v_command between ticks
     v, fault = tick(system, context, V, J, Q_START[6])
@@ -158,3 +155,14 @@ def test_tcp_pose_matches_the_plant(dof):
                                tcp.CalcPoseInWorld(plant_context).GetAsMatrix4(), atol=1e-14)
     np.testing.assert_allclose(system.GetOutputPort("J_WC").Eval(context).reshape(6, dof),
                                jacobian(plant, tcp, q), atol=1e-14)
+
+
+def test_a_floating_plant_is_rejected():
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import SpatialInertia
+
+    plant = MultibodyPlant(0.0)
+    plant.AddRigidBody("free", SpatialInertia.SolidSphereWithMass(1.0, 0.1))
+    plant.Finalize()
+    with pytest.raises(ValueError, match="DifferentialIK.plant: expected nq == nv"):
+        DifferentialIK(plant)

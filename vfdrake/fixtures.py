@@ -87,8 +87,9 @@ class VirtualFixture:
         # Orthonormal bases of the units' spans in the fixture frame, for the errors.
         object.__setattr__(self, "_linear_basis", _orthonormal_basis(self.linear))
         object.__setattr__(self, "_angular_basis", _orthonormal_basis(self.angular))
-        object.__setattr__(self, "_P_U_in_F", _block_projection(
-            self._angular_basis, self._linear_basis))
+        P_U_in_F = _block_projection(self._angular_basis, self._linear_basis)
+        P_U_in_F.setflags(write=False)
+        object.__setattr__(self, "_P_U_in_F", P_U_in_F)
 
     def rotation_to_world(self, X_WT, X_WC):
         """R_WF (3x3), the rotation from the fixture frame F into W."""
@@ -112,15 +113,10 @@ class VirtualFixture:
         return D
 
     def projection(self, X_WT, X_WC):
-        """P_U in W (6x6): eq. 3 from the units' orthonormal bases, without a solve."""
+        """P_U in W (6x6, read-only): eq. 3 from the units' orthonormal bases, no solve."""
         if self.frame == "world":
             return self._P_U_in_F
-        R_WF = self.rotation_to_world(X_WT, X_WC)
-        P_U = np.empty((6, 6))
-        P_U[:3, :3] = R_WF @ self._P_U_in_F[:3, :3] @ R_WF.T
-        P_U[3:, 3:] = R_WF @ self._P_U_in_F[3:, 3:] @ R_WF.T
-        P_U[:3, 3:] = P_U[3:, :3] = 0.0
-        return P_U
+        return _block_projection(*self.world_bases(X_WT, X_WC))
 
     def world_bases(self, X_WT, X_WC):
         """Orthonormal bases (3, k) of the angular and (3, p) of the linear span, in W."""
@@ -180,10 +176,19 @@ def _error_quaternion(X_WT, X_WC):
     return q if q[0] >= 0 else tuple(-c for c in q)
 
 
+def _pose_error(X_WT, X_WC):
+    """(q_err, e): the error quaternion and pose_error."""
+    q_err = _error_quaternion(X_WT, X_WC)
+    e = np.empty(6)
+    e[:3] = _rotation_vector(q_err)
+    e[3:] = X_WT.translation() - X_WC.translation()
+    return q_err, e
+
+
 def pose_error(X_WT, X_WC):
     """``[e_r; e_p]`` in W (eqs. 10-13 in Drake order): ``R_WT = exp([e_r]x) R_WC``, ``e_p =
     p_WT - p_WC``; the shortest rotation, so that ``w = k e_r`` moves C toward T."""
-    return pose_and_deviation_errors(None, X_WT, X_WC)[0]
+    return _pose_error(X_WT, X_WC)[1]
 
 
 def _swing(q, axis):
@@ -229,22 +234,19 @@ def deviation_error(fixture, X_WT, X_WC):
       - none: e_Vr = e_r; three: e_Vr = 0.
     With the swing on the right, ``w = k e_Vr`` rotates C exactly onto the fixture's orbit of T.
     """
-    return pose_and_deviation_errors(fixture, X_WT, X_WC)[1]
+    return projection_and_errors(fixture, X_WT, X_WC)[2]
 
 
-def pose_and_deviation_errors(fixture, X_WT, X_WC):
-    """``(e, e_V)`` as pose_error and deviation_error, sharing their work (e_V None when
-    fixture is None)."""
-    q_err = _error_quaternion(X_WT, X_WC)
-    e = np.empty(6)
-    e[:3] = _rotation_vector(q_err)
-    e[3:] = X_WT.translation() - X_WC.translation()
-    if fixture is None:
-        return e, None
+def projection_and_errors(fixture, X_WT, X_WC):
+    """``(P_U, e, e_V)``: fixture.projection, pose_error and deviation_error in one pass,
+    sharing their work (what VFProjector computes every tick)."""
     angular_basis, linear_basis = fixture.world_bases(X_WT, X_WC)
+    P_U = fixture.projection(X_WT, X_WC) if fixture.frame == "world" else _block_projection(
+        angular_basis, linear_basis)
+    q_err, e = _pose_error(X_WT, X_WC)
     e_V = np.empty(6)
     e_V[:3] = e[:3] if angular_basis.shape[1] == 0 else _rotational_deviation(
         q_err, angular_basis)
     e_p = e[3:]
     e_V[3:] = e_p - linear_basis @ (linear_basis.T @ e_p)
-    return e, e_V
+    return P_U, e, e_V

@@ -15,9 +15,9 @@ class JointVelocitySolver:
 
     1. Damped least squares ``v = J^T (J J^T + lambda^2 I)^-1 V``, with ``lambda^2 =
        max_damping^2 (1 - (s_min / singular_value_threshold)^2)`` when J's smallest singular
-       value s_min (from the eigen-decomposition of J J^T, which also gives the solve) is below the threshold, else 0: the exact
-       least-norm solution away from singularities, bounded near them (Maciejewski & Klein's
-       rule).
+       value s_min is below the threshold, else 0: the exact least-norm solution away from
+       singularities, bounded near them (Maciejewski & Klein's rule). One eigen-decomposition
+       of J J^T gives both s_min and the solve.
     2. A joint within ``joint_limit_margin`` of a position limit whose solution moves it
        further toward that limit is frozen (its Jacobian column removed) and step 1 repeats,
        so the other joints carry the motion when they can.
@@ -35,13 +35,14 @@ class JointVelocitySolver:
     def __init__(self, q_lower, q_upper, v_limit, params, period):
         if not isinstance(params, DifferentialIKParams):
             raise TypeError(f"params: expected DifferentialIKParams, got {type(params).__name__}")
-        self._q_lower = np.asarray(q_lower, dtype=float)
-        self._q_upper = np.asarray(q_upper, dtype=float)
-        self._v_limit = params.velocity_limit_scale * np.asarray(v_limit, dtype=float)
+        speed_limits = params.velocity_limit_scale * np.asarray(v_limit, dtype=float)
+        # Per joint (lower, upper, speed limit) as floats: with n <= ~7 joints, a Python loop
+        # over floats costs less than a chain of small numpy calls.
+        self._joint_limits = list(zip(np.asarray(q_lower, dtype=float).tolist(),
+                                      np.asarray(q_upper, dtype=float).tolist(),
+                                      speed_limits.tolist()))
         self._params = params
         self._period = period
-        self._upper_margin = self._q_upper - params.joint_limit_margin
-        self._lower_margin = self._q_lower + params.joint_limit_margin
 
     def damping_squared(self, smallest_singular_value):
         """lambda^2 of step 1 (0 away from singularities)."""
@@ -56,28 +57,32 @@ class JointVelocitySolver:
         return J.T @ (E @ ((E.T @ V) / denominators))
 
     def _pushing_into_limit(self, v, q):
-        """Joints inside the margin of a limit whose velocity points further into it."""
-        return np.where(v > 0.0, q >= self._upper_margin, q <= self._lower_margin) & (v != 0.0)
+        """Indices of joints inside the margin of a limit that v moves further into it."""
+        margin = self._params.joint_limit_margin
+        return [i for i, (v_i, q_i, (lower, upper, _)) in enumerate(
+                    zip(v.tolist(), q.tolist(), self._joint_limits))
+                if (v_i > 0.0 and q_i >= upper - margin) or (v_i < 0.0 and q_i <= lower + margin)]
 
     def _limit_scale(self, v, q):
         """The largest s in [0, 1] with s v inside the speed and position bounds."""
-        room = np.minimum(np.where(v > 0.0, self._q_upper - q, q - self._q_lower) / self._period,
-                          self._v_limit)
-        speed = np.abs(v)
-        too_fast = speed > room
-        if not too_fast.any():
-            return 1.0
-        return float(np.min(np.maximum(room[too_fast], 0.0) / speed[too_fast]))
+        scale = 1.0
+        for v_i, q_i, (lower, upper, speed_limit) in zip(v.tolist(), q.tolist(),
+                                                         self._joint_limits):
+            speed = abs(v_i)
+            if speed == 0.0:
+                continue
+            distance = (upper - q_i) if v_i > 0.0 else (q_i - lower)
+            room = max(min(speed_limit, distance / self._period), 0.0)
+            scale = min(scale, room / speed)
+        return scale
 
     def solve(self, J, V, q):
         """Joint velocities (n,) for the twist V (6,) with Jacobian J (6, n) at positions q."""
         v = self._damped_least_squares(J, V)
-        if ((q >= self._upper_margin) | (q <= self._lower_margin)).any():
-            active = np.ones(J.shape[1], dtype=bool)
-            for _ in range(J.shape[1]):
-                pushing = active & self._pushing_into_limit(v, q)
-                if not pushing.any():
-                    break
-                active &= ~pushing
-                v = self._damped_least_squares(J * active, V) * active
+        active = np.ones(J.shape[1])
+        pushing = self._pushing_into_limit(v, q)
+        while pushing:
+            active[pushing] = 0.0
+            v = self._damped_least_squares(J * active, V) * active
+            pushing = self._pushing_into_limit(v, q)
         return v * self._limit_scale(v, q)

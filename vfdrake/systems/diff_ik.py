@@ -56,9 +56,12 @@ class DifferentialIK(LeafSystem):
         super().__init__()
         params = DifferentialIKParams() if params is None else params
         nv = plant.num_velocities()
+        if plant.num_positions() != nv:
+            raise ValueError(f"DifferentialIK.plant: expected nq == nv (revolute or prismatic "
+                             f"joints only), got nq={plant.num_positions()}, nv={nv}")
         if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
             raise ValueError(f"DifferentialIK.period: expected a number > 0 s, got {period!r}")
-        self._nq = plant.num_positions()
+        self._nq = nv
         self._solver = JointVelocitySolver(
             plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits(),
             plant.GetVelocityUpperLimits(), params, period)
@@ -87,7 +90,7 @@ class DifferentialIK(LeafSystem):
         return status if fault == WrenchStatus.OK else fault
 
     def _command(self, context):
-        """(v_command, fault) for a healthy tick."""
+        """The joint velocities for a healthy tick, or None if anything is non-finite."""
         V = self._V.Eval(context)
         J = self._J.Eval(context).reshape(6, -1)
         if not (math.isfinite(V @ V) and math.isfinite(np.einsum("ij,ij", J, J))):

@@ -5,7 +5,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from vfdrake.fixtures import VirtualFixture, pose_and_deviation_errors
+from vfdrake.fixtures import VirtualFixture, projection_and_errors
 
 
 class VFProjector(LeafSystem):
@@ -60,8 +60,7 @@ class VFProjector(LeafSystem):
     def _calc(self, context, abstract_value):
         X_WT = self._X_WT.Eval(context)
         X_WC = self._X_WC.Eval(context)
-        P_U = self._fixture.projection(X_WT, X_WC)
-        e, e_V = pose_and_deviation_errors(self._fixture, X_WT, X_WC)
+        P_U, e, e_V = projection_and_errors(self._fixture, X_WT, X_WC)
         results = abstract_value.get_mutable_value()
         results[:36] = P_U.ravel()
         results[36:72] = self._identity - results[:36]
