@@ -32,6 +32,14 @@ def twist(system, wrench, e_V, P_U=P_U_y, X_WC=None):
     return system.GetOutputPort("V_WC_command").Eval(context)
 
 
+def assert_moves_along_V_only_toward_the_fixture(V, e_V):
+    """The part of V along V is a non-negative multiple of e_V (never away from U)."""
+    along_V = P_V_y @ V
+    s = (along_V @ e_V) / (e_V @ e_V)
+    assert s >= 0.0
+    np.testing.assert_allclose(along_V, s * e_V, atol=1e-12)
+
+
 def in_V(e):
     """e projected onto V of the y fixture (what a deviation error can hold)."""
     return P_V_y @ e
@@ -53,11 +61,16 @@ def test_eq17_drops_the_force_that_opposes_the_error(wrench, e, k_d):
     opposing = (weights * e_V) @ (weights * params.admittance() * wrench) < 0
     assume(opposing)
     V = twist(ManualCompensator(params), wrench, e_V)
-    # What moves along V is a non-negative multiple of e_V: never away from the fixture.
-    along_V = P_V_y @ V
-    s = (along_V @ e_V) / (e_V @ e_V)
-    assert s >= 0.0
-    np.testing.assert_allclose(along_V, s * e_V, atol=1e-12)
+    assert_moves_along_V_only_toward_the_fixture(V, e_V)
+
+
+@given(wrenches, errors, st.floats(0.05, 0.95))
+def test_manual_corrects_rotation_and_translation_at_one_rate(wrench, e, k_d):
+    """Any push: what manual adds along V is a non-negative multiple of e_V itself."""
+    e_V = in_V(e)
+    assume(np.linalg.norm(e_V) > 1e-4)
+    V = twist(ManualCompensator(AdmittanceParams(k_d=k_d, c_V=0.0)), wrench, e_V)
+    assert_moves_along_V_only_toward_the_fixture(V, e_V)
 
 
 def test_eq17_in_numbers():

@@ -105,6 +105,10 @@ class AdmittanceParams:
     constant, stable at 200 Hz up to ~40 N pushes (the rate times the 5 ms period stays < 2).
     The paper (eq. 15 in mm and N implicitly) would be 1 mm, which chatters at 200 Hz here.
     Because P_U is block diagonal, W changes nothing when k_d = 0 (manual equals none).
+    Whatever W, the motion the law adds along V is a non-negative multiple of e_V itself, so
+    rotational and translational deviations shrink together at one rate; W sets that rate.
+    (So, unlike the paper's sec. 5.2.1, manual compensation here also corrects orientation
+    during a translational push: the paper's decoupling came from its units and gains.)
     """
 
     c_U: Gain = 1.0
