@@ -5,6 +5,7 @@ Every vector is at the TCP C in W, Drake order: wrench ``gamma = [tau; f]``, err
 """
 
 import enum
+import math
 
 import numpy as np
 
@@ -16,6 +17,11 @@ class CompensationMode(enum.IntEnum):
 
     AUTONOMOUS = 0
     MANUAL = 1
+
+
+# The codes as ints for the per-tick switch (reading an IntEnum member costs microseconds).
+AUTONOMOUS = int(CompensationMode.AUTONOMOUS)
+MANUAL = int(CompensationMode.MANUAL)
 
 
 class AdmittanceLaw:
@@ -56,13 +62,14 @@ class AdmittanceLaw:
         result[3:] = R_WC @ (diagonal[3:] * (R_WC.T @ vector[3:]))
         return result
 
-    def _guide(self, P_U, P_V, x, R_WC):
-        """C_U (P_U x + C_V P_V x), the guidance law (eqs. 6-7) applied to x."""
-        return self._gain(self._c_U, R_WC, P_U @ x + self._gain(self._c_V, R_WC, P_V @ x))
+    def _guide(self, x_along_U, x_along_V, R_WC):
+        """C_U (P_U x + C_V P_V x), the guidance law (eqs. 6-7), from x's parts in U and V."""
+        return self._gain(self._c_U, R_WC, x_along_U + self._gain(self._c_V, R_WC, x_along_V))
 
     def autonomous(self, gamma, P_U, P_V, e_V, R_WC=None):
         """Eq. 18: guidance of the free twist ``A gamma`` plus ``k_V e_V`` (k_V = 0: eq. 6)."""
-        return self._guide(P_U, P_V, self._A * gamma, R_WC) + self._gain(self._k_V, R_WC, e_V)
+        x = self._A * gamma
+        return self._guide(P_U @ x, P_V @ x, R_WC) + self._gain(self._k_V, R_WC, e_V)
 
     def manual(self, gamma, P_U, e_V, R_WC=None):
         """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected
@@ -71,25 +78,26 @@ class AdmittanceLaw:
         x = self._weighted_A * gamma
         error = self._weights * e_V
         x_along_U = P_U @ x
-        direction = (1.0 - k_d) * x_along_U + (k_d * np.sqrt(x @ x)) * error  # eq. 15
+        direction = (1.0 - k_d) * x_along_U + (k_d * math.sqrt(x @ x)) * error  # eq. 15
         x_effective = x_along_U if error @ x < 0.0 else x  # eq. 17
         norm_squared = direction @ direction
-        if norm_squared > 1e-24:
-            P_Ue = np.outer(direction, direction / norm_squared)
-        else:
-            P_Ue = np.zeros((6, 6))
-        return self._guide(P_Ue, np.eye(6) - P_Ue, x_effective, R_WC) / self._weights  # eq. 16
+        # P_Ue x = D_e (D_e . x) / |D_e|^2 for the single direction D_e (eq. 16, P_Ve = I - P_Ue)
+        along_Ue = direction * ((direction @ x_effective) / norm_squared) if (
+            norm_squared > 1e-24) else np.zeros(6)
+        return self._guide(along_Ue, x_effective - along_Ue, R_WC) / self._weights
 
     def weighted_error_norm(self, e_V):
         """|W e_V|, the error in units of manual_error_length / manual_error_angle."""
-        return float(np.linalg.norm(self._weights * e_V))
+        weighted = self._weights * e_V
+        return math.sqrt(weighted @ weighted)
 
     def next_mode(self, mode, e_V):
-        """The hybrid switch with hysteresis (paper sec. 6): manual above
-        hybrid_manual_above, autonomous below hybrid_autonomous_below, else unchanged."""
+        """The hybrid switch with hysteresis (paper sec. 6), on int CompensationMode codes:
+        manual above hybrid_manual_above, autonomous below hybrid_autonomous_below, else
+        ``mode`` unchanged."""
         error = self.weighted_error_norm(e_V)
         if error > self.params.hybrid_manual_above:
-            return CompensationMode.MANUAL
+            return MANUAL
         if error < self.params.hybrid_autonomous_below:
-            return CompensationMode.AUTONOMOUS
-        return CompensationMode(mode)
+            return AUTONOMOUS
+        return mode

@@ -9,6 +9,10 @@ from vfdrake.params import DifferentialIKParams
 from vfdrake.status import WrenchStatus
 from vfdrake.velocity_solver import JointVelocitySolver
 
+# WrenchStatus codes as floats: reading an IntEnum member costs microseconds per tick.
+_OK = float(WrenchStatus.OK)
+_NON_FINITE = float(WrenchStatus.NON_FINITE)
+
 
 class DifferentialIK(LeafSystem):
     """Commanded TCP twist to joint velocities, once per controller tick, with limits and a
@@ -70,6 +74,7 @@ class DifferentialIK(LeafSystem):
         self._state = self.DeclareVectorInputPort("robot_state", self._nq + nv)
         self._status = self.DeclareVectorInputPort("status", 1)
         self._rearm = self.DeclareVectorInputPort("rearm", 1)
+        self._zero_command = np.zeros(nv)
         self._v_command = self.DeclareDiscreteState(nv)
         self._fault = self.DeclareDiscreteState(1)
         self.DeclareStateOutputPort("v_command", self._v_command)
@@ -82,12 +87,12 @@ class DifferentialIK(LeafSystem):
     def _latched_fault(self, context):
         """The fault after this tick's status and re-arm request."""
         fault = context.get_discrete_state(self._fault).GetAtIndex(0)
-        status = self._optional(self._status, context, float(WrenchStatus.OK))
-        if not np.isfinite(status):
-            status = float(WrenchStatus.NON_FINITE)
-        if status == WrenchStatus.OK and self._optional(self._rearm, context, 0.0) > 0.5:
-            fault = float(WrenchStatus.OK)
-        return status if fault == WrenchStatus.OK else fault
+        status = self._optional(self._status, context, _OK)
+        if not math.isfinite(status):
+            status = _NON_FINITE
+        if status == _OK and self._optional(self._rearm, context, 0.0) > 0.5:
+            fault = _OK
+        return status if fault == _OK else fault
 
     def _command(self, context):
         """The joint velocities for a healthy tick, or None if anything is non-finite."""
@@ -100,10 +105,10 @@ class DifferentialIK(LeafSystem):
 
     def _update(self, context, discrete_state):
         fault = self._latched_fault(context)
-        v = self._command(context) if fault == WrenchStatus.OK else None
+        v = self._command(context) if fault == _OK else None
         if v is None:
-            v = np.zeros(discrete_state.get_vector(self._v_command).size())
-            fault = fault if fault != WrenchStatus.OK else float(WrenchStatus.NON_FINITE)
+            v = self._zero_command
+            fault = _NON_FINITE if fault == _OK else fault
         discrete_state.get_mutable_vector(self._v_command).SetFromVector(v)
         discrete_state.get_mutable_vector(self._fault).SetAtIndex(0, fault)
         return EventStatus.Succeeded()

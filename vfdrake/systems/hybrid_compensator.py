@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from vfdrake.admittance import CompensationMode
+from vfdrake.admittance import MANUAL
 from vfdrake.systems.compensator_base import CompensatorBase
 
 
@@ -44,7 +44,7 @@ class HybridCompensator(CompensatorBase):
         super().__init__(params)
         if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
             raise ValueError(f"HybridCompensator.period: expected a number > 0 s, got {period!r}")
-        self._mode = self.DeclareDiscreteState(np.array([float(CompensationMode.MANUAL)]))
+        self._mode = self.DeclareDiscreteState(np.array([float(MANUAL)]))
         self.DeclareStateOutputPort("mode", self._mode)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._store_mode)
 
@@ -57,6 +57,6 @@ class HybridCompensator(CompensatorBase):
             0, float(self._current_mode(context)))
 
     def _twist(self, context, gamma, P_U, P_V, e_V, R_WC):
-        if self._current_mode(context) == CompensationMode.MANUAL:
+        if self._current_mode(context) == MANUAL:
             return self._law.manual(gamma, P_U, e_V, R_WC)
         return self._law.autonomous(gamma, P_U, P_V, e_V, R_WC)
