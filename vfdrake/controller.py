@@ -54,9 +54,9 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
                              period=0.005, name="controller"):
     """Adds the cooperative virtual-fixture controller (paper Fig. 3) to ``builder``.
 
-    TcpPose -> VFProjector -> compensator -> DifferentialIK. Only DifferentialIK has an
-    event (one periodic update per tick); the other stages are direct feedthrough evaluated
-    during it, so the whole controller costs one Python event per tick (two for "hybrid").
+    TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
+    is the controller's one event per tick (HybridCompensator adds a second, storing its
+    mode); the other stages are direct-feedthrough outputs evaluated once during it.
 
     Input ports:
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W.
@@ -64,7 +64,8 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
       - ``robot_state`` (nq + nv): the model plant's [q; v].
       - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
         latches ``fault`` until re-armed. Unconnected means OK.
-      - ``rearm`` (1): > 0.5 at a tick with status OK clears the latch; may stay unconnected.
+      - ``rearm`` (1): > 0.5 at a tick with status OK clears the latch (level-triggered: hold
+        it only to re-arm); may stay unconnected.
     Output ports:
       - ``v_command`` (nv): joint velocities, rad/s, changing only at controller ticks.
       - ``V_WC_command`` (6): compensator's twist of C in W [rad/s; m/s] (before limits).

@@ -1,4 +1,4 @@
-"""The ports every compensator shares (ManualCompensator, AutonomousCompensator, Hybrid...)."""
+"""CompensatorBase: the ports and input handling every compensator system shares."""
 
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
