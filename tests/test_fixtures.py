@@ -171,3 +171,8 @@ def test_fast_projection_equals_eq3(fixture, X_WT, X_WC):
     np.testing.assert_allclose(
         fixture.projection(X_WT, X_WC),
         projection_matrices(fixture.direction_matrix(X_WT, X_WC))[0], atol=1e-12)
+
+
+def test_fixtures_compare_by_value_with_normalised_units():
+    assert VirtualFixture(linear=[[0, 2, 0]]) == VirtualFixture(linear=[(0.0, 1.0, 0.0)])
+    assert VirtualFixture(angular=[[0, 0, 1]]) != VirtualFixture(angular=[[0, 0, 1]], frame="tcp")

@@ -17,7 +17,7 @@ _INDEPENDENCE_TOLERANCE = 1e-6
 
 
 def _validated_units(kind, units):
-    """Returns ``units`` as a tuple of unit 3-vectors, or raises ValueError naming the bad one."""
+    """``units`` normalised, as a tuple of 3-tuples of floats, or ValueError naming the bad one."""
     try:
         vectors = [np.asarray(unit, dtype=float) for unit in units]
     except (TypeError, ValueError) as error:
@@ -27,12 +27,13 @@ def _validated_units(kind, units):
     for i, vector in enumerate(vectors):
         name = f"VirtualFixture.{kind}[{i}]"
         if vector.shape != (3,):
-            raise ValueError(f"{name}: expected a 3-vector, got shape {vector.shape}")
+            raise ValueError(f"{name}: expected a 3-vector (units are a list of 3-vectors), "
+                             f"got shape {vector.shape}")
         if not np.all(np.isfinite(vector)):
             raise ValueError(f"{name}: expected finite components, got {vector}")
         if np.linalg.norm(vector) < 1e-12:
             raise ValueError(f"{name}: a unit must be non-zero, got {vector}")
-    normalised = tuple(v / np.linalg.norm(v) for v in vectors)
+    normalised = tuple(tuple((v / np.linalg.norm(v)).tolist()) for v in vectors)
     if normalised:
         singular_values = np.linalg.svd(np.column_stack(normalised), compute_uv=False)
         if singular_values[-1] < _INDEPENDENCE_TOLERANCE:
@@ -69,7 +70,7 @@ class VirtualFixture:
             (fixed in W), ``"target"`` (moves with T, e.g. a pivot about the target's axis) or
             ``"tcp"`` (moves with C, e.g. "along the tool axis").
 
-    Units are stored normalised. A zero, non-finite, wrong-sized or dependent unit, more than
+    Units are stored normalised, as tuples of floats (so fixtures compare and hash). A zero, non-finite, wrong-sized or dependent unit, more than
     three of a kind, or an unknown frame raises ValueError naming the unit.
     """
 
