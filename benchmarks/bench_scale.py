@@ -14,13 +14,17 @@ Prints ms of wall time per simulated second, the real-time factor, the ratio clo
 bare at 5, 10 and 20 s simulated (linear growth keeps ms / sim-s constant), the controller's
 cost per tick, and the machine with its load average (other processes share the CPUs: each
 figure is the best of ``--repeat`` runs, as timeit does). ``--profile`` adds the closed loop's top functions by own
-time (pyinstrument), C++ time being the share of the Simulator's own frame.
+time (pyinstrument), C++ time being the share of the Simulator's own frame;
+``--event-floor`` prices Python events that do nothing, added to the bare loop at the
+station's rates (what the closed loop would cost if every Python stage were free).
 
-    python benchmarks/bench_scale.py [--durations 5 10 20] [--profile] [--skip-reproduce]
+    python benchmarks/bench_scale.py [--durations 5 10 20] [--repeat 3] [--event-floor]
+        [--profile] [--skip-reproduce] [--quick-reproduce]
 """
 
 import argparse
 import collections
+import functools
 import os
 import pathlib
 import platform
@@ -33,7 +37,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine
 
 import vfdrake
@@ -80,8 +84,44 @@ def _add_plant(builder, scenario):
     return plant
 
 
-def make_bare(scenario):
-    """(diagram, initialize(context)) of plant + servo holding zero velocity."""
+class NoOpEvent(LeafSystem):
+    """A Python periodic discrete update that does nothing (or only evaluates its abstract
+    input ``u``), to price the event itself.
+
+    Input ``u`` (abstract, optional): evaluated at each event. Output ``y`` (1): its state.
+    """
+
+    def __init__(self, period, pulled_port=None):
+        super().__init__()
+        state = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort("y", state)
+        self._u = (None if pulled_port is None
+                   else self.DeclareAbstractInputPort("u", pulled_port.Allocate()))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+
+    def _update(self, context, discrete_state):
+        if self._u is not None:
+            self._u.Eval(context)
+        return EventStatus.Succeeded()
+
+
+# label -> no-op Python events added to the bare loop, each (period, whether it pulls the
+# plant's reaction forces as FTSensor does). The station has FTSensor at 1538 Hz (pulling),
+# the surgeon at 500 Hz, the F/T preprocessor and the controller at 200 Hz.
+EVENT_FLOORS = {
+    "+ no-op event 1538 Hz": ((PA10_SERVO_PERIOD, False),),
+    "+ no-op 1538 Hz pulling reaction forces": ((PA10_SERVO_PERIOD, True),),
+    "+ no-op event 500 Hz": ((0.002, False),),
+    "+ no-op event 200 Hz": ((CONTROLLER_PERIOD, False),),
+    "+ the station's four clocks, no-op": ((PA10_SERVO_PERIOD, True), (0.002, False),
+                                           (CONTROLLER_PERIOD, False),
+                                           (CONTROLLER_PERIOD, False)),
+}
+
+
+def make_bare(scenario, noop_events=()):
+    """(diagram, initialize(context)) of plant + servo holding zero velocity, plus a
+    ``NoOpEvent`` per (period, pulls reaction forces) in ``noop_events``."""
     builder = DiagramBuilder()
     plant = _add_plant(builder, scenario)
     servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo))
@@ -89,6 +129,11 @@ def make_bare(scenario):
     builder.Connect(plant.get_state_output_port(), servo.GetInputPort("state"))
     builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
     builder.Connect(hold.get_output_port(), servo.GetInputPort("v_command"))
+    reaction_forces = plant.get_reaction_forces_output_port()
+    for period, pulls in noop_events:
+        noop = builder.AddSystem(NoOpEvent(period, reaction_forces if pulls else None))
+        if pulls:
+            builder.Connect(reaction_forces, noop.GetInputPort("u"))
     diagram = builder.Build()
 
     def initialize(context):
@@ -227,6 +272,8 @@ def main():
                         help="runs per figure; the best is printed")
     parser.add_argument("--profile", action="store_true",
                         help="profile 5 s of the closed loop with pyinstrument")
+    parser.add_argument("--event-floor", action="store_true",
+                        help="also price no-op Python events added to the bare loop")
     parser.add_argument("--skip-reproduce", action="store_true")
     parser.add_argument("--quick-reproduce", action="store_true",
                         help="time `vfdrake reproduce --quick` instead of the full run")
@@ -242,6 +289,17 @@ def main():
         closed = best_wall_seconds(make_closed_loop, scenario, duration, args.repeat)
         print_row("bare", duration, bare)
         print_row("closed loop", duration, closed, floor=bare)
+
+    if args.event_floor:
+        duration = args.durations[0]
+        bare = best_wall_seconds(make_bare, scenario, duration, args.repeat)
+        print(f"bare loop plus Python events that do nothing, {duration:g} s simulated:")
+        print_row("bare", duration, bare)
+        for label, events in EVENT_FLOORS.items():
+            make = functools.partial(make_bare, noop_events=events)
+            wall = best_wall_seconds(make, scenario, duration, args.repeat)
+            print(f"  {label:40s} {1000 * wall / duration:8.1f} ms/sim-s   "
+                  f"{wall / bare:5.2f}x bare")
 
     ticks = round(args.controller_seconds / CONTROLLER_PERIOD)
     wall = best_wall_seconds(make_controller, scenario, args.controller_seconds, args.repeat)
