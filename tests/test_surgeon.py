@@ -4,10 +4,12 @@ import dataclasses
 
 import numpy as np
 import pytest
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 
-from vfdrake.hand_motion import BandLimitedNoise, VoluntaryMotion, back_and_forth
+from vfdrake.hand_motion import (
+    BandLimitedNoise, VoluntaryMotion, back_and_forth, rotation_vector)
 from vfdrake.scenario import HandConfig
 from vfdrake.systems.surgeon import SimulatedSurgeon
 
@@ -126,29 +128,37 @@ def test_sum_of_noises_is_their_pointwise_sum():
 def test_linear_motion_goes_out_and_back_along_the_axis():
     X_WH0 = RigidTransform([0.6, 0.0, 0.5])
     motion = VoluntaryMotion("linear", X_WH0, axis_W=[0, 2, 0], amplitude=0.1, period=4.0)
-    X_half, V_half = motion.pose_and_twist(2.0)
-    np.testing.assert_allclose(X_half.translation(), [0.6, 0.1, 0.5], atol=1e-12)
+    R_half, p_half, V_half = motion.pose_and_twist(2.0)
+    np.testing.assert_allclose(p_half, [0.6, 0.1, 0.5], atol=1e-12)
+    np.testing.assert_allclose(R_half, np.eye(3))
     np.testing.assert_allclose(V_half, 0.0, atol=1e-12)
-    X_end, _ = motion.pose_and_twist(4.0)
-    np.testing.assert_allclose(X_end.translation(), [0.6, 0.0, 0.5], atol=1e-12)
+    np.testing.assert_allclose(motion.pose_and_twist(4.0)[1], [0.6, 0.0, 0.5], atol=1e-12)
 
 
 def test_pivot_keeps_the_pivot_point_fixed_and_twist_matches_pose_derivative():
     X_WH0 = RigidTransform(RollPitchYaw(0.0, np.pi / 4, 0.0), [0.7, 0.0, 0.4])
-    point = [0.6, 0.0, 0.3]
+    point = np.array([0.6, 0.0, 0.3])
     motion = VoluntaryMotion("pivot", X_WH0, axis_W=[0, 0, 1], point_W=point,
                              amplitude=2 * np.pi, period=10.0)
-    p_HP_H = X_WH0.inverse() @ np.array(point)
+    p_HP_H = X_WH0.inverse() @ point
+    h = 1e-6
     for t in (1.0, 3.3, 5.0, 8.1):
-        X, V = motion.pose_and_twist(t)
-        np.testing.assert_allclose(X @ p_HP_H, point, atol=1e-12)
-        h = 1e-6
-        X_next, _ = motion.pose_and_twist(t + h)
-        v_fd = (X_next.translation() - X.translation()) / h
-        np.testing.assert_allclose(V[3:], v_fd, atol=1e-5)
-    X_half, _ = motion.pose_and_twist(5.0)  # a full turn: back at the start pose
-    assert X_half.IsNearlyEqualTo(X_WH0, 1e-9)
+        R, p, V = motion.pose_and_twist(t)
+        np.testing.assert_allclose(R @ p_HP_H + p, point, atol=1e-12)
+        R_next, p_next, _ = motion.pose_and_twist(t + h)
+        np.testing.assert_allclose(V[3:], (p_next - p) / h, atol=1e-5)
+        np.testing.assert_allclose(rotation_vector(R_next @ R.T) / h, V[:3], atol=1e-5)
+    R_turn, p_turn, _ = motion.pose_and_twist(5.0)  # a full turn: back at the start pose
+    np.testing.assert_allclose(R_turn, X_WH0.rotation().matrix(), atol=1e-12)
+    np.testing.assert_allclose(p_turn, X_WH0.translation(), atol=1e-12)
     assert back_and_forth(2.5, 2 * np.pi, 10.0)[0] == pytest.approx(np.pi)
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-9, 0.3, 2.0, 3.1])
+def test_rotation_vector_inverts_an_axis_angle_rotation(angle):
+    axis = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
+    R = AngleAxis(angle, axis).rotation() if angle else np.eye(3)
+    np.testing.assert_allclose(rotation_vector(R), angle * axis, atol=1e-12)
 
 
 @pytest.mark.parametrize("kwargs, field", [

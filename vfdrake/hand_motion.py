@@ -8,7 +8,7 @@ Spatial vectors in Drake order, rotational first: twist ``[w; v]``, wrench ``[ta
 """
 
 import numpy as np
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 
 MOTION_KINDS = ("hold", "linear", "pivot")
 
@@ -45,33 +45,40 @@ class VoluntaryMotion:
         if not period > 0.0:
             raise ValueError(f"motion period must be > 0 s, got {period!r}")
         self.kind = kind
-        self.X_WH0 = RigidTransform(X_WH0)
         self.axis_W = axis_W / norm
         self.point_W = np.asarray(point_W, dtype=float).reshape(3)
         self.amplitude = float(amplitude)
         self.period = float(period)
+        self._R_WH0 = RigidTransform(X_WH0).rotation().matrix()
+        self._p_WH0 = RigidTransform(X_WH0).translation()
+        x, y, z = self.axis_W
+        self._K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])  # [axis]x
+        self._K2 = self._K @ self._K
 
     def pose_and_twist(self, t):
-        """Returns (X_WH, V_WH) at time t: the target pose and its twist [w; v] in W."""
+        """Returns (R_WH (3, 3), p_WH (3,), V_WH (6,)) at time t: the target's rotation
+        matrix and position in W, and its twist [w; v] in W."""
         if self.kind == "hold":
-            return self.X_WH0, np.zeros(6)
+            return self._R_WH0, self._p_WH0, np.zeros(6)
         s, s_dot = back_and_forth(t, self.amplitude, self.period)
-        p_WH0 = self.X_WH0.translation()
         if self.kind == "linear":
-            X_WH = RigidTransform(self.X_WH0.rotation(), p_WH0 + s * self.axis_W)
-            return X_WH, np.concatenate([np.zeros(3), s_dot * self.axis_W])
-        R_M = _axis_rotation(self.axis_W, s)
-        p_PH = R_M @ (p_WH0 - self.point_W)
-        X_WH = RigidTransform(RotationMatrix(R_M) @ self.X_WH0.rotation(), self.point_W + p_PH)
+            return (self._R_WH0, self._p_WH0 + s * self.axis_W,
+                    np.concatenate([np.zeros(3), s_dot * self.axis_W]))
+        R_M = np.eye(3) + np.sin(s) * self._K + (1.0 - np.cos(s)) * self._K2  # Rodrigues
+        p_PH = R_M @ (self._p_WH0 - self.point_W)
         w_WH = s_dot * self.axis_W
-        return X_WH, np.concatenate([w_WH, cross3(w_WH, p_PH)])
+        return R_M @ self._R_WH0, self.point_W + p_PH, np.concatenate([w_WH, cross3(w_WH, p_PH)])
 
 
-def _axis_rotation(axis, angle):
-    """Rotation matrix (3x3) of ``angle`` rad about the unit vector ``axis`` (Rodrigues)."""
-    x, y, z = axis
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+def rotation_vector(R):
+    """The rotation vector (angle * axis, rad) of the 3x3 rotation matrix R, for angles
+    below pi (at pi the axis is ambiguous and this returns a zero vector's direction)."""
+    s = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    sin_angle = np.sqrt(s @ s)
+    if sin_angle < 1e-15:
+        return np.zeros(3)
+    angle = np.arctan2(sin_angle, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0))
+    return (angle / sin_angle) * s
 
 
 def cross3(a, b):

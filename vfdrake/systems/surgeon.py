@@ -8,7 +8,7 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 
-from vfdrake.hand_motion import BandLimitedNoise, cross3
+from vfdrake.hand_motion import BandLimitedNoise, cross3, rotation_vector
 from vfdrake.scenario import HandConfig
 
 
@@ -68,6 +68,7 @@ class SimulatedSurgeon(LeafSystem):
         if p_BG.shape != (3,):
             raise ValueError(f"p_BG must be a 3-vector in m, got shape {p_BG.shape}")
         self._body_index = BodyIndex(int(body_index))
+        self._index = int(body_index)
         self._p_BG = p_BG
         self._motion = motion
         self._gains = _SpringDamperGains(self._config)
@@ -95,22 +96,18 @@ class SimulatedSurgeon(LeafSystem):
             prerequisites_of_calc={self.discrete_state_ticket(self._wrench_state)})
         self.DeclareStateOutputPort("F_H_W", self._wrench_state)
 
-    def grasp_pose(self, X_WB):
-        """Returns X_WG, the grasp frame (B's orientation, origin at G) for body pose X_WB."""
-        return RigidTransform(X_WB.rotation(), X_WB @ self._p_BG)
-
     def _update(self, context, discrete_state):
         t = context.get_time() - self._config.grasp_time
         if t < 0.0:
             return  # not holding the handle yet: the wrench stays zero
-        X_WB = self._poses.Eval(context)[int(self._body_index)]
-        V_WB = self._velocities.Eval(context)[int(self._body_index)]
-        X_WG = self.grasp_pose(X_WB)
+        X_WB = self._poses.Eval(context)[self._index]
+        V_WB = self._velocities.Eval(context)[self._index]
+        R_WB = X_WB.rotation().matrix()  # the grasp frame G has B's orientation
+        p_BG_W = R_WB @ self._p_BG
         w_WB = V_WB.rotational()
-        p_BG_W = X_WB.rotation() @ self._p_BG
         V_WG = np.concatenate([w_WB, V_WB.translational() + cross3(w_WB, p_BG_W)])
-        X_WH, V_WH = self._motion.pose_and_twist(t)
-        spring = self._gains.wrench(X_WH, V_WH, X_WG, V_WG)
+        R_WH, p_WH, V_WH = self._motion.pose_and_twist(t)
+        spring = self._gains.wrench(R_WH, p_WH, V_WH, R_WB, X_WB.translation() + p_BG_W, V_WG)
         lowpassed = context.get_discrete_state(self._spring_state).value()
         lowpassed = lowpassed + self._lag * (spring - lowpassed)
         discrete_state.set_value(self._spring_state, lowpassed)
@@ -133,9 +130,7 @@ class _SpringDamperGains:
         self._stiffness = np.array([config.rotational_stiffness] * 3 + [config.stiffness] * 3)
         self._damping = np.array([config.rotational_damping] * 3 + [config.damping] * 3)
 
-    def wrench(self, X_WH, V_WH, X_WG, V_WG):
-        R_GH_W = X_WH.rotation() @ X_WG.rotation().inverse()
-        angle_axis = R_GH_W.ToAngleAxis()
-        displacement = np.concatenate([angle_axis.angle() * angle_axis.axis(),
-                                       X_WH.translation() - X_WG.translation()])
+    def wrench(self, R_WH, p_WH, V_WH, R_WG, p_WG, V_WG):
+        """Rotations as 3x3 arrays, positions (3,), twists [w; v] (6,), all in W."""
+        displacement = np.concatenate([rotation_vector(R_WH @ R_WG.T), p_WH - p_WG])
         return self._stiffness * displacement + self._damping * (V_WH - V_WG)
