@@ -23,6 +23,8 @@ _EXPORTS = {
     "pose_error": "vfdrake.fixtures",
     "deviation_error": "vfdrake.fixtures",
     "AdmittanceParams": "vfdrake.params",
+    "DifferentialIKParams": "vfdrake.params",
+    "CompensationMode": "vfdrake.admittance",
     "AddCooperativeController": "vfdrake.controller",
     "AddPA10": "vfdrake.pa10",
     "PA10Model": "vfdrake.pa10",

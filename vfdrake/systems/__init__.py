@@ -15,6 +15,7 @@ _EXPORTS = {
     "AutonomousCompensator": "vfdrake.systems.autonomous_compensator",
     "HybridCompensator": "vfdrake.systems.hybrid_compensator",
     "DifferentialIK": "vfdrake.systems.diff_ik",
+    "TcpPose": "vfdrake.systems.tcp_pose",
     "FTSensor": "vfdrake.systems.ft_sensor",
     "FTPreprocessor": "vfdrake.systems.ft_preprocessing",
     "SimulatedSurgeon": "vfdrake.systems.surgeon",
