@@ -33,7 +33,7 @@ SCENARIO_DIR = pathlib.Path(__file__).resolve().parent.parent / "models" / "scen
 KD_VALUES = (0.0, 0.3, 0.6, 0.9, 1.0)
 QUICK_KD_VALUES = (0.0, 0.5, 0.9)
 COMPENSATIONS = ("none", "manual", "autonomous")
-QUICK_TIME_SCALE = {"kd_sweep": 0.4, "translational": 0.2, "rotational": 0.15}
+QUICK_TIME_SCALE = {"kd_sweep": 0.5, "translational": 0.2, "rotational": 0.15}
 
 PAPER_TABLE_I = {"none": (6.4582, 0.3044), "manual": (0.1006, 0.3492),
                  "autonomous": (0.1012, 0.0831)}

@@ -1,7 +1,7 @@
 """MakePA10Station(scenario): the simulated hands-on PA10 as one Diagram.
 
 Plant (discrete, 1538 Hz) + JointVelocityServo (1538 Hz) + FTSensor (mini45, 1538 Hz) +
-FTPreprocessor (200 Hz) + TargetSource + SimulatedSurgeon (hand, 500 Hz) + the cooperative
+FTPreprocessor (200 Hz) + TargetSource + SimulatedSurgeon (hand, 250 Hz) + the cooperative
 controller (200 Hz), wired as DESIGN's data flow. The hand's wrench acts on the tool handle
 through the plant's ``applied_spatial_force`` input, so the sensor measures it through the
 weld's reaction force and the servo feels it, as on the real robot.
@@ -75,6 +75,7 @@ class PA10Station(Diagram):
         self.q0 = SolveStartConfiguration(plant, model.C, self.X_WC0)
         plant.SetDefaultPositions(self.q0)
         self.plant, self.scene_graph, self.model = plant, scene_graph, model
+        self._kinematics_context = plant.CreateDefaultContext()
 
         self.servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo))
         builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("state"))
@@ -135,9 +136,8 @@ class PA10Station(Diagram):
 
     def X_WC(self, q):
         """The TCP pose in W at joint positions q (forward kinematics of the plant)."""
-        context = self.plant.CreateDefaultContext()
-        self.plant.SetPositions(context, q)
-        return self.model.C.CalcPoseInWorld(context)
+        self.plant.SetPositions(self._kinematics_context, q)
+        return self.model.C.CalcPoseInWorld(self._kinematics_context)
 
     def InitializeContext(self, root_context):
         """Starts the servo holding the arm's weight at q0 (so the arm does not sag at the
