@@ -7,7 +7,8 @@ import timeit
 
 import numpy as np
 
-from vfdrake.safety import BoxWall, PlaneWall, SafetyGovernor, SafetyParams
+from vfdrake.params import BoxWall, PlaneWall, SafetyParams
+from vfdrake.safety import SafetyGovernor
 
 PERIOD = 0.005
 

@@ -5,7 +5,8 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from ideal_kinematic_robot import Q_START, MakeTestArm
-from vfdrake.params import DifferentialIKParams
+from vfdrake.params import DifferentialIKParams, PlaneWall, SafetyParams
+from vfdrake.safety import ControllerFault
 from vfdrake.status import WrenchStatus
 from vfdrake.systems.diff_ik import DifferentialIK
 from vfdrake.systems.tcp_pose import TcpPose
@@ -105,9 +106,14 @@ def test_a_joint_at_its_limit_is_frozen_and_the_others_take_over():
     np.testing.assert_allclose(J @ v, V, atol=1e-6)  # the redundant arm still makes it
 
 
-def make_diff_ik(dof=6):
+# No acceleration limits to speak of: the command follows the twist at the first tick.
+NO_RAMP = SafetyParams(max_linear_acceleration=1e3, max_angular_acceleration=1e3,
+                       max_joint_acceleration=1e4)
+
+
+def make_diff_ik(dof=6, safety=NO_RAMP):
     plant, tcp = MakeTestArm(dof)
-    system = DifferentialIK(plant, DifferentialIKParams(), PERIOD)
+    system = DifferentialIK(plant, DifferentialIKParams(), PERIOD, safety)
     return system, system.CreateDefaultContext(), jacobian(plant, tcp, Q_START[dof])
 
 
@@ -135,10 +141,29 @@ def test_bad_status_stops_and_latches_until_rearmed():
     assert np.any(v) and fault == WrenchStatus.OK
 
 
-def test_non_finite_twist_latches_non_finite():
+def test_non_finite_twist_latches_non_finite_command():
     system, context, J = make_diff_ik()
     v, fault = tick(system, context, np.full(6, np.nan), J, Q_START[6])
-    assert not np.any(v) and fault == WrenchStatus.NON_FINITE
+    assert not np.any(v) and fault == ControllerFault.NON_FINITE_COMMAND
+
+
+def test_the_correction_input_is_capped_and_ramped():
+    system, context, J = make_diff_ik(safety=SafetyParams())
+    system.GetInputPort("V_WC_correction").FixValue(context, [0, 0, 0, 1.0, 0, 0])
+    v, fault = tick(system, context, np.array([0, 0, 0, 1.0, 0, 0]), J, Q_START[6])
+    rise = SafetyParams().correction_max_linear_acceleration * PERIOD
+    np.testing.assert_allclose(J @ v, [0, 0, 0, rise, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(system.GetOutputPort("V_WC_limited").Eval(context), J @ v,
+                               atol=1e-15)
+
+
+def test_walls_need_the_tcp_pose():
+    plant, tcp = MakeTestArm(6)
+    safety = SafetyParams(planes=[PlaneWall(point=[0, 0, 0], normal=[0, 0, -1])])
+    system = DifferentialIK(plant, DifferentialIKParams(), PERIOD, safety)
+    context = system.CreateDefaultContext()
+    with pytest.raises(ValueError, match="walls need the X_WC input connected"):
+        tick(system, context, np.zeros(6), jacobian(plant, tcp, Q_START[6]), Q_START[6])
 
 
 @pytest.mark.parametrize("dof", [6, 7])

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from vfdrake.safety import (BoxWall, ControllerFault, PlaneWall, SafetyGovernor, SafetyParams,
-                            WallSet,
-                            approach_speed_limit, cap_correction, latch_fault, limit_twist,
-                            status_fault, wrench_fault)
+from vfdrake.params import BoxWall, PlaneWall, SafetyParams
+from vfdrake.safety import (ControllerFault, SafetyGovernor, WallSet, approach_speed_limit,
+                            cap_correction, latch_fault, limit_twist, status_fault,
+                            wrench_fault)
 from vfdrake.status import WrenchStatus
 
 PERIOD = 0.005
@@ -38,11 +38,11 @@ def test_params_validation_names_the_field(kwargs, field):
 
 
 @pytest.mark.parametrize("make, message", [
-    (lambda: PlaneWall(point=[0, 0]), "PlaneWall.point must be a list of 3"),
-    (lambda: PlaneWall(normal=[0, 0, 0]), "PlaneWall.normal must be a non-zero"),
-    (lambda: BoxWall(lower=[0, 0, 1], upper=[1, 1, 1]), "BoxWall.upper must exceed"),
-    (lambda: BoxWall(keep="around"), "BoxWall.keep must be 'inside' or 'outside'"),
-    (lambda: BoxWall(lower=["a", 0, 0]), "BoxWall.lower must be a list of 3"),
+    (lambda: PlaneWall(point=[0, 0]), "PlaneWall.point: expected a list of 3"),
+    (lambda: PlaneWall(normal=[0, 0, 0]), "PlaneWall.normal: expected a non-zero"),
+    (lambda: BoxWall(lower=[0, 0, 1], upper=[1, 1, 1]), "BoxWall.upper: expected each"),
+    (lambda: BoxWall(keep="around"), "BoxWall.keep: expected 'inside' or 'outside'"),
+    (lambda: BoxWall(lower=["a", 0, 0]), "BoxWall.lower: expected a list of 3"),
 ])
 def test_wall_validation_names_the_field(make, message):
     with pytest.raises(ValueError, match=message):

@@ -6,8 +6,8 @@ import math
 import numpy as np
 from hypothesis import given, strategies as st
 
-from vfdrake.safety import (BoxWall, PlaneWall, SafetyParams, WallSet, cap_correction,
-                            joint_velocity_scale, limit_twist)
+from vfdrake.params import BoxWall, PlaneWall, SafetyParams
+from vfdrake.safety import WallSet, cap_correction, joint_velocity_scale, limit_twist
 
 PERIOD = 0.005
 PARAMS = SafetyParams()
@@ -150,8 +150,8 @@ def test_capped_autonomous_correction_never_increases_deviation(preferred, p_T, 
     """Ideal kinematic TCP (p integrates v), no force, linear fixture along `preferred`:
     the deviation |P_V (p_T - p)| never grows, whatever the gain and distance."""
     D = np.array(preferred).reshape(-1, 3).T
-    P_U = D @ np.linalg.solve(D.T @ D, D.T) if D.shape[1] and np.linalg.matrix_rank(D) == D.shape[1] \
-        else np.zeros((3, 3))
+    full_rank = D.shape[1] and np.linalg.matrix_rank(D) == D.shape[1]
+    P_U = D @ np.linalg.solve(D.T @ D, D.T) if full_rank else np.zeros((3, 3))
     P_V = np.eye(3) - P_U
     k_V = min(k_V, 1.0 / PERIOD)
     p, V_prev = np.zeros(3), np.zeros(6)

@@ -66,10 +66,18 @@ class AdmittanceLaw:
         """C_U (P_U x + C_V P_V x), the guidance law (eqs. 6-7), from x's parts in U and V."""
         return self._gain(self._c_U, R_WC, x_along_U + self._gain(self._c_V, R_WC, x_along_V))
 
+    def guidance(self, gamma, P_U, P_V, R_WC=None):
+        """Eqs. 6-7: the guided free twist ``A C_U (P_U + C_V P_V) gamma``."""
+        x = self._A * gamma
+        return self._guide(P_U @ x, P_V @ x, R_WC)
+
+    def correction(self, e_V, R_WC=None):
+        """The autonomous correction ``k_V e_V`` of eq. 18."""
+        return self._gain(self._k_V, R_WC, e_V)
+
     def autonomous(self, gamma, P_U, P_V, e_V, R_WC=None):
         """Eq. 18: guidance of the free twist ``A gamma`` plus ``k_V e_V`` (k_V = 0: eq. 6)."""
-        x = self._A * gamma
-        return self._guide(P_U @ x, P_V @ x, R_WC) + self._gain(self._k_V, R_WC, e_V)
+        return self.guidance(gamma, P_U, P_V, R_WC) + self.correction(e_V, R_WC)
 
     def manual(self, gamma, P_U, e_V, R_WC=None):
         """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected

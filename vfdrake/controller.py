@@ -57,20 +57,28 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
     TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
     is the controller's one event per tick (HybridCompensator adds a second, storing its
     mode); the other stages are direct-feedthrough outputs evaluated once during it.
+    DifferentialIK applies every safety rule (vfdrake.safety, configured by
+    ``params.safety``): faults latched with their reason, the autonomous correction capped,
+    Cartesian and joint speed/acceleration limits, virtual walls, joint-limit slow-down.
 
     Input ports:
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W.
       - ``X_WT`` (abstract RigidTransform): target pose in W (the fixture moves with it).
       - ``robot_state`` (nq + nv): the model plant's [q; v].
       - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
-        latches ``fault`` until re-armed. Unconnected means OK.
+        latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
+        checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
       - ``rearm`` (1): > 0.5 at a tick with status OK clears the latch (level-triggered: hold
         it only to re-arm); may stay unconnected.
     Output ports:
       - ``v_command`` (nv): joint velocities, rad/s, changing only at controller ticks.
       - ``V_WC_command`` (6): compensator's twist of C in W [rad/s; m/s] (before limits).
+      - ``V_WC_limited`` (6): the twist the joint command makes, after every limit
+        (J_WC v_command) [rad/s; m/s].
       - ``e`` (6), ``e_V`` (6): pose and deviation errors in W [rad; m].
-      - ``fault`` (1): latched WrenchStatus code (0 = armed).
+      - ``fault`` (1): latched reason, a vfdrake.safety.ControllerFault code (0 = armed;
+        1-4 are the WrenchStatus codes; 5 target, 6 robot state, 7 unknown status code,
+        8 non-finite command).
       - ``X_WC`` (abstract RigidTransform): the model's TCP pose.
 
     Args:
@@ -96,7 +104,8 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
     projector = inner.AddNamedSystem("vf_projector", VFProjector(fixture))
     compensator = inner.AddNamedSystem(
         f"{compensation}_compensator", _make_compensator(compensation, params, period))
-    diff_ik = inner.AddNamedSystem("diff_ik", DifferentialIK(plant, params.diff_ik, period))
+    diff_ik = inner.AddNamedSystem(
+        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety))
 
     X_WC = tcp.GetOutputPort("X_WC")
     inner.Connect(X_WC, projector.GetInputPort("X_WC"))
@@ -105,9 +114,14 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
         inner.Connect(projector.GetOutputPort(port), compensator.GetInputPort(port))
     inner.Connect(compensator.GetOutputPort("V_WC_command"),
                   diff_ik.GetInputPort("V_WC_desired"))
+    inner.Connect(compensator.GetOutputPort("V_WC_correction"),
+                  diff_ik.GetInputPort("V_WC_correction"))
     inner.Connect(tcp.GetOutputPort("J_WC"), diff_ik.GetInputPort("J_WC"))
+    inner.Connect(X_WC, diff_ik.GetInputPort("X_WC"))
+    inner.Connect(projector.GetOutputPort("e"), diff_ik.GetInputPort("e"))
 
     inner.ExportInput(compensator.GetInputPort("wrench"), "wrench")
+    inner.ConnectInput("wrench", diff_ik.GetInputPort("wrench"))
     inner.ExportInput(projector.GetInputPort("X_WT"), "X_WT")
     inner.ExportInput(tcp.GetInputPort("robot_state"), "robot_state")
     inner.ConnectInput("robot_state", diff_ik.GetInputPort("robot_state"))
@@ -119,6 +133,7 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
     inner.ExportOutput(projector.GetOutputPort("e_V"), "e_V")
     inner.ExportOutput(diff_ik.GetOutputPort("fault"), "fault")
     inner.ExportOutput(X_WC, "X_WC")
+    inner.ExportOutput(diff_ik.GetOutputPort("V_WC_limited"), "V_WC_limited")
     diagram = inner.Build()
     diagram.set_name(name)
     return builder.AddSystem(diagram)

@@ -67,6 +67,147 @@ class DifferentialIKParams:
                  "a number in (0, 1]", self.velocity_limit_scale)
 
 
+def _require_vector3(owner, name, value):
+    """``value`` as a finite 3-vector, or ValueError naming ``owner.name``."""
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    _require(array is not None and array.shape == (3,) and np.all(np.isfinite(array)),
+             f"{owner}.{name}", "a list of 3 finite numbers [x, y, z] (m)", value)
+    return array
+
+
+@dataclasses.dataclass
+class PlaneWall:
+    """A plane in W that the TCP may not cross.
+
+    Args:
+        point: a point on the plane, in W (m), ``[x, y, z]``.
+        normal: the plane's normal in W, pointing into the forbidden side (any non-zero
+            length; it is normalised).
+    """
+
+    point: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    normal: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, -1.0])
+
+    def __post_init__(self):
+        _require_vector3("PlaneWall", "point", self.point)
+        normal = _require_vector3("PlaneWall", "normal", self.normal)
+        _require(np.linalg.norm(normal) > 1e-9, "PlaneWall.normal", "a non-zero 3-vector",
+                 self.normal)
+
+
+@dataclasses.dataclass
+class BoxWall:
+    """An axis-aligned box in W: the TCP stays inside it (a workspace) or outside it (an
+    obstacle).
+
+    Args:
+        lower: the box's minimum corner in W (m), ``[x, y, z]``.
+        upper: the box's maximum corner in W (m), each component > lower's.
+        keep: ``"inside"`` (the TCP may not leave the box) or ``"outside"`` (the TCP may
+            not enter it).
+    """
+
+    lower: list[float] = dataclasses.field(default_factory=lambda: [-1.0, -1.0, -1.0])
+    upper: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
+    keep: str = "inside"
+
+    def __post_init__(self):
+        lower = _require_vector3("BoxWall", "lower", self.lower)
+        upper = _require_vector3("BoxWall", "upper", self.upper)
+        _require(np.all(upper > lower), "BoxWall.upper",
+                 f"each component above BoxWall.lower={self.lower!r}", self.upper)
+        _require(self.keep in ("inside", "outside"), "BoxWall.keep", "'inside' or 'outside'",
+                 self.keep)
+
+
+@dataclasses.dataclass
+class SafetyParams:
+    """Limits, walls and fault thresholds of the cooperative controller (SI units).
+
+    Args:
+        max_linear_speed: cap on the TCP's speed (m/s); 0.25 m/s is the reduced speed of
+            ISO 10218-1 for hand guiding.
+        max_angular_speed: cap on the TCP's angular speed (rad/s) (est).
+        max_linear_acceleration: cap on the commanded TCP acceleration (m/s^2) (est).
+        max_angular_acceleration: cap on the commanded angular acceleration (rad/s^2) (est).
+        correction_max_linear_speed: cap on the speed of the autonomous correction
+            ``k_V e_V`` (m/s) (est).
+        correction_max_angular_speed: cap on its angular speed (rad/s) (est).
+        correction_max_linear_acceleration: how fast the correction's speed may rise
+            (m/s^2) (est).
+        correction_max_angular_acceleration: how fast its angular speed may rise
+            (rad/s^2) (est).
+        wall_slow_zone: distance from a wall (m) within which the speed toward it falls
+            linearly to zero at the wall; at least ``max_linear_speed**2 /
+            max_linear_acceleration`` so that braking stays within the acceleration cap.
+        planes: the plane walls.
+        boxes: the box walls.
+        joint_limit_time_constant: a joint approaches a position limit at most at
+            ``distance / joint_limit_time_constant`` (s); at least the controller period.
+        max_joint_acceleration: cap on any joint's commanded acceleration (rad/s^2 or
+            m/s^2) (est: the PA10 wrist's 2 pi rad/s in 0.3 s).
+        max_force: wrench force magnitude (N) above which the sensor counts as saturated;
+            145 N is the mini45 SI-145-5 Fx/Fy range (ATI).
+        max_torque: wrench torque magnitude (N*m) counted as saturated; 5 N*m is the
+            SI-145-5 torque range (ATI).
+        max_force_rate: fastest plausible change of the hand's force (N/s); a faster change
+            between ticks is an implausible jump (est: 50 N peaks at 5 Hz is ~1600 N/s).
+        max_torque_rate: fastest plausible change of the hand's torque (N*m/s) (est).
+        stale_cycles: a wrench bit-for-bit identical for more than this many controller
+            ticks is stale; 0 disables this check (then only the F/T chain's ``status``
+            reports staleness: a noiseless simulated sensor repeats values legitimately).
+    """
+
+    max_linear_speed: float = 0.25
+    max_angular_speed: float = 1.0
+    max_linear_acceleration: float = 2.5
+    max_angular_acceleration: float = 10.0
+    correction_max_linear_speed: float = 0.02
+    correction_max_angular_speed: float = 0.1
+    correction_max_linear_acceleration: float = 0.1
+    correction_max_angular_acceleration: float = 0.5
+    wall_slow_zone: float = 0.03
+    planes: list[PlaneWall] = dataclasses.field(default_factory=list)
+    boxes: list[BoxWall] = dataclasses.field(default_factory=list)
+    joint_limit_time_constant: float = 0.1
+    max_joint_acceleration: float = 20.0
+    max_force: float = 145.0
+    max_torque: float = 5.0
+    max_force_rate: float = 5000.0
+    max_torque_rate: float = 250.0
+    stale_cycles: int = 0
+
+    def __post_init__(self):
+        owner = "SafetyParams"
+        for field in dataclasses.fields(self):
+            if field.type is float:
+                _require_positive(owner, field.name, getattr(self, field.name))
+        _require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 0,
+                 f"{owner}.stale_cycles", "an integer >= 0 (0 disables)", self.stale_cycles)
+        braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
+        _require(self.wall_slow_zone >= braking_distance, f"{owner}.wall_slow_zone",
+                 f"at least max_linear_speed**2 / max_linear_acceleration = "
+                 f"{braking_distance:.4g} m", self.wall_slow_zone)
+        for name, kind in (("planes", PlaneWall), ("boxes", BoxWall)):
+            walls = getattr(self, name)
+            _require(isinstance(walls, list) and all(isinstance(w, kind) for w in walls),
+                     f"{owner}.{name}", f"a list of {kind.__name__}", walls)
+
+    def check_period(self, period):
+        """Raises ValueError unless the limits are consistent with the controller period (s)."""
+        _require_positive("controller", "period", period)
+        _require(self.wall_slow_zone >= self.max_linear_speed * period,
+                 "SafetyParams.wall_slow_zone",
+                 f"at least max_linear_speed * period = {self.max_linear_speed * period:.4g} m",
+                 self.wall_slow_zone)
+        _require(self.joint_limit_time_constant >= period,
+                 "SafetyParams.joint_limit_time_constant",
+                 f"at least the controller period {period} s", self.joint_limit_time_constant)
+
+
 @dataclasses.dataclass
 class AdmittanceParams:
     """Gains of the virtual-fixture admittance law ``V = A C_U (P_U + C_V P_V) gamma + k_V e_V``.
@@ -92,6 +233,8 @@ class AdmittanceParams:
         hybrid_autonomous_below: ... and back to autonomous when it falls below this; must
             be smaller (the gap is the hysteresis that stops chattering).
         diff_ik: DifferentialIKParams.
+        safety: SafetyParams: limits, walls, caps on the autonomous correction and fault
+            thresholds (vfdrake.safety).
 
     Manual compensation's unit weighting. Eq. 15, ``D_e = (1 - k_d) P_U gamma + k_d |gamma|
     e_V``, adds a wrench (N*m; N) to an error (rad; m), and the projection P_Ue it builds is
@@ -122,6 +265,7 @@ class AdmittanceParams:
     hybrid_manual_above: float = 1.0
     hybrid_autonomous_below: float = 0.5
     diff_ik: DifferentialIKParams = dataclasses.field(default_factory=DifferentialIKParams)
+    safety: SafetyParams = dataclasses.field(default_factory=SafetyParams)
 
     def __post_init__(self):
         owner = "AdmittanceParams"
@@ -138,6 +282,8 @@ class AdmittanceParams:
                  self.hybrid_autonomous_below)
         _require(isinstance(self.diff_ik, DifferentialIKParams), f"{owner}.diff_ik",
                  "a DifferentialIKParams", self.diff_ik)
+        _require(isinstance(self.safety, SafetyParams), f"{owner}.safety", "a SafetyParams",
+                 self.safety)
 
     def admittance(self):
         """A as a 6-vector (rotation first): rad/s per N*m, then m/s per N."""

@@ -21,18 +21,18 @@ The rules, in the order the controller applies them each tick:
    a TCP moving with the limited velocity never crosses a wall (:class:`WallSet`).
    Walls win over the acceleration limit; with ``wall_slow_zone >= v_max**2 / a_max``
    (validated) the braking a straight approach needs stays within the limit.
-5. Joint limits: the joint acceleration is capped, and the joint velocity is scaled as a whole (direction preserving, so the
-   TCP stays on its commanded direction) so that no joint exceeds its velocity limit and
-   no joint approaches a position limit faster than ``distance / time_constant``
-   (:func:`joint_velocity_scale`).
+5. Joint limits: each joint's acceleration is capped; the joint velocity is scaled as a
+   whole (direction preserving, so the TCP stays on its commanded direction) so that no
+   joint exceeds its velocity limit and none approaches a position limit faster than
+   ``distance / time_constant`` (:func:`joint_velocity_scale`).
 """
 
-import dataclasses
 import enum
 import math
 
 import numpy as np
 
+from vfdrake.params import SafetyParams
 from vfdrake.status import WrenchStatus
 
 
@@ -48,155 +48,6 @@ class ControllerFault(enum.IntEnum):
     NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
     UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
     NON_FINITE_COMMAND = 8  # the computed command was not finite (a bug guard)
-
-
-def _check_positive(owner, name, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{owner}.{name} must be a finite number > 0 (SI units), got {value!r}")
-
-
-def _check_vector3(owner, name, value):
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        array = None
-    if array is None or array.shape != (3,) or not np.all(np.isfinite(array)):
-        raise ValueError(f"{owner}.{name} must be a list of 3 finite numbers [x, y, z] in m, "
-                         f"got {value!r}")
-    return array
-
-
-@dataclasses.dataclass
-class PlaneWall:
-    """A plane in W that the TCP may not cross.
-
-    Args:
-        point: a point on the plane, in W (m), ``[x, y, z]``.
-        normal: the plane's normal in W, pointing into the forbidden side (any non-zero
-            length; it is normalised).
-    """
-
-    point: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    normal: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, -1.0])
-
-    def __post_init__(self):
-        _check_vector3("PlaneWall", "point", self.point)
-        normal = _check_vector3("PlaneWall", "normal", self.normal)
-        if not np.linalg.norm(normal) > 1e-9:
-            raise ValueError(f"PlaneWall.normal must be a non-zero 3-vector, got {self.normal!r}")
-
-
-@dataclasses.dataclass
-class BoxWall:
-    """An axis-aligned box in W: the TCP stays inside it (a workspace) or outside it (an
-    obstacle).
-
-    Args:
-        lower: the box's minimum corner in W (m), ``[x, y, z]``.
-        upper: the box's maximum corner in W (m), each component > lower's.
-        keep: ``"inside"`` (the TCP may not leave the box) or ``"outside"`` (the TCP may
-            not enter it).
-    """
-
-    lower: list[float] = dataclasses.field(default_factory=lambda: [-1.0, -1.0, -1.0])
-    upper: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
-    keep: str = "inside"
-
-    def __post_init__(self):
-        lower = _check_vector3("BoxWall", "lower", self.lower)
-        upper = _check_vector3("BoxWall", "upper", self.upper)
-        if not np.all(upper > lower):
-            raise ValueError(f"BoxWall.upper must exceed BoxWall.lower in every component, "
-                             f"got lower={self.lower!r}, upper={self.upper!r}")
-        if self.keep not in ("inside", "outside"):
-            raise ValueError(f"BoxWall.keep must be 'inside' or 'outside', got {self.keep!r}")
-
-
-@dataclasses.dataclass
-class SafetyParams:
-    """Limits, walls and fault thresholds of the cooperative controller (SI units).
-
-    Args:
-        max_linear_speed: cap on the TCP's speed (m/s); 0.25 m/s is the reduced speed of
-            ISO 10218-1 for hand guiding.
-        max_angular_speed: cap on the TCP's angular speed (rad/s) (est).
-        max_linear_acceleration: cap on the commanded TCP acceleration (m/s^2) (est).
-        max_angular_acceleration: cap on the commanded angular acceleration (rad/s^2) (est).
-        correction_max_linear_speed: cap on the speed of the autonomous correction
-            ``k_V e_V`` (m/s) (est).
-        correction_max_angular_speed: cap on its angular speed (rad/s) (est).
-        correction_max_linear_acceleration: how fast the correction's speed may rise
-            (m/s^2) (est).
-        correction_max_angular_acceleration: how fast its angular speed may rise
-            (rad/s^2) (est).
-        wall_slow_zone: distance from a wall (m) within which the speed toward it falls
-            linearly to zero at the wall; at least ``max_linear_speed**2 /
-            max_linear_acceleration`` so that braking stays within the acceleration cap.
-        planes: the plane walls.
-        boxes: the box walls.
-        joint_limit_time_constant: a joint approaches a position limit at most at
-            ``distance / joint_limit_time_constant`` (s); at least the controller period.
-        max_joint_acceleration: cap on any joint's commanded acceleration (rad/s^2 or
-            m/s^2) (est: the PA10 wrist's 2 pi rad/s in 0.3 s).
-        max_force: wrench force magnitude (N) above which the sensor counts as saturated;
-            145 N is the mini45 SI-145-5 Fx/Fy range (ATI).
-        max_torque: wrench torque magnitude (N*m) counted as saturated; 5 N*m is the
-            SI-145-5 torque range (ATI).
-        max_force_rate: fastest plausible change of the hand's force (N/s); a faster change
-            between ticks is an implausible jump (est: 50 N peaks at 5 Hz is ~1600 N/s).
-        max_torque_rate: fastest plausible change of the hand's torque (N*m/s) (est).
-        stale_cycles: a wrench bit-for-bit identical for more than this many controller
-            ticks is stale; 0 disables this check (then only the F/T chain's ``status``
-            reports staleness: a noiseless simulated sensor repeats values legitimately).
-    """
-
-    max_linear_speed: float = 0.25
-    max_angular_speed: float = 1.0
-    max_linear_acceleration: float = 2.5
-    max_angular_acceleration: float = 10.0
-    correction_max_linear_speed: float = 0.02
-    correction_max_angular_speed: float = 0.1
-    correction_max_linear_acceleration: float = 0.1
-    correction_max_angular_acceleration: float = 0.5
-    wall_slow_zone: float = 0.03
-    planes: list[PlaneWall] = dataclasses.field(default_factory=list)
-    boxes: list[BoxWall] = dataclasses.field(default_factory=list)
-    joint_limit_time_constant: float = 0.1
-    max_joint_acceleration: float = 20.0
-    max_force: float = 145.0
-    max_torque: float = 5.0
-    max_force_rate: float = 5000.0
-    max_torque_rate: float = 250.0
-    stale_cycles: int = 0
-
-    def __post_init__(self):
-        for field in dataclasses.fields(self):
-            if field.type is float or field.type == "float":
-                _check_positive("SafetyParams", field.name, getattr(self, field.name))
-        if not (isinstance(self.stale_cycles, int) and self.stale_cycles >= 0):
-            raise ValueError(f"SafetyParams.stale_cycles must be an integer >= 0 (0 disables), "
-                             f"got {self.stale_cycles!r}")
-        braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
-        if self.wall_slow_zone < braking_distance:
-            raise ValueError(
-                f"SafetyParams.wall_slow_zone must be at least max_linear_speed**2 / "
-                f"max_linear_acceleration = {braking_distance:.4g} m, got {self.wall_slow_zone!r}")
-        for name in ("planes", "boxes"):
-            expected = PlaneWall if name == "planes" else BoxWall
-            walls = getattr(self, name)
-            if not (isinstance(walls, list) and all(isinstance(w, expected) for w in walls)):
-                raise ValueError(f"SafetyParams.{name} must be a list of {expected.__name__}, "
-                                 f"got {walls!r}")
-
-    def check_period(self, period):
-        """Raises ValueError unless the limits are consistent with the controller period (s)."""
-        _check_positive("controller", "period", period)
-        if self.wall_slow_zone < self.max_linear_speed * period:
-            raise ValueError(f"SafetyParams.wall_slow_zone must be at least max_linear_speed * "
-                             f"period = {self.max_linear_speed * period:.4g} m")
-        if self.joint_limit_time_constant < period:
-            raise ValueError(f"SafetyParams.joint_limit_time_constant must be at least the "
-                             f"controller period {period} s, got {self.joint_limit_time_constant}")
 
 
 # The per-tick math below works on lists of Python floats: for 3- and 6-vectors that is

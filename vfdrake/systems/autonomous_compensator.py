@@ -16,15 +16,18 @@ class AutonomousCompensator(CompensatorBase):
     - X_WC
     output_ports:
     - V_WC_command
+    - V_WC_correction
     @endsystem
 
     Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
     row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component
-    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W). Direct feedthrough, stateless.
+    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W), ``V_WC_correction`` (6, its
+    k_V e_V part). Direct feedthrough, stateless.
 
     Args:
         params: AdmittanceParams (None: the defaults). For "none" pass k_V = 0.
     """
 
-    def _twist(self, context, gamma, P_U, P_V, e_V, R_WC):
-        return self._law.autonomous(gamma, P_U, P_V, e_V, R_WC)
+    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
+        correction = self._law.correction(e_V, R_WC)
+        return self._law.guidance(gamma, P_U, P_V, R_WC) + correction, correction

@@ -1,11 +1,15 @@
 """CompensatorBase: the ports and input handling every compensator system shares."""
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from vfdrake.admittance import AdmittanceLaw
 from vfdrake.params import AdmittanceParams
+
+NO_CORRECTION = np.zeros(6)
+"""V_WC_correction when the robot does not move on its own (manual compensation)."""
 
 
 class CompensatorBase(LeafSystem):
@@ -18,8 +22,12 @@ class CompensatorBase(LeafSystem):
       - ``X_WC`` (abstract RigidTransform): TCP pose; read only when a gain is given per
         component (eq. 7, components in the TCP frame), may stay unconnected otherwise.
       - ``V_WC_command`` (6): commanded twist of C in W, [w (rad/s); v (m/s)].
+      - ``V_WC_correction`` (6): the part of V_WC_command that the robot makes on its own,
+        the autonomous correction k_V e_V [rad/s; m/s] (zero for manual compensation), so
+        that DifferentialIK can cap it (vfdrake.safety.cap_correction).
 
-    Subclasses implement ``_twist(context, gamma, P_U, P_V, e_V, R_WC)``.
+    Subclasses implement ``_twists(context, gamma, P_U, P_V, e_V, R_WC)`` returning
+    ``(V_WC_command, V_WC_correction)``; both outputs share one computation per context.
 
     Args:
         params: AdmittanceParams (None: the defaults).
@@ -33,7 +41,12 @@ class CompensatorBase(LeafSystem):
         self._P_V = self.DeclareVectorInputPort("P_V", 36)
         self._e_V = self.DeclareVectorInputPort("e_V", 6)
         self._X_WC = self.DeclareAbstractInputPort("X_WC", AbstractValue.Make(RigidTransform()))
-        self.DeclareVectorOutputPort("V_WC_command", 6, self._calc_twist)
+        self._results = self.DeclareCacheEntry(
+            "V_WC_command, V_WC_correction",
+            ValueProducer(allocate=AbstractValue.Make(np.zeros(12)).Clone,
+                          calc=self._calc_twists))
+        for name, part in (("V_WC_command", slice(0, 6)), ("V_WC_correction", slice(6, 12))):
+            self.DeclareVectorOutputPort(name, 6, self._output(part), {self._results.ticket()})
 
     def _rotation_if_needed(self, context):
         if not self._law.needs_tcp_rotation:
@@ -49,8 +62,13 @@ class CompensatorBase(LeafSystem):
                 self._P_V.Eval(context).reshape(6, 6), self._e_V.Eval(context),
                 self._rotation_if_needed(context))
 
-    def _calc_twist(self, context, output):
-        output.SetFromVector(self._twist(context, *self._inputs(context)))
+    def _calc_twists(self, context, abstract_value):
+        abstract_value.set_value(np.concatenate(self._twists(context, *self._inputs(context))))
 
-    def _twist(self, context, gamma, P_U, P_V, e_V, R_WC):
+    def _output(self, part):
+        def calc(context, output):
+            output.SetFromVector(self._results.Eval(context)[part])
+        return calc
+
+    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
         raise NotImplementedError

@@ -3,7 +3,7 @@
 import numpy as np
 
 from vfdrake.admittance import MANUAL
-from vfdrake.systems.compensator_base import CompensatorBase
+from vfdrake.systems.compensator_base import NO_CORRECTION, CompensatorBase
 
 
 class HybridCompensator(CompensatorBase):
@@ -27,12 +27,14 @@ class HybridCompensator(CompensatorBase):
     - X_WC
     output_ports:
     - V_WC_command
+    - V_WC_correction
     - mode
     @endsystem
 
     Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
     row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component
-    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W); plus ``mode`` (1, the stored
+    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W), ``V_WC_correction`` (6, its
+    k_V e_V part, zero in manual mode); plus ``mode`` (1, the stored
     CompensationMode: 0 autonomous, 1 manual).
 
     Args:
@@ -56,7 +58,8 @@ class HybridCompensator(CompensatorBase):
         discrete_state.get_mutable_vector(self._mode).SetAtIndex(
             0, float(self._current_mode(context)))
 
-    def _twist(self, context, gamma, P_U, P_V, e_V, R_WC):
+    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
         if self._current_mode(context) == MANUAL:
-            return self._law.manual(gamma, P_U, e_V, R_WC)
-        return self._law.autonomous(gamma, P_U, P_V, e_V, R_WC)
+            return self._law.manual(gamma, P_U, e_V, R_WC), NO_CORRECTION
+        correction = self._law.correction(e_V, R_WC)
+        return self._law.guidance(gamma, P_U, P_V, R_WC) + correction, correction

@@ -1,6 +1,6 @@
 """ManualCompensator: the push redirected toward the fixture (eqs. 15-17, after Bettini)."""
 
-from vfdrake.systems.compensator_base import CompensatorBase
+from vfdrake.systems.compensator_base import NO_CORRECTION, CompensatorBase
 
 
 class ManualCompensator(CompensatorBase):
@@ -21,15 +21,17 @@ class ManualCompensator(CompensatorBase):
     - X_WC
     output_ports:
     - V_WC_command
+    - V_WC_correction
     @endsystem
 
     Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
     row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component
-    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W). Direct feedthrough, stateless.
+    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W), ``V_WC_correction`` (6, always
+    zero: nothing moves unless pushed). Direct feedthrough, stateless.
 
     Args:
         params: AdmittanceParams (None: the defaults).
     """
 
-    def _twist(self, context, gamma, P_U, P_V, e_V, R_WC):
-        return self._law.manual(gamma, P_U, e_V, R_WC)
+    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
+        return self._law.manual(gamma, P_U, e_V, R_WC), NO_CORRECTION

@@ -6,6 +6,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+_NAN_POSE = RigidTransform(np.full((3, 4), np.nan))
+
 
 class TcpPose(LeafSystem):
     """The TCP pose and its spatial-velocity Jacobian from the robot state.
@@ -26,7 +28,9 @@ class TcpPose(LeafSystem):
         (rad/s and m/s per unit joint velocity).
 
     The system owns a context of the model plant; both outputs come from one cached
-    kinematics evaluation per change of robot_state.
+    kinematics evaluation per change of robot_state. A non-finite q gives an all-NaN pose
+    and Jacobian (the controller then latches NON_FINITE_STATE) instead of the process
+    abort MultibodyPlant.SetPositions would cause.
 
     Args:
         plant: a finalized MultibodyPlant, the controller's model of the arm.
@@ -41,6 +45,7 @@ class TcpPose(LeafSystem):
         self._world = plant.world_frame()
         self._origin = np.zeros(3)
         self._nq = plant.num_positions()
+        self._nv = plant.num_velocities()
         self._state = self.DeclareVectorInputPort(
             "robot_state", self._nq + plant.num_velocities())
         self._kinematics = self.DeclareCacheEntry(
@@ -57,7 +62,11 @@ class TcpPose(LeafSystem):
             {self._kinematics.ticket()})
 
     def _calc_kinematics(self, context, abstract_value):
-        self._plant.SetPositions(self._plant_context, self._state.Eval(context)[:self._nq])
+        q = self._state.Eval(context)[:self._nq]
+        if not np.isfinite(q).all():  # MultibodyPlant would abort the process
+            abstract_value.set_value((_NAN_POSE, np.full(6 * self._nv, np.nan)))
+            return
+        self._plant.SetPositions(self._plant_context, q)
         J_WC = self._plant.CalcJacobianSpatialVelocity(
             self._plant_context, JacobianWrtVariable.kV, self._frame, self._origin, self._world,
             self._world)

@@ -1,0 +1,241 @@
+"""Fault injection in a running simulation of the controller on an ideal kinematic robot
+(q integrates v_command exactly): each fault stops the robot at the first controller tick
+after it appears and keeps it stopped, with its reason, until re-armed.
+
+The station-level versions (PA10 plant, servo, F/T chain, surgeon) are in
+tests/test_station_safety.py.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm
+from vfdrake.controller import AddCooperativeController
+from vfdrake.fixtures import VirtualFixture
+from vfdrake.params import AdmittanceParams, PlaneWall, SafetyParams
+from vfdrake.safety import ControllerFault
+from vfdrake.status import WrenchStatus
+
+PERIOD = 0.005
+PUSH = np.array([0, 0, 0, 0, 10.0, 0])  # 10 N along the fixture's y
+ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])
+
+
+class FaultRig:
+    """Test arm + ideal robot + controller, every controller input fixed by the test."""
+
+    def __init__(self, compensation="autonomous", fixture=ALONG_Y, params=None,
+                 target_offset=RigidTransform(), dof=6):
+        self.plant, tcp = MakeTestArm(dof)
+        builder = DiagramBuilder()
+        self.robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
+        self.controller = AddCooperativeController(builder, self.plant, tcp, fixture,
+                                                   compensation, params)
+        builder.Connect(self.robot.get_output_port(), self.controller.GetInputPort("robot_state"))
+        builder.Connect(self.controller.GetOutputPort("v_command"), self.robot.get_input_port())
+        for name in ("wrench", "X_WT", "status", "rearm"):
+            builder.ExportInput(self.controller.GetInputPort(name), name)
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        self.context = self.simulator.get_mutable_context()
+        plant_context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(plant_context, Q_START[dof])
+        X_WC0 = tcp.CalcPoseInWorld(plant_context)
+        self.X_WT = RigidTransform(target_offset.rotation().multiply(X_WC0.rotation()),
+                                   X_WC0.translation() + target_offset.translation())
+        self.set("X_WT", self.X_WT)
+        self.set("wrench", np.zeros(6))
+        self.set("status", [float(WrenchStatus.OK)])
+        self.set("rearm", [0.0])
+
+    def set(self, name, value):
+        self.diagram.GetInputPort(name).FixValue(self.context, value)
+
+    def advance(self, seconds):
+        self.simulator.AdvanceTo(self.context.get_time() + seconds)
+
+    def to_next_tick(self):
+        """Advances just past the next controller tick (ticks at multiples of PERIOD)."""
+        next_tick = (np.floor(self.context.get_time() / PERIOD + 1e-9) + 1) * PERIOD
+        self.simulator.AdvanceTo(next_tick + 1e-4)
+
+    def output(self, name):
+        return self.controller.GetOutputPort(name).Eval(
+            self.controller.GetMyContextFromRoot(self.context))
+
+    def q(self):
+        return self.context.get_discrete_state(0).get_value().copy()
+
+
+def moving_rig(params=None):
+    rig = FaultRig(params=params)
+    rig.set("wrench", PUSH)
+    rig.advance(0.2 + 0.0023)  # moving, and between two ticks
+    assert np.abs(rig.output("v_command")).max() > 1e-3
+    return rig
+
+
+def assert_stops_and_stays_stopped(rig, expected, restore):
+    """After the fault was injected between ticks: zero at the next tick; still zero with
+    good inputs restored; moving again only after a re-arm."""
+    rig.to_next_tick()
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == expected
+    restore()
+    q_stopped = rig.q()
+    rig.advance(0.3)
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    np.testing.assert_array_equal(rig.q(), q_stopped)
+    assert rig.output("fault")[0] == expected
+    rig.set("rearm", [1.0])
+    rig.to_next_tick()
+    rig.set("rearm", [0.0])
+    rig.advance(0.1)
+    assert rig.output("fault")[0] == ControllerFault.OK
+    assert np.abs(rig.output("v_command")).max() > 1e-4
+
+
+def restore_all(rig):
+    def restore():
+        rig.set("wrench", PUSH)
+        rig.set("status", [float(WrenchStatus.OK)])
+        rig.set("X_WT", rig.X_WT)
+    return restore
+
+
+@pytest.mark.parametrize("code", [WrenchStatus.SATURATED, WrenchStatus.NON_FINITE,
+                                  WrenchStatus.STALE, WrenchStatus.IMPLAUSIBLE_JUMP])
+def test_ft_chain_status_fault_stops_within_one_tick_and_latches(code):
+    rig = moving_rig()
+    rig.set("status", [float(code)])
+    assert_stops_and_stays_stopped(rig, int(code), restore_all(rig))
+
+
+@pytest.mark.parametrize("status", [9.0, np.nan, 0.5])
+def test_unknown_status_code_stops(status):
+    rig = moving_rig()
+    rig.set("status", [status])
+    assert_stops_and_stays_stopped(rig, ControllerFault.UNKNOWN_STATUS, restore_all(rig))
+
+
+@pytest.mark.parametrize("wrench, expected", [
+    (np.r_[0, 0, 0, 0, np.nan, 0], ControllerFault.NON_FINITE),
+    (np.r_[np.inf, 0, 0, 0, 10.0, 0], ControllerFault.NON_FINITE),
+    (np.r_[0, 0, 0, 0, 150.0, 0], ControllerFault.SATURATED),  # beyond the mini45's 145 N
+    (np.r_[0, 0, 0, 0, 40.0, 0], ControllerFault.IMPLAUSIBLE_JUMP),  # +30 N in one tick
+])
+def test_bad_wrench_stops_within_one_tick_and_latches(wrench, expected):
+    rig = moving_rig()
+    rig.set("wrench", wrench)
+    assert_stops_and_stays_stopped(rig, expected, restore_all(rig))
+
+
+def test_frozen_wrench_is_stale_after_the_configured_cycles():
+    rig = FaultRig(params=AdmittanceParams(safety=SafetyParams(stale_cycles=3)))
+    for tick in range(40):  # a live sensor: the reading changes every tick
+        rig.set("wrench", PUSH + 0.01 * np.sin(tick))
+        rig.to_next_tick()
+    assert rig.output("fault")[0] == ControllerFault.OK
+    assert np.abs(rig.output("v_command")).max() > 1e-3
+    for _ in range(3):  # then the same bits for ever: a frozen sensor
+        rig.to_next_tick()
+        assert rig.output("fault")[0] == ControllerFault.OK
+    rig.to_next_tick()  # the 4th repeat
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == ControllerFault.STALE
+
+
+def test_non_finite_target_stops_within_one_tick_and_latches():
+    rig = moving_rig()
+    rig.set("X_WT", RigidTransform(np.array([0.3, np.nan, 0.5])))
+    assert_stops_and_stays_stopped(rig, ControllerFault.NON_FINITE_TARGET, restore_all(rig))
+
+
+def test_non_finite_robot_state_stops_and_latches_without_crashing():
+    rig = moving_rig()
+    q = rig.q()
+    rig.context.get_mutable_discrete_state(0).SetFromVector(np.r_[q[:-1], np.nan])
+    rig.to_next_tick()
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == ControllerFault.NON_FINITE_STATE
+    assert np.isnan(rig.output("e")).all()  # the errors say "unknown", not a crash
+    rig.advance(0.2)
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+
+
+def test_far_target_autonomous_correction_never_exceeds_the_caps():
+    """The paper's Discussion: a target defined by mistake 30 cm and 0.5 rad away, with
+    autonomous compensation on. The robot creeps toward it within the caps, no jump."""
+    safety = SafetyParams()
+    rig = FaultRig(target_offset=RigidTransform(RollPitchYaw(0.5, 0, 0), [0.3, 0, 0]),
+                   fixture=ALONG_Y, params=AdmittanceParams(k_V=5.0, safety=safety))
+    rig.advance(1e-4)  # the tick at t = 0
+    previous = rig.output("V_WC_limited")
+    for _ in range(200):  # 1 s
+        rig.to_next_tick()
+        V = rig.output("V_WC_limited")
+        assert np.linalg.norm(V[3:]) <= safety.correction_max_linear_speed * (1 + 1e-9)
+        assert np.linalg.norm(V[:3]) <= safety.correction_max_angular_speed * (1 + 1e-9)
+        rise = np.linalg.norm(V[3:]) - np.linalg.norm(previous[3:])
+        assert rise <= safety.correction_max_linear_acceleration * PERIOD + 1e-9
+        previous = V
+    assert np.linalg.norm(V[3:]) == pytest.approx(safety.correction_max_linear_speed, rel=1e-3)
+
+
+def test_hybrid_does_not_move_on_its_own_toward_a_far_target():
+    rig = FaultRig(compensation="hybrid",
+                   target_offset=RigidTransform(RollPitchYaw(0.5, 0, 0), [0.3, 0, 0]))
+    q0 = rig.q()
+    rig.advance(0.5)
+    np.testing.assert_array_equal(rig.q(), q0)
+
+
+def test_tcp_never_crosses_a_wall_while_pushed_into_it():
+    free = VirtualFixture(linear=np.eye(3).tolist())  # every translation preferred
+    rig = FaultRig(compensation="none", fixture=free)
+    p0 = rig.output("X_WC").translation()
+    wall_x = p0[0] + 0.02
+    params = AdmittanceParams(safety=SafetyParams(
+        planes=[PlaneWall(point=[wall_x, 0, 0], normal=[1, 0, 0])]))
+    rig = FaultRig(compensation="none", fixture=free, params=params)
+    xs = []
+    for tick in range(300):  # 1.5 s: the free motion would go 30 cm
+        ramp = min(1.0, tick / 20)  # a hand's push builds up over 0.1 s
+        rig.set("wrench", ramp * np.r_[0, 0, 0, 40.0, 8.0, 0])  # 40 N into the wall, 8 along
+        rig.advance(0.005)
+        xs.append(rig.output("X_WC").translation()[0])
+    assert max(xs) <= wall_x + 1e-6  # DLS tracking is exact to ~1e-9 here
+    assert max(xs) > wall_x - 1e-3  # it got there
+    assert rig.output("X_WC").translation()[1] - p0[1] > 0.03  # and slides along it
+
+
+fixtures = st.sampled_from([
+    VirtualFixture(linear=[[0, 1, 0]]),
+    VirtualFixture(linear=[[1, 0, 0], [0, 0, 1]]),
+    VirtualFixture(angular=[[0, 0, 1]]),
+    VirtualFixture(linear=[[0, 0, 1]], angular=[[0, 0, 1]], frame="target"),
+    VirtualFixture(),
+])
+offsets = st.tuples(st.lists(st.floats(-0.05, 0.05), min_size=3, max_size=3),
+                    st.lists(st.floats(-0.03, 0.03), min_size=3, max_size=3))
+
+
+@settings(max_examples=12)
+@given(fixtures, offsets, st.floats(1.0, 20.0))
+def test_autonomous_compensation_never_increases_the_deviation(fixture, offset, k_V):
+    """No force, ideal kinematic robot: |e_V| (rad and m parts) never grows, tick by tick."""
+    rpy, p = offset
+    rig = FaultRig(fixture=fixture, params=AdmittanceParams(k_V=k_V),
+                   target_offset=RigidTransform(RollPitchYaw(rpy), p))
+    e_V = rig.output("e_V")
+    for _ in range(60):
+        rig.to_next_tick()
+        new = rig.output("e_V")
+        assert np.all(np.isfinite(new))
+        assert np.linalg.norm(new[:3]) <= np.linalg.norm(e_V[:3]) + 1e-9
+        assert np.linalg.norm(new[3:]) <= np.linalg.norm(e_V[3:]) + 1e-9
+        e_V = new
