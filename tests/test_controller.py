@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
@@ -10,6 +11,7 @@ from pydrake.systems.framework import DiagramBuilder
 from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm
 from vfdrake.controller import AddCooperativeController
 from vfdrake.fixtures import VirtualFixture, deviation_error
+from vfdrake.params import AdmittanceParams
 from vfdrake.status import WrenchStatus
 
 ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])  # the paper's translational fixture (sec. 5.1)
@@ -154,3 +156,16 @@ def test_bad_arguments_raise_clear_errors():
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", params={"k_V": 1})
     with pytest.raises(ValueError, match="period: expected a number > 0"):
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", period=0.0)
+
+
+def test_a_bad_yaml_loaded_config_is_rejected_naming_the_field():
+    """yaml_load_typed sets fields after __post_init__, so the controller checks again."""
+    plant, tcp = MakeTestArm(6)
+    for data, message in [
+            ("{safety: {max_linear_speed: -1}}", "SafetyParams.max_linear_speed: expected"),
+            ("{safety: {planes: [{point: [0, 1]}]}}", "PlaneWall.point: expected a list of 3"),
+            ("{diff_ik: {velocity_limit_scale: 2}}", "velocity_limit_scale"),
+            ("{k_d: 3}", "AdmittanceParams.k_d: expected")]:
+        params = yaml_load_typed(schema=AdmittanceParams, data=data)
+        with pytest.raises(ValueError, match=message):
+            AddCooperativeController(DiagramBuilder(), plant, tcp, ALONG_Y, "none", params)

@@ -36,6 +36,7 @@ def _validate(plant, tcp_frame, fixture, compensation, params, period):
         raise ValueError(f"compensation: expected one of {COMPENSATIONS}, got {compensation!r}")
     if not isinstance(params, AdmittanceParams):
         raise TypeError(f"params: expected AdmittanceParams or None, got {type(params).__name__}")
+    params.__post_init__()  # a config from yaml_load_typed was not checked when loaded
     if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
         raise ValueError(f"period: expected a number > 0 s, got {period!r}")
 

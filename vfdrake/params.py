@@ -195,6 +195,8 @@ class SafetyParams:
             walls = getattr(self, name)
             _require(isinstance(walls, list) and all(isinstance(w, kind) for w in walls),
                      f"{owner}.{name}", f"a list of {kind.__name__}", walls)
+            for wall in walls:  # again: yaml_load_typed sets fields after __post_init__
+                wall.__post_init__()
 
     def check_period(self, period):
         """Raises ValueError unless the limits are consistent with the controller period (s)."""
@@ -284,6 +286,10 @@ class AdmittanceParams:
                  "a DifferentialIKParams", self.diff_ik)
         _require(isinstance(self.safety, SafetyParams), f"{owner}.safety", "a SafetyParams",
                  self.safety)
+        # yaml_load_typed sets fields after __post_init__: users of a loaded config call
+        # __post_init__ again (AddCooperativeController does), which checks it all.
+        self.diff_ik.__post_init__()
+        self.safety.__post_init__()
 
     def admittance(self):
         """A as a 6-vector (rotation first): rad/s per N*m, then m/s per N."""
