@@ -83,8 +83,16 @@ def test_box_outside_geometry_outside_and_inside():
     normals, distances = walls.constraints(np.array([0.9, 0.5, 0.5]))  # 0.1 deep, +x face
     np.testing.assert_allclose(normals, [[-1, 0, 0]])
     np.testing.assert_allclose(distances, [-0.1])
-    np.testing.assert_allclose(walls.limit([0.9, 0.5, 0.5], [-0.1, 0.0, 0.0]), 0.0)
+    retreat = SafetyParams().correction_max_linear_speed  # 0.1 deep: back out at this speed
+    np.testing.assert_allclose(walls.limit([0.9, 0.5, 0.5], [-0.1, 0.0, 0.0]), [retreat, 0, 0])
     np.testing.assert_allclose(walls.limit([0.9, 0.5, 0.5], [0.1, 0.0, 0.0]), [0.1, 0, 0])
+
+
+def test_a_tcp_slightly_beyond_a_wall_is_moved_back_gently():
+    walls = WallSet(SafetyParams(planes=[PlaneWall(point=[0, 0, 0], normal=[0, 0, -1])]))
+    time_constant = SafetyParams().wall_slow_zone / SafetyParams().max_linear_speed
+    np.testing.assert_allclose(walls.limit([0, 0, -0.0003], [0.1, 0, -0.2]),
+                               [0.1, 0, 0.0003 / time_constant])
 
 
 def test_box_inside_is_six_walls():

@@ -94,10 +94,11 @@ def wall_sets(draw):
 
 
 @given(wall_sets(), vec3, wild_twist.map(lambda V: V[3:]))
-def test_wall_limit_is_finite_and_never_speeds_up(params, p, v):
-    v_out = WallSet(params).limit(p, v)
+def test_wall_limit_is_finite_and_never_speeds_up_on_the_allowed_side(params, p, v):
+    walls = WallSet(params)
+    v_out = walls.limit(p, v)
     assert np.all(np.isfinite(v_out))
-    if np.all(np.isfinite(v)):
+    if np.all(np.isfinite(v)) and np.all(walls.signed_distances(p) >= 0):
         assert math.hypot(*v_out) <= math.hypot(*v) * (1 + TOL) + TOL
 
 

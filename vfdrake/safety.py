@@ -143,6 +143,10 @@ class WallSet:
     of a limited velocity never brings the TCP closer than ``s - period * limit(s) >= 0``.
     The walls act like a c_U that falls to zero along the wall's normal as the TCP nears
     it: the paper's "boundaries along preferred directions" (sec. 4).
+
+    A TCP found beyond a wall (a real arm deflects under the hand's push; a start pose
+    inside a forbidden region) is moved back at ``-s / time_constant``, at most
+    ``correction_max_linear_speed`` (it is motion the robot makes on its own).
     """
 
     def __init__(self, params):
@@ -158,6 +162,7 @@ class WallSet:
         self._obstacles = [(_floats(b.lower), _floats(b.upper))
                            for b in params.boxes if b.keep == "outside"]
         self._max_speed = params.max_linear_speed
+        self._retreat_speed = params.correction_max_linear_speed
         self._time_constant = params.wall_slow_zone / params.max_linear_speed
 
     @property
@@ -181,15 +186,20 @@ class WallSet:
         """Distances (m) from p_WC to each wall; negative means beyond the wall."""
         return self.constraints(p_WC)[1]
 
+    def _limit(self, distance):
+        """The largest allowed velocity toward a wall at ``distance`` (negative: move back)."""
+        if distance >= 0:
+            return approach_speed_limit(distance, self._max_speed, self._time_constant)
+        return max(distance / self._time_constant, -self._retreat_speed)
+
     def limit(self, p_WC, v_WC):
         """Returns the linear velocity of C closest to ``v_WC`` (one clipping pass, then a
-        uniform scaling that guarantees every wall constraint) with no norm increase.
-        Non-finite input gives zero."""
+        uniform scaling that guarantees no wall is approached faster than allowed); no
+        norm increase unless a wall is already crossed. Non-finite input gives zero."""
         p, v = _floats(p_WC), _floats(v_WC)
         if not _finite(p + v):
             return np.zeros(3)
-        limits = [(n, approach_speed_limit(s, self._max_speed, self._time_constant))
-                  for n, s in self._constraints(p)]
+        limits = [(n, self._limit(s)) for n, s in self._constraints(p)]
         for n, limit in limits:
             excess = _dot3(n, v) - limit
             if excess > 0:
@@ -197,8 +207,8 @@ class WallSet:
         scale = 1.0
         for n, limit in limits:
             approach = _dot3(n, v)
-            if approach > limit:
-                scale = min(scale, limit / approach)
+            if approach > max(limit, 0.0):
+                scale = min(scale, max(limit, 0.0) / approach)
         return np.array(_scaled(v, scale))
 
 
