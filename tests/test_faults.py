@@ -2,8 +2,8 @@
 (q integrates v_command exactly): each fault stops the robot at the first controller tick
 after it appears and keeps it stopped, with its reason, until re-armed.
 
-The station-level versions (PA10 plant, servo, F/T chain, surgeon) are in
-tests/test_station_safety.py.
+The second half repeats the main ones on the simulated station (PA10 plant, servo, F/T
+chain, surgeon).
 """
 
 import numpy as np
@@ -18,6 +18,8 @@ from vfdrake.controller import AddCooperativeController
 from vfdrake.fixtures import VirtualFixture
 from vfdrake.params import AdmittanceParams, PlaneWall, SafetyParams
 from vfdrake.safety import ControllerFault
+from vfdrake.scenario import ParseScenario
+from vfdrake.station import MakePA10Station
 from vfdrake.status import WrenchStatus
 
 PERIOD = 0.005
@@ -239,3 +241,109 @@ def test_autonomous_compensation_never_increases_the_deviation(fixture, offset, 
         assert np.linalg.norm(new[:3]) <= np.linalg.norm(e_V[:3]) + 1e-9
         assert np.linalg.norm(new[3:]) <= np.linalg.norm(e_V[3:]) + 1e-9
         e_V = new
+
+
+# --- The same on the simulated station: PA10 plant, servo, F/T chain, surgeon (1538 Hz) ---
+
+STATION_BASE = """
+name: safety
+X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy { deg: [-90.0, 0.0, -90.0] }}
+fixture: {linear: [[0.0, 1.0, 0.0]]}
+hand: {grasp_time: 0.3, off_axis_force_rms: 0.0, wrist_torque_rms: 0.0}
+"""
+PUSHING = "motion: {kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.08, period: 3.0}\n"
+
+
+class StationRun:
+    """A PA10 station of STATION_BASE + ``extra`` YAML, simulated step by step."""
+
+    def __init__(self, extra):
+        self.station = MakePA10Station(ParseScenario(STATION_BASE + extra))
+        self.simulator = Simulator(self.station)
+        self.context = self.simulator.get_mutable_context()
+        self.station.InitializeContext(self.context)
+        self.controller = self.station.GetSubsystemByName("controller")
+
+    def advance_to(self, t):
+        self.simulator.AdvanceTo(t)
+
+    def output(self, name):
+        return self.station.GetOutputPort(name).Eval(self.context)
+
+    def controller_output(self, name):
+        return self.controller.GetOutputPort(name).Eval(
+            self.controller.GetMyContextFromRoot(self.context))
+
+    def p_WC(self):
+        return self.station.X_WC(self.output("robot_state")[:6]).translation()
+
+    def count_bad_sensor_sample(self, counter):
+        """Makes the mini45 report one bad sample: FTSensor's ft_samples counters are
+        [volt sums (6), samples, saturated samples, non-finite samples]."""
+        sensor = self.station.GetSubsystemByName("ft_sensor")
+        state = sensor.GetMyMutableContextFromRoot(self.context).get_mutable_discrete_state(1)
+        samples = state.get_value().copy()
+        samples[counter] += 1
+        state.SetFromVector(samples)
+
+
+@pytest.mark.parametrize("counter, code", [(7, WrenchStatus.SATURATED),
+                                           (8, WrenchStatus.NON_FINITE)])
+def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, code):
+    """The F/T chain flags the bad sample at its next 200 Hz tick; the controller stops at
+    its first tick after that (5 ms later: both are discrete state updated at the same
+    instants) and stays stopped while the surgeon keeps pushing."""
+    run = StationRun(PUSHING + "compensation: autonomous\n")
+    run.advance_to(0.8023)  # pushed along the fixture, between two ticks
+    assert np.abs(run.output("v_command")).max() > 0.01
+    run.count_bad_sensor_sample(counter)
+    run.advance_to(0.8051)  # the F/T chain's tick at 0.805
+    assert run.output("status")[0] == code
+    run.advance_to(0.8101)  # the controller's tick at 0.810
+    np.testing.assert_array_equal(run.output("v_command"), 0.0)
+    assert run.output("fault")[0] == code
+    run.advance_to(1.0)  # the servo has brought the arm to rest
+    p_stopped = run.p_WC()
+    run.advance_to(1.8)  # the hand pushes on (up to ~20 N), the status is OK again
+    assert run.output("status")[0] == WrenchStatus.OK
+    np.testing.assert_array_equal(run.output("v_command"), 0.0)
+    assert run.output("fault")[0] == code
+    # Held by the velocity servo at zero command; it yields ~0.7 mm under the growing push
+    # (the PI loop's integral is its only position stiffness).
+    assert np.linalg.norm(run.p_WC() - p_stopped) < 1.5e-3
+
+
+def test_station_far_target_with_autonomous_compensation_never_exceeds_the_caps():
+    """A target 10 cm off the TCP along V (the paper's Discussion): the correction's speed
+    stays within its cap and ramps up at its acceleration cap; the arm follows."""
+    safety = SafetyParams()
+    run = StationRun("compensation: autonomous\nstart_offset: [0.0, 0.0, 0.10]\n"
+                     "motion: {kind: hold}\n")
+    run.advance_to(1e-4)  # the tick at t = 0
+    p_previous, V_previous = run.p_WC(), run.controller_output("V_WC_limited")
+    for tick in range(1, 301):  # 1.5 s
+        run.advance_to(tick * PERIOD + 1e-4)
+        V = run.controller_output("V_WC_limited")
+        v_along_V = V[[3, 5]]  # the fixture is along y: V is x and z (and rotations)
+        assert np.linalg.norm(v_along_V) <= safety.correction_max_linear_speed * (1 + 1e-9)
+        rise = np.linalg.norm(v_along_V) - np.linalg.norm(V_previous[[3, 5]])
+        assert rise <= safety.correction_max_linear_acceleration * PERIOD + 1e-9
+        p = run.p_WC()
+        actual = np.linalg.norm((p - p_previous)[[0, 2]]) / PERIOD
+        assert actual <= 1.1 * safety.correction_max_linear_speed  # the servo's overshoot
+        p_previous, V_previous = p, V
+    assert 0.02 < 0.10 - (run.p_WC()[2] - 0.548) < 0.04  # crept 2-4 cm toward the target
+
+
+def test_station_tcp_never_crosses_a_wall_while_the_surgeon_pushes_into_it():
+    run = StationRun(PUSHING + "compensation: none\n"
+                     "controller: {safety: {planes: [{point: [0, 0.01, 0], normal: [0, 1, 0]}]}}\n")
+    y, force = [], []
+    for tick in range(1, 401):  # 2 s: the hand's target goes 8 cm along +y
+        run.advance_to(tick * PERIOD)
+        y.append(run.p_WC()[1])
+        force.append(run.output("F_H_W")[4])
+    assert max(force) > 15.0  # N: the surgeon really pushes into the wall
+    assert max(y) < 0.01 + 3e-4  # m: the servo's lag overshoots the command by ~0.1 mm
+    assert abs(y[-1] - 0.01) < 1e-4  # and the arm settles on the wall
+    assert run.output("fault")[0] == ControllerFault.OK
