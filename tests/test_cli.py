@@ -50,3 +50,18 @@ def test_reproduce_rejects_bad_workers(capsys):
 def test_no_command_prints_help_and_exits_2(capsys):
     assert main([]) == 2
     assert "reproduce" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, replay", [
+    (["reproduce", "--quick"], False),
+    (["reproduce"], True),
+    (["reproduce", "--quick", "--replay"], True),
+    (["reproduce", "--no-replay"], False),
+])
+def test_reproduce_writes_replays_unless_quick(monkeypatch, tmp_path, argv, replay):
+    from vfdrake import experiments
+    calls = []
+    monkeypatch.setattr(experiments, "reproduce", lambda out, **kwargs: calls.append(kwargs))
+    monkeypatch.setattr(experiments, "format_tables", lambda results: "")
+    assert main(argv + ["--out", str(tmp_path)]) == 0
+    assert calls[0]["replay"] is replay and calls[0]["quick"] == ("--quick" in argv)

@@ -20,8 +20,10 @@ def _parser():
     reproduce.add_argument("--out", default="vfdrake-results", help="output directory")
     reproduce.add_argument("--quick", action="store_true", help="short trials (< 30 s)")
     reproduce.add_argument("--workers", type=int, default=2, help="parallel processes")
-    reproduce.add_argument("--no-replay", action="store_true",
-                           help="skip the Meshcat replay HTML of each trial")
+    replay = reproduce.add_mutually_exclusive_group()
+    replay.add_argument("--replay", dest="replay", action="store_true", default=None,
+                        help="write a Meshcat replay HTML per trial (default unless --quick)")
+    replay.add_argument("--no-replay", dest="replay", action="store_false")
     run = commands.add_parser("run", help="run one scenario YAML file")
     run.add_argument("scenario", help="scenario YAML (see models/scenarios/)")
     run.add_argument("--out", default=None, help="also write metrics.json and a replay here")
@@ -32,8 +34,9 @@ def _reproduce(args):
     from vfdrake import experiments
     if args.workers < 1:
         raise ValueError(f"--workers: expected an integer >= 1, got {args.workers}")
+    replay = not args.quick if args.replay is None else args.replay
     results = experiments.reproduce(args.out, quick=args.quick, workers=args.workers,
-                                    replay=not args.no_replay)
+                                    replay=replay)
     print(experiments.format_tables(results))
     print(f"results in {pathlib.Path(args.out).resolve()}")
 
