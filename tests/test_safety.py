@@ -224,3 +224,17 @@ def test_governor_joints_accelerate_within_the_cap_scale_into_limits_and_guard_n
     v = governor.limit_joint_velocity(memory, np.r_[np.nan, 0, 0, 0, 0, 0], np.zeros(6), J)
     np.testing.assert_array_equal(v, 0.0)
     assert SafetyGovernor.fault(memory) == ControllerFault.NON_FINITE_COMMAND
+
+
+@pytest.mark.parametrize("text, message", [
+    ("controller: {safety: {planes: [{point: [0, 1]}]}}", "PlaneWall.point: expected a list"),
+    ("controller: {safety: {max_linear_speed: fast}}", "max_linear_speed: expected a number"),
+    ("controller: {safety: {boxes: [{keep: around}]}}", "BoxWall.keep: expected 'inside'"),
+    ("controller: {safety: {wall_slow_zone: 0.001}}", "SafetyParams.wall_slow_zone"),
+    ("name: [x\n  :: bad", "not valid YAML"),
+])
+def test_scenario_safety_errors_are_one_line_and_name_the_field(text, message):
+    from vfdrake.scenario import ParseScenario
+    with pytest.raises(ValueError, match=message) as error:
+        ParseScenario(text)
+    assert "\n" not in str(error.value)

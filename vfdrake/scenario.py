@@ -11,6 +11,7 @@ import dataclasses
 import pathlib
 import typing
 
+import yaml
 from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_dump_typed, yaml_load, yaml_load_typed
 
@@ -202,7 +203,11 @@ class Scenario:
 def ParseScenario(text, name="<string>"):
     """Returns the Scenario in YAML ``text``; ValueError naming any unknown/ill-typed key
     or out-of-range value (by its dotted path)."""
-    _check_keys(yaml_load(data=text), Scenario, "")
+    try:
+        data = yaml_load(data=text)
+    except yaml.YAMLError as error:  # its message spans lines: keep the CLI's one line
+        raise ValueError(f"{name}: not valid YAML: {' '.join(str(error).split())}") from None
+    _check_keys(data, Scenario, "")
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except (RuntimeError, TypeError) as error:
