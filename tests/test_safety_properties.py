@@ -7,7 +7,8 @@ import numpy as np
 from hypothesis import given, strategies as st
 
 from vfdrake.params import BoxWall, PlaneWall, SafetyParams
-from vfdrake.safety import WallSet, cap_correction, joint_velocity_scale, limit_twist
+from vfdrake.safety import (SafetyGovernor, WallSet, cap_correction, joint_velocity_scale,
+                            limit_twist)
 
 PERIOD = 0.005
 PARAMS = SafetyParams()
@@ -164,3 +165,27 @@ def test_capped_autonomous_correction_never_increases_deviation(preferred, p_T, 
         new_deviation = np.linalg.norm(P_V @ (p_T - p))
         assert new_deviation <= deviation + 1e-12
         deviation = new_deviation
+
+
+matrices = st.lists(reasonable, min_size=36, max_size=36).map(lambda x: np.array(x).reshape(6, 6))
+
+
+@given(matrices, st.integers(0, 5), st.lists(twist, min_size=1, max_size=8))
+def test_joint_command_never_jumps_even_at_a_singularity(J, rank_drop, twists):
+    """Whatever the twists and however singular J, the governor's joint command changes by
+    at most max_joint_acceleration * period per tick and stays within the limits."""
+    U, s, Vt = np.linalg.svd(J)
+    s[6 - rank_drop:] = 0.0  # drop rank_drop singular values
+    J = (U * s) @ Vt
+    governor = SafetyGovernor(PARAMS, PERIOD, -np.full(6, 2.0), np.full(6, 2.0), np.full(6, 1.5))
+    memory = governor.initial_memory()
+    q, v_previous = np.zeros(6), np.zeros(6)
+    for V in twists:
+        for _ in range(5):
+            V_safe = governor.limit_twist(memory, np.zeros(3), V, np.zeros(6))
+            v_solution = np.linalg.lstsq(J, V_safe, rcond=None)[0]  # any solver, wild output
+            v = governor.limit_joint_velocity(memory, v_solution, q, J)
+            assert np.all(np.isfinite(v)) and np.all(np.abs(v) <= 1.5 * (1 + TOL))
+            assert np.all(np.abs(v - v_previous)
+                          <= PARAMS.max_joint_acceleration * PERIOD * (1 + TOL) + TOL)
+            q, v_previous = q + PERIOD * v, v
