@@ -6,7 +6,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from vfdrake.params import BoxWall, PlaneWall, SafetyParams
 from vfdrake.safety import (ControllerFault, SafetyGovernor, WallSet, approach_speed_limit,
-                            cap_correction, latch_fault, limit_twist, status_fault,
+                            cap_correction, limit_twist, status_fault,
                             wrench_fault)
 from vfdrake.status import WrenchStatus
 
@@ -159,14 +159,6 @@ def test_status_fault(status, expected):
     assert status_fault(status) == expected
 
 
-def test_latch_keeps_the_first_reason():
-    latched = latch_fault(ControllerFault.OK, ControllerFault.OK)
-    latched = latch_fault(latched, ControllerFault.STALE)
-    latched = latch_fault(latched, ControllerFault.NON_FINITE)
-    latched = latch_fault(latched, ControllerFault.OK)
-    assert latched == ControllerFault.STALE
-
-
 def make_governor(**kwargs):
     return SafetyGovernor(SafetyParams(**kwargs), PERIOD, -np.ones(6), np.ones(6),
                           np.full(6, 2.0))
@@ -194,6 +186,14 @@ def test_governor_latches_each_fault_until_rearmed(bad, expected):
     assert governor.detect(memory, **GOOD) == expected  # good input again: still latched
     SafetyGovernor.rearm(memory)
     assert governor.detect(memory, **GOOD) == ControllerFault.OK
+
+
+def test_latch_keeps_the_first_reason():
+    governor = make_governor()
+    memory = governor.initial_memory()
+    for status in (WrenchStatus.OK, WrenchStatus.STALE, WrenchStatus.NON_FINITE, WrenchStatus.OK):
+        latched = governor.detect(memory, **{**GOOD, "status": float(status)})
+    assert latched == ControllerFault.STALE
 
 
 def test_governor_counts_repeated_wrenches_as_stale():

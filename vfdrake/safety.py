@@ -277,11 +277,6 @@ def status_fault(status):
     return _STATUS_FAULTS.get(float(status), ControllerFault.UNKNOWN_STATUS)
 
 
-def latch_fault(latched, detected):
-    """Fault latching: a latched fault stays (with its first reason) until re-armed."""
-    return ControllerFault(latched if latched != ControllerFault.OK else detected)
-
-
 class SafetyGovernor:
     """The per-tick safety rules of a controller, with their memory in one float array.
 
