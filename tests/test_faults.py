@@ -336,8 +336,8 @@ def test_station_far_target_with_autonomous_compensation_never_exceeds_the_caps(
 
 
 def test_station_tcp_never_crosses_a_wall_while_the_surgeon_pushes_into_it():
-    run = StationRun(PUSHING + "compensation: none\n"
-                     "controller: {safety: {planes: [{point: [0, 0.01, 0], normal: [0, 1, 0]}]}}\n")
+    wall = "controller: {safety: {planes: [{point: [0, 0.01, 0], normal: [0, 1, 0]}]}}\n"
+    run = StationRun(PUSHING + "compensation: none\n" + wall)
     y, force = [], []
     for tick in range(1, 401):  # 2 s: the hand's target goes 8 cm along +y
         run.advance_to(tick * PERIOD)
