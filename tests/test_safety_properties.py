@@ -1,11 +1,17 @@
-"""Property tests of vfdrake.safety: no NaN/inf ever leaves, limits always hold, walls are
-never crossed, autonomous correction never increases the deviation (ideal kinematics)."""
+"""Property tests of vfdrake.safety and the controller: no NaN/inf ever leaves, limits
+always hold, walls are never crossed, the joint command never jumps, autonomous correction
+never increases the deviation (ideal kinematics)."""
 
 import math
 
 import numpy as np
 from hypothesis import given, strategies as st
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.framework import DiagramBuilder
 
+from ideal_kinematic_robot import MakeTestArm
+from vfdrake.controller import AddCooperativeController
+from vfdrake.fixtures import VirtualFixture
 from vfdrake.params import BoxWall, PlaneWall, SafetyParams
 from vfdrake.safety import (SafetyGovernor, WallSet, cap_correction, joint_velocity_scale,
                             limit_twist)
@@ -189,3 +195,42 @@ def test_joint_command_never_jumps_even_at_a_singularity(J, rank_drop, twists):
             assert np.all(np.abs(v - v_previous)
                           <= PARAMS.max_joint_acceleration * PERIOD * (1 + TOL) + TOL)
             q, v_previous = q + PERIOD * v, v
+
+
+def _controller_on_the_test_arm(compensation):
+    plant, tcp = MakeTestArm(6)
+    fixture = VirtualFixture(linear=[[0, 1, 0]], angular=[[0, 0, 1]], frame="target")
+    controller = AddCooperativeController(DiagramBuilder(), plant, tcp, fixture, compensation)
+    return plant, controller, controller.CreateDefaultContext()
+
+
+CONTROLLERS = {}
+poses = st.tuples(st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3),
+                  st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3))
+
+
+@given(st.sampled_from(["none", "manual", "autonomous", "hybrid"]), wild_twist, poses,
+       st.lists(st.floats(-3.0, 3.0), min_size=6, max_size=6), st.integers(1, 4))
+def test_controller_output_is_finite_and_within_limits_for_any_input(
+        compensation, wrench, target, q, ticks):
+    """Any wrench (NaN and inf included), target pose and configuration: v_command is
+    finite and within the joint limits, the twist within the Cartesian caps."""
+    if compensation not in CONTROLLERS:
+        CONTROLLERS[compensation] = _controller_on_the_test_arm(compensation)
+    plant, controller, context = CONTROLLERS[compensation]
+    context.SetTime(0.0)
+    context.get_mutable_discrete_state().SetFrom(controller.CreateDefaultContext()
+                                                 .get_discrete_state())
+    rpy, p = target
+    controller.GetInputPort("X_WT").FixValue(context, RigidTransform(RollPitchYaw(rpy), p))
+    controller.GetInputPort("robot_state").FixValue(context, np.r_[q, np.zeros(6)])
+    controller.GetInputPort("status").FixValue(context, [0.0])
+    for _ in range(ticks):
+        controller.GetInputPort("wrench").FixValue(context, wrench / ticks)
+        context.get_mutable_discrete_state().SetFrom(
+            controller.EvalUniquePeriodicDiscreteUpdate(context))
+        v = controller.GetOutputPort("v_command").Eval(context)
+        V = controller.GetOutputPort("V_WC_limited").Eval(context)
+        assert np.all(np.isfinite(v)) and np.all(np.isfinite(V))
+        assert np.all(np.abs(v) <= plant.GetVelocityUpperLimits() * (1 + TOL))
+        assert within_caps(V, PARAMS.max_angular_speed, PARAMS.max_linear_speed)
