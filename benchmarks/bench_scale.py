@@ -12,8 +12,9 @@ Side by side in one run, each from a fresh Simulator, Meshcat off, no loggers:
 
 Prints ms of wall time per simulated second, the real-time factor, the ratio closed loop /
 bare at 5, 10 and 20 s simulated (linear growth keeps ms / sim-s constant), the controller's
-cost per tick, and the machine with its load average (other processes share the CPUs: each
-figure is the best of ``--repeat`` runs, as timeit does). ``--profile`` adds the closed loop's top functions by own
+cost per tick, and the machine with its load average. Other processes may share the CPUs,
+so each figure is the best of ``--repeat`` runs (as timeit does), given as wall time and as
+this process's CPU time; ratios use CPU time, which waiting for a CPU does not inflate. ``--profile`` adds the closed loop's top functions by own
 time (pyinstrument), C++ time being the share of the Simulator's own frame;
 ``--event-floor`` prices Python events that do nothing, added to the bare loop at the
 station's rates (what the closed loop would cost if every Python stage were free).
@@ -25,9 +26,11 @@ station's rates (what the closed loop would cost if every Python stage were free
 import argparse
 import collections
 import functools
+import json
 import os
 import pathlib
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -184,13 +187,18 @@ def make_controller(scenario):
     return diagram, initialize
 
 
-def best_wall_seconds(make, scenario, duration, repeat):
-    """The least of ``repeat`` runs of ``wall_seconds``."""
-    return min(wall_seconds(make, scenario, duration) for _ in range(repeat))
+Timing = collections.namedtuple("Timing", ["wall", "cpu"])
+"""Seconds of wall-clock and of this process's CPU time."""
 
 
-def wall_seconds(make, scenario, duration, profiler=None):
-    """Wall time of ``duration`` simulated seconds of ``make(scenario)``, from a fresh
+def best_timing(make, scenario, duration, repeat):
+    """The least wall and the least CPU time of ``repeat`` runs of ``timed_run``."""
+    runs = [timed_run(make, scenario, duration) for _ in range(repeat)]
+    return Timing(min(r.wall for r in runs), min(r.cpu for r in runs))
+
+
+def timed_run(make, scenario, duration, profiler=None):
+    """Timing of ``duration`` simulated seconds of ``make(scenario)``, from a fresh
     Simulator (construction and Initialize not counted)."""
     diagram, initialize = make(scenario)
     simulator = Simulator(diagram)
@@ -198,26 +206,31 @@ def wall_seconds(make, scenario, duration, profiler=None):
     simulator.Initialize()
     if profiler is not None:
         profiler.start()
-    start = time.perf_counter()
+    wall, cpu = time.perf_counter(), time.process_time()
     simulator.AdvanceTo(duration)
-    wall = time.perf_counter() - start
+    timing = Timing(time.perf_counter() - wall, time.process_time() - cpu)
     if profiler is not None:
         profiler.stop()
-    return wall
+    return timing
 
 
 def time_reproduce(quick):
-    """Wall seconds of ``vfdrake reproduce`` into a temporary directory, or None with the
-    error when it fails."""
+    """(Timing, meta) of ``vfdrake reproduce`` into a temporary directory (CPU time of all
+    its processes; meta from its results.json), or (None, the error) when it fails."""
     with tempfile.TemporaryDirectory() as out:
         command = [sys.executable, "-m", "vfdrake.cli", "reproduce", "--out", out]
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), _children_cpu()
         result = subprocess.run(command + (["--quick"] if quick else []),
                                 capture_output=True, text=True)
-        wall = time.perf_counter() - start
-    if result.returncode != 0:
-        return None, (result.stderr.strip().splitlines() or ["exit code nonzero"])[-1]
-    return wall, ""
+        timing = Timing(time.perf_counter() - wall, _children_cpu() - cpu)
+        if result.returncode != 0:
+            return None, (result.stderr.strip().splitlines() or ["exit code nonzero"])[-1]
+        return timing, json.loads((pathlib.Path(out) / "results.json").read_text())["meta"]
+
+
+def _children_cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _name(frame):
@@ -225,10 +238,10 @@ def _name(frame):
 
 
 def _simulator_frame(profiler):
-    """The profiled frame of ``wall_seconds``: its own time is Drake's C++ (AdvanceTo), its
+    """The profiled frame of ``timed_run``: its own time is Drake's C++ (AdvanceTo), its
     children are the Python callbacks that Drake calls."""
     frame = profiler.last_session.root_frame()
-    while frame.function != "wall_seconds":
+    while frame.function != "timed_run":
         frame = max(frame.children, key=lambda child: child.time)
     return frame
 
@@ -256,10 +269,13 @@ def profile_breakdown(profiler, count=12):
     return [[(t / total, t, n) for n, t in c.most_common(count)] for c in (callbacks, own)]
 
 
-def print_row(label, duration, wall, floor=None):
-    ratio = f"   {wall / floor:5.2f}x bare" if floor else ""
-    print(f"  {label:12s} {duration:5.0f} s   {1000 * wall / duration:8.1f} ms/sim-s   "
-          f"real-time factor {duration / wall:6.1f}{ratio}")
+def print_row(label, duration, timing, floor=None):
+    """One line: ms per simulated second (wall, CPU), real-time factor (wall), and the
+    ratio to ``floor`` (CPU time, the figure least disturbed by other processes)."""
+    ratio = f"   {timing.cpu / floor.cpu:5.2f}x bare" if floor else ""
+    print(f"  {label:40s} {duration:4.0f} s  {1000 * timing.wall / duration:7.1f} wall "
+          f"{1000 * timing.cpu / duration:7.1f} cpu ms/sim-s   real-time factor "
+          f"{duration / timing.wall:5.1f}{ratio}")
 
 
 def main():
@@ -285,39 +301,46 @@ def main():
           f"{1 / CONTROLLER_PERIOD:.0f} Hz; Meshcat off")
     print(TARGETS)
     for duration in args.durations:
-        bare = best_wall_seconds(make_bare, scenario, duration, args.repeat)
-        closed = best_wall_seconds(make_closed_loop, scenario, duration, args.repeat)
+        bare = best_timing(make_bare, scenario, duration, args.repeat)
         print_row("bare", duration, bare)
-        print_row("closed loop", duration, closed, floor=bare)
+        print_row("closed loop", duration,
+                  best_timing(make_closed_loop, scenario, duration, args.repeat), floor=bare)
 
     if args.event_floor:
         duration = args.durations[0]
-        bare = best_wall_seconds(make_bare, scenario, duration, args.repeat)
-        print(f"bare loop plus Python events that do nothing, {duration:g} s simulated:")
+        bare = best_timing(make_bare, scenario, duration, args.repeat)
+        print("bare loop plus Python events that do nothing:")
         print_row("bare", duration, bare)
         for label, events in EVENT_FLOORS.items():
             make = functools.partial(make_bare, noop_events=events)
-            wall = best_wall_seconds(make, scenario, duration, args.repeat)
-            print(f"  {label:40s} {1000 * wall / duration:8.1f} ms/sim-s   "
-                  f"{wall / bare:5.2f}x bare")
+            print_row(label, duration, best_timing(make, scenario, duration, args.repeat),
+                      floor=bare)
 
     ticks = round(args.controller_seconds / CONTROLLER_PERIOD)
-    wall = best_wall_seconds(make_controller, scenario, args.controller_seconds, args.repeat)
-    print(f"  controller   {1e6 * wall / ticks:8.1f} us/tick ({ticks} ticks, "
-          f"compensation {scenario.compensation}, incl. the Simulator's event dispatch)")
+    timing = best_timing(make_controller, scenario, args.controller_seconds, args.repeat)
+    print(f"  controller: {1e6 * timing.wall / ticks:.1f} us/tick wall, "
+          f"{1e6 * timing.cpu / ticks:.1f} us/tick cpu ({ticks} ticks, compensation "
+          f"{scenario.compensation}, incl. the Simulator's event dispatch)")
 
     if not args.skip_reproduce:
-        wall, error = time_reproduce(args.quick_reproduce)
+        timing, meta = time_reproduce(args.quick_reproduce)
         label = "vfdrake reproduce" + (" --quick" if args.quick_reproduce else "")
-        print(f"  {label}: " + (f"{wall:.1f} s wall" if wall is not None else f"failed: {error}"))
+        if timing is None:
+            print(f"  {label}: failed: {meta}")
+        else:
+            print(f"  {label}: {timing.wall:.1f} s wall, {timing.cpu:.1f} s cpu of all its "
+                  f"processes; {meta['simulated_seconds']:.1f} s simulated in "
+                  f"{len(meta['trial_wall_seconds'])} trials, "
+                  f"{sum(meta['trial_wall_seconds'].values()):.1f} s of trial wall time")
 
     if args.profile:
         from pyinstrument import Profiler
 
         profiler = Profiler(interval=0.0005)
-        wall = wall_seconds(make_closed_loop, scenario, 5.0, profiler)
+        timing = timed_run(make_closed_loop, scenario, 5.0, profiler)
         callbacks, own = profile_breakdown(profiler)
-        print(f"closed loop, 5 s simulated, profiled ({wall:.2f} s wall with the profiler)")
+        print(f"closed loop, 5 s simulated, profiled ({timing.wall:.2f} s wall with the "
+              "profiler)")
         for title, rows in (("callbacks from Drake, inclusive", callbacks),
                             ("functions by own time", own)):
             print(f"  {title}:")
