@@ -19,6 +19,7 @@ _EXPORTS = {
     "FTSensor": "vfdrake.systems.ft_sensor",
     "FTPreprocessor": "vfdrake.systems.ft_preprocessing",
     "SimulatedSurgeon": "vfdrake.systems.surgeon",
+    "TargetSource": "vfdrake.systems.targets",
     "FixtureVisualizer": "vfdrake.systems.fixture_visualizer",
 }
 
