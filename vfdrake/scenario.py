@@ -60,7 +60,9 @@ class HandConfig:
         imprecision_band_hz: band of the slowly varying force and torque, Hz (est).
         grasp_offset: grasp point along the handle's z beyond the sensor face, m (sheet:
             handle COM 70 mm beyond the sensor face).
-        period: update period of the hand's wrench, s.
+        period: update period of the hand's wrench, s. The default is the controller's
+            200 Hz clock: the hand's updates then share the controller's instants and add no
+            simulator steps of their own (a 250 Hz hand cost ~10 % of the closed loop).
         grasp_time: when the hand takes the handle, s; it applies no wrench before (so the
             F/T chain can take its start-up bias untouched) and its voluntary motion and
             imprecision start then.
@@ -78,7 +80,7 @@ class HandConfig:
     wrist_torque_rms: float = 0.05
     imprecision_band_hz: list[float] = dataclasses.field(default_factory=lambda: [0.05, 0.5])
     grasp_offset: float = 0.07
-    period: float = 0.004
+    period: float = 0.005
     grasp_time: float = 0.5
 
     def __post_init__(self):
