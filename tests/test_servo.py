@@ -1,5 +1,8 @@
 """JointVelocityServo: parameters, ports, gains, step/sine bandwidth, hold under gravity,
-torque limits and anti-windup, on the PA10 plant at 1538 Hz."""
+torque limits and anti-windup, integral leak and joint friction, on the PA10 plant at 1538 Hz."""
+
+import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -67,6 +70,13 @@ def test_params_load_from_yaml():
     """)
     assert params.bandwidth_hz == 25.0 and params.dead_time_cycles == 2
     assert params.nominal_positions[2] == 1.6 and params.period == PA10_SERVO_PERIOD
+    assert params.integral_leak_time_constant == math.inf  # default: a pure PI
+    assert params.coulomb_friction_fraction == 0.0  # default: no friction
+    leaky = yaml_load_typed(schema=JointVelocityServoParams, data="""
+        integral_leak_time_constant: 3.0
+        coulomb_friction_fraction: 0.04
+    """)
+    assert leaky.integral_leak_time_constant == 3.0 and leaky.coulomb_friction_fraction == 0.04
 
 
 @pytest.mark.parametrize("field, value, message", [
@@ -76,6 +86,10 @@ def test_params_load_from_yaml():
     ("tracking_time_constant", 1e-4, "tracking_time_constant must be at least one period"),
     ("period", -1.0, "period must be a positive number of seconds"),
     ("nominal_positions", [0.0, float("nan")], "nominal_positions must be a list of finite"),
+    ("integral_leak_time_constant", 1e-4, "integral_leak_time_constant must be at least one"),
+    ("integral_leak_time_constant", float("nan"), "integral_leak_time_constant must be at"),
+    ("coulomb_friction_fraction", -0.01, r"coulomb_friction_fraction must be .* in \[0, 1\)"),
+    ("friction_velocity_scale", 0.0, "friction_velocity_scale must be a positive speed"),
 ])
 def test_params_reject_bad_values(field, value, message):
     with pytest.raises(ValueError, match=message):
@@ -89,6 +103,9 @@ def test_bad_plant_or_pose_raise_clear_errors(plant):
         JointVelocityServo("plant")
     with pytest.raises(TypeError, match="params must be a JointVelocityServoParams"):
         JointVelocityServo(plant, {"bandwidth_hz": 30.0})
+    with pytest.raises(ValueError, match="friction_velocity_scale must be at least"):
+        JointVelocityServo(plant, JointVelocityServoParams(coulomb_friction_fraction=0.04,
+                                                           friction_velocity_scale=1e-3))
     with pytest.raises(ValueError, match=r"torque must be a finite vector of shape \(6,\)"):
         servo = JointVelocityServo(plant)
         servo.SetInitialTorque(servo.CreateDefaultContext(), np.zeros(5))
@@ -164,3 +181,54 @@ def test_torque_limits_never_exceeded_and_anti_windup_limits_overshoot():
         overshoot[name] = (x[N:] / v_command[:, None]).max(axis=1) - 1
     assert overshoot["anti-windup"].max() < 0.1
     assert overshoot["hardly any"][2] > 2 * overshoot["anti-windup"][2] + 0.05
+
+
+def _servo_alone(plant, params, v_command, v):
+    """A Simulator of the servo alone, its inputs fixed: velocity command and joint speeds v."""
+    servo = JointVelocityServo(plant, params)
+    simulator = Simulator(servo)
+    context = simulator.get_mutable_context()
+    servo.GetInputPort("v_command").FixValue(context, v_command)
+    servo.GetInputPort("state").FixValue(context, np.concatenate([np.zeros(N), v]))
+    return servo, simulator
+
+
+def test_leaky_integral_settles_to_torque_kp_plus_ki_tl_times_the_error(plant):
+    """A constant velocity error e: the pure PI's torque ramps without end; with a leak T_l
+    it settles at (K_p + K_i T_l) e, so a load tau is carried at the error tau / (K_p + K_i T_l)."""
+    error = np.array([0.002, -0.001, 0.003, 0.02, -0.02, 0.03])  # rad/s, unsaturated
+    leak = 0.05
+    params = JointVelocityServoParams(dead_time_cycles=0, integral_leak_time_constant=leak)
+    servo, simulator = _servo_alone(plant, params, error, np.zeros(N))
+    simulator.AdvanceTo(20 * leak)
+    torque = servo.GetOutputPort("torque").Eval(simulator.get_context())
+    np.testing.assert_allclose(torque, (servo.kp + servo.ki * leak) * error, rtol=1e-6)
+    pure, simulator = _servo_alone(plant, dataclasses.replace(
+        params, integral_leak_time_constant=math.inf), error, np.zeros(N))
+    simulator.AdvanceTo(20 * leak)
+    torque = pure.GetOutputPort("torque").Eval(simulator.get_context())
+    np.testing.assert_allclose(torque, (pure.kp + pure.ki * 20 * leak) * error, rtol=1e-3)
+
+
+def test_leaky_servo_lets_the_arm_creep_under_gravity_at_the_stated_speed():
+    """Commanded to stand still from the gravity torque, the leaky servo keeps no position:
+    S2 (which carries the arm) creeps at |tau_g| / (K_p + K_i T_l), within 10 %."""
+    leak = 0.3
+    params = JointVelocityServoParams(integral_leak_time_constant=leak)
+    t, x, torque, servo = _simulate(ConstantVectorSource(np.zeros(N)), 1.5, params)
+    expected = np.abs(torque[1, -1]) / (servo.kp[1] + servo.ki[1] * leak)
+    assert expected > 1e-3  # rad/s: a visible creep
+    assert abs(x[N + 1, -1]) == pytest.approx(expected, rel=0.1)
+    assert np.abs(x[1, -1] - PA10_NOMINAL_Q[1]) > 0.5 * expected  # it moved
+
+
+def test_joint_friction_is_coulomb_above_the_velocity_scale_linear_below(plant):
+    """Velocity error zero (v = v_command), no dead time: the torque is the friction alone,
+    -f_c sign(v) above v_s and -f_c v / v_s below."""
+    params = JointVelocityServoParams(dead_time_cycles=0, coulomb_friction_fraction=0.04)
+    v = np.array([0.5, -0.5, 0.025, -0.025, 1.0, 0.0])  # v_s = 0.05 rad/s
+    servo, simulator = _servo_alone(plant, params, v, v)
+    np.testing.assert_allclose(servo.coulomb_friction, 0.04 * servo.torque_limits)
+    torque = servo.GetOutputPort("torque").Eval(simulator.get_context())
+    f_c = servo.coulomb_friction
+    np.testing.assert_allclose(torque, [-f_c[0], f_c[1], -0.5 * f_c[2], 0.5 * f_c[3], -f_c[4], 0])
