@@ -7,15 +7,17 @@ Side by side in one run, each from a fresh Simulator, Meshcat off, no loggers:
 - closed loop: ``MakePA10Station`` of models/scenarios/translational.yaml (F/T sensor,
   preprocessing, controller, surgeon), compensation as in the file;
 - controller: ``AddCooperativeController`` alone on the same model, inputs fixed (a 5 N push
-  along the fixture, target 6 mm away), ticked by a Simulator: wall time per 200 Hz tick;
+  along the fixture, target 6 mm away, joints swaying), ticked by a Simulator: time per
+  200 Hz tick;
 - ``vfdrake reproduce`` (full, or ``--quick`` with ``--quick-reproduce``) as a subprocess.
 
 Prints ms of wall time per simulated second, the real-time factor, the ratio closed loop /
 bare at 5, 10 and 20 s simulated (linear growth keeps ms / sim-s constant), the controller's
 cost per tick, and the machine with its load average. Other processes may share the CPUs,
 so each figure is the best of ``--repeat`` runs (as timeit does), given as wall time and as
-this process's CPU time; ratios use CPU time, which waiting for a CPU does not inflate. ``--profile`` adds the closed loop's top functions by own
-time (pyinstrument), C++ time being the share of the Simulator's own frame;
+this process's CPU time; ratios use CPU time, which waiting for a CPU does not inflate.
+``--profile`` adds the closed loop's top functions by own time (pyinstrument), C++ time
+being the share of the Simulator's own frame;
 ``--event-floor`` prices Python events that do nothing, added to the bare loop at the
 station's rates (what the closed loop would cost if every Python stage were free).
 

@@ -9,6 +9,7 @@ import argparse
 import concurrent.futures
 import dataclasses
 import json
+import math
 
 import numpy as np
 import pytest
@@ -146,7 +147,7 @@ def run_toy_sweep(tmp_path, executor):
 
 
 def metrics_of(rows):
-    return [{k: v for k, v in row.items() if k != "wall_s"} for row in rows]
+    return [{k: v for k, v in row.items() if k not in ("wall_s", "cpu_s")} for row in rows]
 
 
 def test_failed_variants_are_reported_and_the_others_kept(tmp_path):
@@ -163,6 +164,28 @@ def test_failed_variants_are_reported_and_the_others_kept(tmp_path):
     assert match[0]["mean_position_error_mm"] == expected["mean_position_error_mm"]
     assert [row["variant"] for row in rows] == [
         v.name for v in sweep.make_variants(config, ToyScenario(noise_std=0.02))]
+
+
+class LosingExecutor(concurrent.futures.ThreadPoolExecutor):
+    """Runs variants in threads, but loses the worker of every other one."""
+
+    def submit(self, fn, *args):
+        self.count = getattr(self, "count", 0) + 1
+        if self.count % 2:
+            return super().submit(fn, *args)
+        lost = concurrent.futures.Future()
+        lost.set_exception(concurrent.futures.process.BrokenProcessPool("worker died"))
+        return lost
+
+
+def test_a_lost_worker_fails_its_variant_only(tmp_path):
+    config = sweep.load_sweep(write_sweep(tmp_path, {"controller.k_d": [0.1, 0.2, 0.3]},
+                                          seeds=(0,)))
+    with LosingExecutor(max_workers=1) as executor:
+        rows = sweep.run_sweep(config, executor)
+    assert [row["status"] for row in rows] == ["ok", "failed", "ok"]
+    assert rows[1]["error"] == "BrokenProcessPool: worker died"
+    assert math.isnan(rows[1]["wall_s"]) and "mean_position_error_mm" in rows[2]
 
 
 def test_dask_local_cluster_gives_the_local_executors_results(tmp_path):

@@ -219,9 +219,10 @@ def run_variant(trial, scenario):
     """Runs ``trial`` (``"module:function"``) on ``scenario`` in the current process.
 
     Returns a dict with ``status`` (``"ok"`` or ``"failed"``), ``metrics`` (name -> float),
-    ``error`` (the exception's last traceback line, empty when ok) and ``wall_s``.
+    ``error`` (the exception's last traceback line, empty when ok), ``wall_s`` and ``cpu_s``
+    (the worker's CPU time: when it is well below ``wall_s`` the workers lacked CPUs).
     """
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     try:
         metrics = import_reference(trial, "SweepConfig.trial")(scenario)
         metrics = {str(k): float(v) for k, v in dict(metrics).items()}
@@ -230,7 +231,7 @@ def run_variant(trial, scenario):
         metrics = {}
         status, error = "failed", traceback.format_exc(limit=-1).strip().splitlines()[-1]
     return {"status": status, "metrics": metrics, "error": error,
-            "wall_s": time.perf_counter() - start}
+            "wall_s": time.perf_counter() - start, "cpu_s": time.process_time() - cpu_start}
 
 
 def run_sweep(config, executor, progress=None):
@@ -242,9 +243,10 @@ def run_sweep(config, executor, progress=None):
         progress: optional callable taking one line of text per finished variant.
 
     Returns:
-        A list of dicts in variant order, each with ``variant``, ``seed``, the grid fields,
-        ``status``, ``error``, ``wall_s`` and the metrics. A variant whose worker died
-        (the future itself failed) is reported as failed like one whose trial raised.
+        A list of dicts in variant order, each with ``variant``, ``seed``, the swept
+        fields, ``status``, ``error``, ``wall_s``, ``cpu_s`` and the metrics. A variant
+        whose worker died (the future itself failed) is reported as failed like one whose
+        trial raised.
     """
     base = with_overrides(import_reference(
         config.scenario_loader, "SweepConfig.scenario_loader")(config.scenario), config.fixed)
@@ -258,7 +260,8 @@ def run_sweep(config, executor, progress=None):
             outcomes[index] = future.result()
         except Exception as e:  # noqa: BLE001 (worker lost: report, keep the others)
             outcomes[index] = {"status": "failed", "metrics": {},
-                               "error": f"{type(e).__name__}: {e}", "wall_s": math.nan}
+                               "error": f"{type(e).__name__}: {e}", "wall_s": math.nan,
+                               "cpu_s": math.nan}
         if progress is not None:
             outcome = outcomes[index]
             progress(f"[{done}/{len(variants)}] {variants[index].name}: {outcome['status']}"
@@ -269,14 +272,14 @@ def run_sweep(config, executor, progress=None):
 def _row(variant, outcome):
     return {"variant": variant.name, "seed": variant.seed, **variant.overrides,
             "status": outcome["status"], "error": outcome["error"],
-            "wall_s": outcome["wall_s"], **outcome["metrics"]}
+            "wall_s": outcome["wall_s"], "cpu_s": outcome["cpu_s"], **outcome["metrics"]}
 
 
 def metric_names(config, rows):
     """The metrics to show: ``config.metrics``, or every metric found in ``rows``."""
     if config.metrics:
         return list(config.metrics)
-    fixed = {"variant", "seed", "status", "error", "wall_s", *config.swept_fields()}
+    fixed = {"variant", "seed", "status", "error", "wall_s", "cpu_s", *config.swept_fields()}
     names = []
     for row in rows:
         names += [k for k in row if k not in fixed and k not in names]
