@@ -12,6 +12,8 @@ from vfdrake import mini45
 # depends only on (seed, sample index).
 _NOISE_BLOCK = 4096
 _RAIL = min(-mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
+# Unrounded counts below this stay below the rail after rounding to the nearest count.
+_UNROUNDED_RAIL = _RAIL - 0.5
 
 
 class FTSensor(LeafSystem):
@@ -85,7 +87,12 @@ class FTSensor(LeafSystem):
         self._offset_block_index = -1
         self._offset_block = None
         self._inverse_lsb = 1.0 / mini45.ADC_LSB
-        self._counts_from_wrench = self._gauge_from_wrench * self._inverse_lsb
+        # One matrix-vector product per sample gives both the gauge counts (rows 0-5, minus
+        # the offsets) and the wrench in units of the calibration range (rows 6-11, scaled to
+        # the counts' rail), so that one reduction tests the rail and the range together.
+        self._checked_from_wrench = np.vstack([
+            self._gauge_from_wrench * self._inverse_lsb,
+            np.diag(-_UNROUNDED_RAIL / self._range)])
 
         self._reaction = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
@@ -99,7 +106,8 @@ class FTSensor(LeafSystem):
             params.sample_period, params.sample_period, self._sample)
 
     def _offsets(self, sample_index):
-        """Returns the gauge offset (bias + drift + noise) of one sample, in ADC counts."""
+        """Returns the gauge offset (bias + drift + noise) of one sample, in ADC counts,
+        followed by six zeros (the range rows of ``_checked_from_wrench``)."""
         block, row = divmod(sample_index, _NOISE_BLOCK)
         if block != self._offset_block_index:
             self._offset_block = self._draw_offset_block(block)
@@ -119,27 +127,28 @@ class FTSensor(LeafSystem):
         sample_numbers = np.arange(block * _NOISE_BLOCK, (block + 1) * _NOISE_BLOCK) + 1.0
         volts = (self._bias_volts + np.outer(sample_numbers, self._drift_volts_per_sample)
                  + white + slow)
-        return volts * self._inverse_lsb
-
+        return np.hstack([volts * self._inverse_lsb, np.zeros_like(volts)])
 
     def _sample(self, context, discrete_state):
-        samples = discrete_state.get_mutable_vector(self._samples).get_mutable_value()
+        # The hot path, one call per sample: kept to a dozen numpy calls.
+        samples = discrete_state.get_mutable_value(self._samples)
         wrench = self._reaction.Eval(context)[self._joint_index].get_coeffs()
-        offsets = self._offsets(int(samples[6]))
-        samples[6] += 1.0
+        index = int(samples[6])
+        samples[6] = index + 1.0
         # -wrench: the tool on the sensor is minus the sensor on the tool.
-        counts = np.rint(offsets - self._counts_from_wrench @ wrench)
-        if not np.abs(counts).max() < _RAIL or not np.all(np.abs(wrench) <= self._range):
-            if not np.all(np.isfinite(wrench)):
-                samples[8] += 1.0
-                discrete_state.get_mutable_vector(self._voltages).SetFromVector(
-                    np.full(6, np.nan))
-                return
+        checked = self._offsets(index) - self._checked_from_wrench @ wrench
+        if np.abs(checked).max() < _UNROUNDED_RAIL:  # NaN fails this test too
+            volts = np.rint(checked[:6]) * mini45.ADC_LSB
+        elif not np.all(np.isfinite(wrench)):
+            samples[8] += 1.0
+            discrete_state.set_value(self._voltages, np.full(6, np.nan))
+            return
+        else:
             samples[7] += 1.0
-            counts = np.clip(counts, mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
-        volts = counts * mini45.ADC_LSB
+            volts = np.clip(np.rint(checked[:6]), mini45.ADC_MIN_COUNT,
+                            mini45.ADC_MAX_COUNT) * mini45.ADC_LSB
         samples[:6] += volts
-        discrete_state.get_mutable_vector(self._voltages).SetFromVector(volts)
+        discrete_state.set_value(self._voltages, volts)
 
 
 def _first_order_series(start, decay, innovations):
