@@ -112,13 +112,14 @@ class NoOpEvent(LeafSystem):
 
 # label -> no-op Python events added to the bare loop, each (period, whether it pulls the
 # plant's reaction forces as FTSensor does). The station has FTSensor at 1538 Hz (pulling),
-# the surgeon at 500 Hz, the F/T preprocessor and the controller at 200 Hz.
+# and the surgeon, the F/T preprocessor and the controller at 200 Hz.
 EVENT_FLOORS = {
     "+ no-op event 1538 Hz": ((PA10_SERVO_PERIOD, False),),
     "+ no-op 1538 Hz pulling reaction forces": ((PA10_SERVO_PERIOD, True),),
     "+ no-op event 500 Hz": ((0.002, False),),
     "+ no-op event 200 Hz": ((CONTROLLER_PERIOD, False),),
-    "+ the station's four clocks, no-op": ((PA10_SERVO_PERIOD, True), (0.002, False),
+    "+ the station's four events, no-op": ((PA10_SERVO_PERIOD, True),
+                                           (CONTROLLER_PERIOD, False),
                                            (CONTROLLER_PERIOD, False),
                                            (CONTROLLER_PERIOD, False)),
 }
