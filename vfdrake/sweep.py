@@ -1,14 +1,16 @@
 """Parameter sweeps: many scenario variants run through a ``concurrent.futures.Executor``.
 
-A sweep is a base scenario (a YAML file loaded into a dataclass) plus overrides: every
-combination of the ``grid`` values (dotted field paths, e.g. ``controller.k_d``), each run
-once per seed. Each variant is one call ``run_trial(scenario) -> dict of metrics``, executed
-in local worker processes by default, or on a Dask cluster (``dask.distributed``'s
-``Client.get_executor()``). A variant that raises is reported in the table with its error
-and the others are kept. Results go to ``results.json``, ``results.md`` and one plot per
-grid field (each metric against that field, mean over seeds, min/max as error bars).
+A sweep (``SweepConfig``, from YAML) is a base scenario plus overrides: ``fixed`` values set
+in every variant, and every combination of the ``grid`` (numeric fields, e.g.
+``controller.k_d``, or ``sensor.noise_std*`` to scale a per-axis list) and ``options``
+(string fields, e.g. ``compensation``) values, each run once per seed. Each variant is one
+call ``run_trial(scenario) -> dict of metrics``, executed in local worker processes by
+default, or on a Dask cluster (``dask.distributed``'s ``Client.get_executor()``). A variant
+that fails is reported in the table with its error and the others are kept. Results go to
+``results.json``, ``results.md`` and one plot per grid field (each metric against that
+field, mean over seeds, min/max as error bars).
 
-The trial and the scenario class are named ``"module:attribute"`` so that workers import
+The trial and the scenario loader are named ``"module:function"`` so that workers import
 them themselves; nothing but the scenario dataclass and the metrics crosses process
 boundaries.
 """
