@@ -22,8 +22,9 @@
   Rotors: motor-side inertia 3.0e-4 (S1, S2), 8.5e-5 (E1), 2.3e-6 (E2, W1, W2) kg m^2 with
   gear ratio 50 (inferred from the link-side values 0.75 / 0.2125 / 0.00575 kg m^2).
   Joint damping (viscous, N m s/rad): ~2 % of the effort cap per rad/s (est). Coulomb
-  friction is not modelled: Drake's MultibodyPlant ignores URDF joint friction, and the
-  servo's integral action rejects a constant friction torque anyway.
+  friction is not in this file: Drake's MultibodyPlant ignores URDF joint friction, so
+  vfdrake.systems.JointVelocityServo adds it (coulomb_friction_fraction; the scenarios use
+  4 % of each effort cap, sheet 3-5 %, est).
 -->
 <robot name="pa10_6c" xmlns:drake="http://drake.mit.edu">
 

@@ -14,3 +14,9 @@ motion: { kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.15, period: 10.0 }  
 # mini45 DAQ: one sample every second servo period, 769 Hz (est: the sheet leaves the rate to
 # the DAQ); 3.8 samples averaged per controller tick, half the Python cost of 1538 Hz.
 sensor: { sample_period: 0.0013003901170351106 }
+# PA10 velocity-mode driver (docs/fidelity.md). 30 Hz bandwidth and 1 cycle of dead time:
+# the servo defaults (sheet, est). Coulomb friction 4 % of each effort cap (sheet: 3-5 %, est).
+# integral_leak_time_constant: CHOSEN TO MATCH the translational "none" row's order of
+# magnitude only (tried 8 / 4 / 3 / 2 / 1 s -> 2.3 / 4.2 / 5.4 / 7.7 / 13.9 mm, the last
+# without friction; paper 6.46 mm); every other row is a prediction.
+servo: { integral_leak_time_constant: 3.0, coulomb_friction_fraction: 0.04 }
