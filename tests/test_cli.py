@@ -65,3 +65,9 @@ def test_reproduce_writes_replays_unless_quick(monkeypatch, tmp_path, argv, repl
     monkeypatch.setattr(experiments, "format_tables", lambda results: "")
     assert main(argv + ["--out", str(tmp_path)]) == 0
     assert calls[0]["replay"] is replay and calls[0]["quick"] == ("--quick" in argv)
+
+
+def test_sweep_is_a_vfdrake_command_with_one_line_errors(capsys):
+    assert main(["sweep", "no/such/sweep.yaml"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("vfdrake sweep:") and "\n" not in err

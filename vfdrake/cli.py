@@ -1,4 +1,4 @@
-"""The ``vfdrake`` command: ``vfdrake reproduce`` and ``vfdrake run SCENARIO.yaml``."""
+"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml`` and ``sweep SWEEP.yaml``."""
 
 import argparse
 import json
@@ -6,6 +6,7 @@ import pathlib
 import sys
 
 import vfdrake
+from vfdrake.sweep import add_sweep_command
 
 
 def _parser():
@@ -24,9 +25,15 @@ def _parser():
     replay.add_argument("--replay", dest="replay", action="store_true", default=None,
                         help="write a Meshcat replay HTML per trial (default unless --quick)")
     replay.add_argument("--no-replay", dest="replay", action="store_false")
+    reproduce.set_defaults(func=_reproduce)
     run = commands.add_parser("run", help="run one scenario YAML file")
     run.add_argument("scenario", help="scenario YAML (see models/scenarios/)")
     run.add_argument("--out", default=None, help="also write metrics.json and a replay here")
+    run.add_argument("--meshcat", action="store_true",
+                     help="show the run live in Meshcat at real-time rate (prints the URL); "
+                          "writes nothing")
+    run.set_defaults(func=_run)
+    add_sweep_command(commands)
     return parser
 
 
@@ -45,6 +52,10 @@ def _run(args):
     from vfdrake import experiments
     from vfdrake.scenario import LoadScenario
     scenario = LoadScenario(args.scenario)
+    if args.meshcat:  # live only: watch it; metrics and replays come from a run without it
+        from vfdrake.visualization import run_live
+        run_live(scenario)
+        return 0
     out = pathlib.Path(args.out) if args.out else None
     if out:
         out.mkdir(parents=True, exist_ok=True)
@@ -64,11 +75,10 @@ def main(argv=None):
         parser.print_help()
         return 2
     try:
-        {"reproduce": _reproduce, "run": _run}[args.command](args)
+        return args.func(args) or 0
     except (ValueError, TypeError, OSError) as error:
         print(f"vfdrake {args.command}: error: {error}", file=sys.stderr)
         return 1
-    return 0
 
 
 if __name__ == "__main__":
