@@ -252,6 +252,11 @@ fixture: {linear: [[0.0, 1.0, 0.0]]}
 hand: {grasp_time: 0.3, off_axis_force_rms: 0.0, wrist_torque_rms: 0.0}
 """
 PUSHING = "motion: {kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.08, period: 3.0}\n"
+DRIVERS = pytest.mark.parametrize("driver", [
+    "",  # the servo's defaults: a pure PI velocity loop
+    # the PA10 driver of models/scenarios: integral leak and Coulomb friction
+    "servo: { integral_leak_time_constant: 3.0, coulomb_friction_fraction: 0.04 }\n",
+], ids=["pure_PI", "scenario_driver"])
 
 
 class StationRun:
@@ -287,13 +292,14 @@ class StationRun:
         state.SetFromVector(samples)
 
 
+@DRIVERS
 @pytest.mark.parametrize("counter, code", [(7, WrenchStatus.SATURATED),
                                            (8, WrenchStatus.NON_FINITE)])
-def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, code):
+def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, code, driver):
     """The F/T chain flags the bad sample at its next 200 Hz tick; the controller stops at
     its first tick after that (5 ms later: both are discrete state updated at the same
     instants) and stays stopped while the surgeon keeps pushing."""
-    run = StationRun(PUSHING + "compensation: autonomous\n")
+    run = StationRun(PUSHING + "compensation: autonomous\n" + driver)
     run.advance_to(0.8023)  # pushed along the fixture, between two ticks
     assert np.abs(run.output("v_command")).max() > 0.01
     run.count_bad_sensor_sample(counter)
@@ -308,8 +314,8 @@ def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, 
     assert run.output("status")[0] == WrenchStatus.OK
     np.testing.assert_array_equal(run.output("v_command"), 0.0)
     assert run.output("fault")[0] == code
-    # Held by the velocity servo at zero command; it yields ~0.7 mm under the growing push
-    # (the PI loop's integral is its only position stiffness).
+    # Held by the velocity servo at zero command; it yields ~0.7 mm (pure PI) to ~1.1 mm
+    # (leaky driver) under the growing push: the loop's integral is its only stiffness.
     assert np.linalg.norm(run.p_WC() - p_stopped) < 1.5e-3
 
 
@@ -335,15 +341,16 @@ def test_station_far_target_with_autonomous_compensation_never_exceeds_the_caps(
     assert 0.02 < 0.10 - (run.p_WC()[2] - 0.548) < 0.04  # crept 2-4 cm toward the target
 
 
-def test_station_tcp_never_crosses_a_wall_while_the_surgeon_pushes_into_it():
+@DRIVERS
+def test_station_tcp_never_crosses_a_wall_while_the_surgeon_pushes_into_it(driver):
     wall = "controller: {safety: {planes: [{point: [0, 0.01, 0], normal: [0, 1, 0]}]}}\n"
-    run = StationRun(PUSHING + "compensation: none\n" + wall)
+    run = StationRun(PUSHING + "compensation: none\n" + wall + driver)
     y, force = [], []
     for tick in range(1, 401):  # 2 s: the hand's target goes 8 cm along +y
         run.advance_to(tick * PERIOD)
         y.append(run.p_WC()[1])
         force.append(run.output("F_H_W")[4])
     assert max(force) > 15.0  # N: the surgeon really pushes into the wall
-    assert max(y) < 0.01 + 3e-4  # m: the servo's lag overshoots the command by ~0.1 mm
+    assert max(y) < 0.01 + 3e-4  # m: the servo's lag overshoots the command by ~0.12 mm
     assert abs(y[-1] - 0.01) < 1e-4  # and the arm settles on the wall
     assert run.output("fault")[0] == ControllerFault.OK
