@@ -45,9 +45,10 @@ def in_V(e):
     return P_V_y @ e
 
 
-@given(wrenches, errors)
-def test_manual_with_kd_zero_equals_no_compensation(wrench, e):
-    params = AdmittanceParams(k_d=0.0, c_V=0.0)
+@pytest.mark.parametrize("coupling", ["joint", "per_type"])
+@given(wrench=wrenches, e=errors)
+def test_manual_with_kd_zero_equals_no_compensation(coupling, wrench, e):
+    params = AdmittanceParams(k_d=0.0, c_V=0.0, manual_coupling=coupling)
     none = AutonomousCompensator(AdmittanceParams(k_V=0.0, c_V=0.0))
     np.testing.assert_allclose(twist(ManualCompensator(params), wrench, in_V(e)),
                                twist(none, wrench, in_V(e)), atol=1e-12)
@@ -81,6 +82,66 @@ def test_eq17_in_numbers():
     assert toward[5] > 0  # pushing up and along: moves up
     assert away[5] == pytest.approx(0.0, abs=1e-15)  # pushing down: the down part is dropped
     assert away[4] > 0
+
+
+# U: translation along y and rotation about z; a deviation in both blocks.
+P_U_yz = projection_matrices(VirtualFixture(linear=[[0, 1, 0]], angular=[[0, 0, 1]])
+                             .direction_matrix(RigidTransform(), RigidTransform()))[0]
+E_V_BOTH = np.array([0.02, -0.01, 0, 0.003, 0, -0.004])
+
+
+def correction_rates(V, e_V, P_U):
+    """(rotational, translational) rate along -e_V's blocks: (P_V V)_b . e_V,b / |e_V,b|^2,
+    positive when the block's deviation shrinks."""
+    along_V = V - P_U @ V
+    return tuple(along_V[b] @ e_V[b] / (e_V[b] @ e_V[b]) for b in (slice(0, 3), slice(3, 6)))
+
+
+def test_per_type_force_push_corrects_position_only():
+    wrench = np.array([0, 0, 0, 0, 10.0, 0])  # along the translational unit, no torque
+    per_type = twist(ManualCompensator(AdmittanceParams(manual_coupling="per_type")), wrench,
+                     E_V_BOTH, P_U=P_U_yz)
+    np.testing.assert_array_equal(per_type[:3], 0.0)  # orientation left as it is
+    assert correction_rates(per_type, E_V_BOTH, P_U_yz)[1] > 1.0  # position: > 1/s
+    joint = twist(ManualCompensator(AdmittanceParams()), wrench, E_V_BOTH, P_U=P_U_yz)
+    assert correction_rates(joint, E_V_BOTH, P_U_yz)[0] > 0.1  # (joint corrects both)
+
+
+def test_per_type_torque_corrects_orientation_only():
+    wrench = np.array([0, 0, 0.5, 0, 0, 0])  # about the angular unit, no force
+    per_type = twist(ManualCompensator(AdmittanceParams(manual_coupling="per_type")), wrench,
+                     E_V_BOTH, P_U=P_U_yz)
+    np.testing.assert_array_equal(per_type[3:], 0.0)  # position left as it is
+    assert correction_rates(per_type, E_V_BOTH, P_U_yz)[0] > 1.0  # orientation: > 1/s
+    joint = twist(ManualCompensator(AdmittanceParams()), wrench, E_V_BOTH, P_U=P_U_yz)
+    assert correction_rates(joint, E_V_BOTH, P_U_yz)[1] > 0.1
+
+
+@given(wrenches, errors, st.floats(0.05, 0.95))
+def test_per_type_eq17_filters_each_block_alone(wrench, e, k_d):
+    """With c_U = c_V = 1 the law passes the effective push unchanged: V = A gamma_e, with
+    gamma_e,b = P_U,b gamma_b where e_V,b . gamma_b < 0, else gamma_b, per block b."""
+    params = AdmittanceParams(k_d=k_d, c_V=1.0, manual_coupling="per_type")
+    e_V = e - P_U_yz @ e
+    V = twist(ManualCompensator(params), wrench, e_V, P_U=P_U_yz)
+    gamma_e = wrench.copy()
+    for b in (slice(0, 3), slice(3, 6)):
+        if e_V[b] @ wrench[b] < 0:
+            gamma_e[b] = P_U_yz[b, b] @ wrench[b]
+    np.testing.assert_allclose(V, params.admittance() * gamma_e, rtol=1e-9, atol=1e-12)
+
+
+@given(wrenches, errors, st.floats(0.05, 0.95))
+def test_per_type_moves_each_block_along_V_only_toward_the_fixture(wrench, e, k_d):
+    e_V = e - P_U_yz @ e
+    assume(min(np.linalg.norm(e_V[:3]), np.linalg.norm(e_V[3:])) > 1e-4)
+    params = AdmittanceParams(k_d=k_d, c_V=0.0, manual_coupling="per_type")
+    V = twist(ManualCompensator(params), wrench, e_V, P_U=P_U_yz)
+    along_V = V - P_U_yz @ V
+    for b in (slice(0, 3), slice(3, 6)):
+        s = along_V[b] @ e_V[b] / (e_V[b] @ e_V[b])
+        assert s >= 0.0
+        np.testing.assert_allclose(along_V[b], s * e_V[b], atol=1e-12)
 
 
 def test_manual_corrects_only_while_pushed():
@@ -174,6 +235,7 @@ def test_params_load_from_yaml_with_scalar_or_per_component_gains():
     (dict(k_V=float("nan")), r"AdmittanceParams.k_V"),
     (dict(linear_admittance=0.0), r"AdmittanceParams.linear_admittance: expected a finite"),
     (dict(hybrid_autonomous_below=2.0), r"hybrid_autonomous_below: expected a number <"),
+    (dict(manual_coupling="block"), r"AdmittanceParams.manual_coupling: expected one of"),
 ])
 def test_bad_params_raise_naming_the_field(kwargs, message):
     with pytest.raises(ValueError, match=message):

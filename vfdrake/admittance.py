@@ -23,6 +23,9 @@ class CompensationMode(enum.IntEnum):
 AUTONOMOUS = int(CompensationMode.AUTONOMOUS)
 MANUAL = int(CompensationMode.MANUAL)
 
+# The rotational and the translational block of a 6-vector (manual_coupling="per_type").
+_BLOCKS = (slice(0, 3), slice(3, 6))
+
 
 class AdmittanceLaw:
     """``V = A C_U (P_U + C_V P_V) gamma (+ k_V e_V)`` and its manual variant (eqs. 15-17).
@@ -43,6 +46,7 @@ class AdmittanceLaw:
         self._c_U = self._tcp_gain(gain_vector(params.c_U, "c_U", high=1.0))
         self._c_V = self._tcp_gain(gain_vector(params.c_V, "c_V", high=1.0))
         self._k_V = self._tcp_gain(gain_vector(params.k_V, "k_V"))
+        self._per_type = params.manual_coupling == "per_type"
         self.needs_tcp_rotation = any(g[1] for g in (self._c_U, self._c_V, self._k_V))
 
     @staticmethod
@@ -79,19 +83,34 @@ class AdmittanceLaw:
         """Eq. 18: guidance of the free twist ``A gamma`` plus ``k_V e_V`` (k_V = 0: eq. 6)."""
         return self.guidance(gamma, P_U, P_V, R_WC) + self.correction(e_V, R_WC)
 
-    def manual(self, gamma, P_U, e_V, R_WC=None):
-        """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected
-        toward U along e_V, with pushes that increase the error (eq. 17) filtered out."""
+    def _redirected(self, x, error, P_U):
+        """Eqs. 15-17 on one weighted push ``x`` and error (the 6-vectors, or one 3-D block
+        of each with its block of P_U): (the part of the effective push along D_e, the
+        effective push gamma_e)."""
         k_d = self.params.k_d
-        x = self._weighted_A * gamma
-        error = self._weights * e_V
         x_along_U = P_U @ x
         direction = (1.0 - k_d) * x_along_U + (k_d * math.sqrt(x @ x)) * error  # eq. 15
         x_effective = x_along_U if error @ x < 0.0 else x  # eq. 17
         norm_squared = direction @ direction
         # P_Ue x = D_e (D_e . x) / |D_e|^2 for the single direction D_e (eq. 16, P_Ve = I - P_Ue)
         along_Ue = direction * ((direction @ x_effective) / norm_squared) if (
-            norm_squared > 1e-24) else np.zeros(6)
+            norm_squared > 1e-24) else np.zeros(x.size)
+        return along_Ue, x_effective
+
+    def manual(self, gamma, P_U, e_V, R_WC=None):
+        """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected
+        toward U along e_V, with pushes that increase the error (eq. 17) filtered out; on the
+        whole 6-vector, or per 3-D block with ``manual_coupling="per_type"``."""
+        x = self._weighted_A * gamma
+        error = self._weights * e_V
+        if self._per_type:
+            (rotation_along_Ue, rotation_effective), (position_along_Ue, position_effective) = (
+                self._redirected(x[block], error[block], P_U[block, block])
+                for block in _BLOCKS)
+            along_Ue = np.concatenate((rotation_along_Ue, position_along_Ue))
+            x_effective = np.concatenate((rotation_effective, position_effective))
+        else:
+            along_Ue, x_effective = self._redirected(x, error, P_U)
         return self._guide(along_Ue, x_effective - along_Ue, R_WC) / self._weights
 
     def weighted_error_norm(self, e_V):

@@ -15,6 +15,9 @@ import numpy as np
 # A gain is a scalar or 6 per-component values in Drake order [rx, ry, rz, x, y, z], TCP frame.
 Gain = typing.Union[typing.List[float], float]
 
+# AdmittanceParams.manual_coupling: eq. 15 on the whole 6-vector, or on each 3-D block.
+MANUAL_COUPLINGS = ("joint", "per_type")
+
 
 def _require(condition, field, expected, value):
     if not condition:
@@ -230,6 +233,10 @@ class AdmittanceParams:
         manual_error_length: m of deviation that counts as one unit of force direction in the
             manual law (eq. 15), see below (est).
         manual_error_angle: rad of deviation that counts as one unit, likewise (est).
+        manual_coupling: "joint" (eq. 15 literally: one 6-D direction D_e, a push of either
+            kind corrects both kinds of deviation) or "per_type" (eqs. 15-17 per 3-D block:
+            moments correct orientation, forces position, as the paper's text describes);
+            see below.
         hybrid_manual_above: HybridCompensator switches to manual when the weighted error
             norm |W e_V| (units as above) rises above this.
         hybrid_autonomous_below: ... and back to autonomous when it falls below this; must
@@ -251,9 +258,26 @@ class AdmittanceParams:
     The paper (eq. 15 in mm and N implicitly) would be 1 mm, which chatters at 200 Hz here.
     Because P_U is block diagonal, W changes nothing when k_d = 0 (manual equals none).
     Whatever W, the motion the law adds along V is a non-negative multiple of e_V itself, so
-    rotational and translational deviations shrink together at one rate; W sets that rate.
-    (So, unlike the paper's sec. 5.2.1, manual compensation here also corrects orientation
-    during a translational push: the paper's decoupling came from its units and gains.)
+    rotational and translational deviations shrink together at one rate; W sets that rate
+    (with manual_coupling "joint", below).
+
+    Manual compensation's coupling (``manual_coupling``). Eq. 15 literally is ONE 6-D
+    direction D_e: ``"joint"``. Then a push of either kind corrects both kinds of deviation
+    at one relative rate: manual corrects orientation during a translational push and
+    position during a pivot, unlike the paper's results (sec. 5.2.1, Table I: manual's
+    orientation error ~ none's; sec. 5.2.2, Table II: manual's position error ~ none's). The
+    paper's text describes eqs. 15-17 applied per motion type: sec. 6, "the translational
+    and rotational movements are not directly coupled with each other... when performing
+    one of these two types of movements, any deviation error appearing on the other type of
+    movement may not necessarily be compensated for"; sec. 4.2 (pivoting), "the compensation
+    effect occurs only after the proper force is applied, though the act of rotating rather
+    demands applied moments than forces". ``"per_type"`` is that reading: eqs. 15-17 on each
+    3-D block alone (P_U is block diagonal because D is), ``D_e,r = (1 - k_d) P_U,r tau +
+    k_d |tau| e_V,r`` (moments correct orientation) and ``D_e,p = (1 - k_d) P_U,p f + k_d |f|
+    e_V,p`` (forces correct position), each projected on its own block, eq. 17 per block.
+    So a pure force push corrects e_V,p only and a pure moment e_V,r only. Within a block
+    the weights still set the rate (``manual_error_length`` for position,
+    ``manual_error_angle`` for orientation); their ratio no longer matters.
     """
 
     c_U: Gain = 1.0
@@ -264,6 +288,7 @@ class AdmittanceParams:
     angular_admittance: float = 0.2
     manual_error_length: float = 0.01
     manual_error_angle: float = 0.1
+    manual_coupling: str = "joint"
     hybrid_manual_above: float = 1.0
     hybrid_autonomous_below: float = 0.5
     diff_ik: DifferentialIKParams = dataclasses.field(default_factory=DifferentialIKParams)
@@ -279,6 +304,8 @@ class AdmittanceParams:
         for name in ("linear_admittance", "angular_admittance", "manual_error_length",
                      "manual_error_angle", "hybrid_manual_above", "hybrid_autonomous_below"):
             _require_positive(owner, name, getattr(self, name))
+        _require(self.manual_coupling in MANUAL_COUPLINGS, f"{owner}.manual_coupling",
+                 f"one of {MANUAL_COUPLINGS}", self.manual_coupling)
         _require(self.hybrid_autonomous_below < self.hybrid_manual_above,
                  f"{owner}.hybrid_autonomous_below", "a number < hybrid_manual_above",
                  self.hybrid_autonomous_below)
