@@ -8,7 +8,8 @@ import pytest
 nbclient = pytest.importorskip("nbclient", reason="needs nbclient and ipykernel")
 
 NOTEBOOKS = sorted((pathlib.Path(__file__).parent.parent / "notebooks").glob("*.ipynb"))
-SHORT_RUN = "DURATION = 0.3\nK_D_VALUES = [0.0, 1.0]\nREPLAY_DIR = {replay_dir!r}\n"
+# 0.7 s: past the hand's 0.5 s grasp, so every trial has samples for its eq. 19 metrics.
+SHORT_RUN = "DURATION = 0.7\nK_D_VALUES = [0.0, 1.0]\nREPLAY_DIR = {replay_dir!r}\n"
 
 
 def test_notebooks_exist_and_are_stored_without_outputs():

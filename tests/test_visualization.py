@@ -269,6 +269,7 @@ duration: 0.2
 X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy {deg: [-90, 0, -90]}}
 compensation: autonomous
 fixture: {linear: [[0, 1, 0]]}
+hand: {grasp_time: 0.02}
 """
 
 
@@ -278,19 +279,28 @@ def test_run_live_draws_the_station_and_prints_the_url(capsys):
     meshcat = Meshcat()
     run = vis.run_live(ParseScenario(STATION_YAML), meshcat, duration=0.05)
     assert f"Meshcat: {meshcat.web_url()}" in capsys.readouterr().out
-    assert run["time"][-1] == pytest.approx(0.05)
+    assert run.times[-1] == pytest.approx(0.05)
     assert meshcat.HasPath("/drake/visualizer/pa10_6c/tool_handle")
     assert meshcat.HasPath("/vfdrake/fixture/linear")
 
 
 def test_simulate_in_meshcat_logs_and_writes_a_replay(tmp_path):
+    from vfdrake.experiments import simulate
     from vfdrake.scenario import ParseScenario
 
-    run = vis.simulate_in_meshcat(ParseScenario(STATION_YAML), Meshcat(), duration=0.2,
-                                  replay_path=tmp_path / "run.html")
-    assert run["e"].shape == (len(run["time"]), 6) and len(run["time"]) == 21
-    assert run["robot_state"].shape[1] == 12
-    assert np.all(np.isfinite(run["e_V"]))
+    run = simulate(ParseScenario(STATION_YAML), Meshcat(), duration=0.2,
+                   replay_path=tmp_path / "run.html")
+    assert run.e.shape == (6, len(run.times)) and len(run.times) == 21
+    assert run.robot_state.shape[0] == 12
+    assert np.all(np.isfinite(run.e_V))
     assert (tmp_path / "run.html").stat().st_size > 100_000
     with pytest.raises(ValueError, match="realtime_rate"):
-        vis.simulate_in_meshcat(ParseScenario(STATION_YAML), Meshcat(), realtime_rate=-1.0)
+        simulate(ParseScenario(STATION_YAML), Meshcat(), realtime_rate=-1.0)
+
+
+def test_simulate_rejects_a_run_that_ends_before_the_grasp():
+    from vfdrake.experiments import simulate
+    from vfdrake.scenario import ParseScenario
+
+    with pytest.raises(ValueError, match=r"duration: .*> hand.grasp_time \(0.02 s"):
+        simulate(ParseScenario(STATION_YAML), duration=0.01)

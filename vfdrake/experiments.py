@@ -46,12 +46,16 @@ PAPER_TABLE_II = {"none": (3.1758, 2.4977), "manual": (3.4864, 0.0440),
 @dataclasses.dataclass
 class TrialResult:
     """One simulated trial: its logs (columns are samples, every scenario.log_period) and
-    metrics. Arrays: times (N,) s; e_V (6, N) [rad; m]; p_WC (3, N) m and rpy_WC (3, N)
-    rad, the TCP pose; F_H_W and wrench (6, N), the true hand wrench at the grasp and the
-    F/T chain's estimate at C [N*m; N]."""
+    metrics. Arrays: times (N,) s; robot_state (2n, N), the plant's [q; v]; e and e_V
+    (6, N), the pose and deviation errors [e_r; e_p] in W [rad; m]; p_WC (3, N) m and
+    rpy_WC (3, N) rad, the TCP pose; F_H_W and wrench (6, N), the true hand wrench at the
+    grasp and the F/T chain's estimate at C [N*m; N]. ``metrics``: ``trial_metrics``
+    (eq. 19) over the trial proper, from the hand's grasp on."""
 
     name: str
     times: np.ndarray
+    robot_state: np.ndarray
+    e: np.ndarray
     e_V: np.ndarray
     p_WC: np.ndarray
     rpy_WC: np.ndarray
@@ -62,72 +66,103 @@ class TrialResult:
     wall_seconds: float
 
 
-def simulate(scenario, replay_path=None):
-    """Runs ``scenario`` and returns its TrialResult.
+LOGGED_OUTPUTS = ("robot_state", "e", "e_V", "F_H_W", "wrench")
+"""The station outputs a trial logs (at the scenario's log_period)."""
+
+
+def simulate(scenario, meshcat=None, realtime_rate=0.0, duration=None, replay_path=None):
+    """Runs ``scenario`` and returns its TrialResult: the one way to run a trial.
 
     Args:
         scenario: vfdrake.scenario.Scenario.
-        replay_path: if given, a Meshcat replay (HTML) of the trial is written there
-            (``vfdrake.visualization``; skipped with a note on stderr if unavailable).
+        meshcat: a pydrake.geometry.Meshcat to draw the run in (robot and fixture scene,
+            30 Hz); None draws nothing unless ``replay_path`` is given.
+        realtime_rate: target simulated seconds per wall second; 0 runs as fast as possible.
+        duration: simulated seconds, > scenario.hand.grasp_time; None: scenario.duration.
+        replay_path: if given, the run is recorded (not drawn live) and written there as an
+            offline Meshcat replay HTML (``vfdrake.visualization.export_replay``); with no
+            ``meshcat``, one is started (skipped with a note on stderr if that fails).
     """
-    from pydrake.math import RollPitchYaw
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import LogVectorOutput
 
     from vfdrake.station import MakePA10Station
 
+    duration = _checked_duration(scenario, duration)
+    if not (isinstance(realtime_rate, (int, float)) and realtime_rate >= 0):
+        raise ValueError(f"realtime_rate: expected a number >= 0 (0: as fast as possible), "
+                         f"got {realtime_rate!r}")
     start = time.perf_counter()
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakePA10Station(scenario))
     loggers = {name: LogVectorOutput(station.GetOutputPort(name), builder, scenario.log_period)
-               for name in ("robot_state", "e_V", "F_H_W", "wrench")}
-    meshcat = _add_replay(builder, station) if replay_path else None
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
+               for name in LOGGED_OUTPUTS}
+    meshcat = _add_meshcat(builder, station, meshcat, replay_path)
+    simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
     station.InitializeContext(context)
+    simulator.set_target_realtime_rate(realtime_rate)
+    if meshcat is not None and replay_path is not None:
+        _visualization().start_replay_recording(meshcat)
     simulator.Initialize()
-    simulator.AdvanceTo(scenario.duration)
-    if meshcat is not None:
-        _export_replay(meshcat, replay_path)
+    simulator.AdvanceTo(duration)
+    if meshcat is not None and replay_path is not None:
+        _visualization().export_replay(meshcat, replay_path)
     logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
+    return _trial_result(scenario, station, logs, duration, time.perf_counter() - start)
+
+
+def _checked_duration(scenario, duration):
+    duration = scenario.duration if duration is None else duration
+    grasp = scenario.hand.grasp_time
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)) \
+            or not duration > grasp:
+        raise ValueError(f"duration: expected a number of seconds > hand.grasp_time "
+                         f"({grasp:g} s; the trial starts at the grasp), got {duration!r}")
+    return float(duration)
+
+
+def _visualization():
+    """The vfdrake.visualization module (imported on first use: it needs pydrake.geometry)."""
+    from vfdrake import visualization as module
+    return module
+
+
+def _add_meshcat(builder, station, meshcat, replay_path):
+    """Draws the station in ``meshcat``, started here for a replay when None; returns it."""
+    if meshcat is None and replay_path is None:
+        return None
+    if meshcat is None:
+        try:
+            from pydrake.geometry import Meshcat
+            meshcat = Meshcat()
+        except RuntimeError as error:
+            print(f"vfdrake: no Meshcat replay ({error})", file=sys.stderr)
+            return None
+    _visualization().AddStationVisualization(builder, station, meshcat)
+    return meshcat
+
+
+def _trial_result(scenario, station, logs, duration, wall_seconds):
+    from pydrake.math import RollPitchYaw
+
     times = logs["e_V"].sample_times()
-    q = logs["robot_state"].data()[:station.plant.num_positions()]
+    data = {name: log.data() for name, log in logs.items()}
+    q = data["robot_state"][:station.plant.num_positions()]
     poses = [station.X_WC(q[:, i]) for i in range(q.shape[1])]
     trial = _from_grasp(times, scenario.hand.grasp_time)
-    e_V = logs["e_V"].data()
     return TrialResult(
-        name=scenario.name, times=times, e_V=e_V,
+        name=scenario.name, times=times, **data,
         p_WC=np.column_stack([X.translation() for X in poses]),
         rpy_WC=np.column_stack([RollPitchYaw(X.rotation()).vector() for X in poses]),
-        F_H_W=logs["F_H_W"].data(), wrench=logs["wrench"].data(),
-        metrics=trial_metrics(times[trial], e_V[:, trial]),  # inf: never settles
-        sim_seconds=scenario.duration, wall_seconds=time.perf_counter() - start)
+        metrics=trial_metrics(times[trial], data["e_V"][:, trial]),  # inf: never settles
+        sim_seconds=duration, wall_seconds=wall_seconds)
 
 
 def _from_grasp(times, grasp_time):
     """Samples of the trial proper: from the hand's grasp on (the start-up bias before)."""
     return times >= grasp_time - 1e-9
-
-
-def _add_replay(builder, station):
-    try:
-        from pydrake.geometry import Meshcat
-
-        from vfdrake import visualization
-        meshcat = Meshcat()
-        visualization.AddStationVisualization(builder, station, meshcat)
-        visualization.start_replay_recording(meshcat)
-        return meshcat
-    except (ImportError, AttributeError, RuntimeError) as error:
-        print(f"vfdrake: no Meshcat replay ({error})", file=sys.stderr)
-        return None
-
-
-def _export_replay(meshcat, path):
-    from vfdrake import visualization
-    visualization.export_replay(meshcat, path)
 
 
 def run_trial(scenario):

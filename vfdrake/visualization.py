@@ -360,66 +360,19 @@ def AddStationVisualization(builder, station, meshcat, params=None):
     return robot, scene
 
 
-LOGGED_OUTPUTS = ("robot_state", "e", "e_V", "wrench")
-"""The station outputs that ``simulate_in_meshcat`` logs (at the scenario's log_period)."""
-
-
-def simulate_in_meshcat(scenario, meshcat, duration=None, realtime_rate=0.0, replay_path=None):
-    """Simulates ``scenario`` (a vfdrake.scenario.Scenario) drawn in ``meshcat``.
-
-    Args:
-        meshcat: the Meshcat to draw in (the scene and a 30 Hz animation of the run).
-        duration: simulated seconds; None uses ``scenario.duration``.
-        realtime_rate: target simulated seconds per wall second; 0 runs as fast as possible.
-        replay_path: if given, the run is recorded (not drawn live) and written there as an
-            offline replay HTML (``export_replay``).
-
-    Returns:
-        dict: ``time`` (N,) s and, per name in LOGGED_OUTPUTS, an (N, size) array of that
-        station output sampled every ``scenario.log_period``; ``station``, the PA10Station.
-    """
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import LogVectorOutput
-
-    from vfdrake.station import MakePA10Station
-
-    if not (isinstance(realtime_rate, (int, float)) and realtime_rate >= 0):
-        raise ValueError(f"realtime_rate must be a float >= 0 (0: as fast as possible), "
-                         f"got {realtime_rate!r}")
-    builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", MakePA10Station(scenario))
-    AddStationVisualization(builder, station, meshcat)
-    loggers = {name: LogVectorOutput(station.GetOutputPort(name), builder,
-                                     scenario.log_period) for name in LOGGED_OUTPUTS}
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    station.InitializeContext(context)
-    simulator.set_target_realtime_rate(realtime_rate)
-    if replay_path is not None:
-        start_replay_recording(meshcat)
-    simulator.AdvanceTo(scenario.duration if duration is None else duration)
-    if replay_path is not None:
-        export_replay(meshcat, replay_path)
-    logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
-    result = {name: log.data().T for name, log in logs.items()}
-    result["time"] = logs["e"].sample_times()
-    result["station"] = station
-    return result
-
-
 def run_live(scenario, meshcat=None, duration=None):
     """Runs ``scenario`` live in Meshcat at real-time rate, printing the Meshcat URL first.
 
     This is what ``vfdrake run SCENARIO.yaml --meshcat`` calls. ``meshcat`` None starts
-    one; returns ``simulate_in_meshcat``'s dict.
+    one; returns the ``vfdrake.experiments.TrialResult`` of ``experiments.simulate``.
     """
     from pydrake.geometry import Meshcat
 
+    from vfdrake import experiments
+
     meshcat = meshcat or Meshcat()
     print(f"Meshcat: {meshcat.web_url()}", flush=True)
-    return simulate_in_meshcat(scenario, meshcat, duration, realtime_rate=1.0)
+    return experiments.simulate(scenario, meshcat, realtime_rate=1.0, duration=duration)
 
 
 def start_replay_recording(meshcat):
