@@ -32,6 +32,10 @@ def test_run_prints_and_writes_the_trial_metrics(tmp_path, capsys):
     (None, "does not exist"),
     ("hand: {stifness: 3}\n", "hand.stifness: unknown key"),
     ("duration: -1\n", "duration"),
+    ("", "bad.yaml: expected a mapping of scenario fields"),
+    ("# only a comment\n", "bad.yaml: expected a mapping of scenario fields"),
+    ("- 1\n- 2\n", "expected a mapping of scenario fields (name: ..., duration: ..., X_WT: ..."),
+    ("name: [1\n", "not valid YAML"),
 ])
 def test_run_errors_are_one_line_and_exit_non_zero(tmp_path, capsys, text, message):
     scenario = tmp_path / "bad.yaml"

@@ -284,7 +284,7 @@ def test_run_live_draws_the_station_and_prints_the_url(capsys):
     assert meshcat.HasPath("/vfdrake/fixture/linear")
 
 
-def test_simulate_in_meshcat_logs_and_writes_a_replay(tmp_path):
+def test_simulate_draws_in_meshcat_logs_and_writes_a_replay(tmp_path):
     from vfdrake.experiments import simulate
     from vfdrake.scenario import ParseScenario
 

@@ -50,8 +50,7 @@ def _reproduce(args):
 
 def _run(args):
     from vfdrake import experiments
-    from vfdrake.scenario import LoadScenario
-    scenario = LoadScenario(args.scenario)
+    scenario = experiments.load_scenario(args.scenario)
     if args.meshcat:  # live only: watch it; metrics and replays come from a run without it
         from vfdrake.visualization import run_live
         run_live(scenario)

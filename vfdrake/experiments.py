@@ -165,6 +165,26 @@ def _from_grasp(times, grasp_time):
     return times >= grasp_time - 1e-9
 
 
+def load_scenario(path):
+    """The Scenario in the YAML file ``path``; a one-line ValueError naming the file when it
+    is missing, empty or not a mapping of scenario fields (``LoadScenario`` otherwise)."""
+    import yaml
+    from pydrake.common.yaml import yaml_load
+
+    path = pathlib.Path(path)
+    if path.is_file():
+        text = path.read_text()
+        try:
+            data = yaml_load(data=text) if text.strip() else None
+        except yaml.YAMLError:
+            data = {}  # LoadScenario reports the YAML error in one line
+        if not isinstance(data, dict):
+            got = "an empty file" if data is None else f"a {type(data).__name__}"
+            raise ValueError(f"{path}: expected a mapping of scenario fields (name: ..., "
+                             f"duration: ..., X_WT: ..., see models/scenarios/), got {got}")
+    return LoadScenario(path)
+
+
 def run_trial(scenario):
     """The metrics (dict of floats) of one simulated trial; ``vfdrake.sweep``'s trial."""
     return simulate(scenario).metrics
