@@ -91,6 +91,22 @@ def test_pose_error_matches_the_definition():
     np.testing.assert_allclose(e, np.concatenate((e_r, [0.1, 0.0, -0.2])), atol=1e-12)
 
 
+@given(rotation, rotation, st.sampled_from([0.0, np.pi - 1e-9, np.pi]))
+def test_pose_error_matches_drakes_quaternion_at_any_angle(R_WT, R_WC, half_turn):
+    """e_r equals the rotation vector of Drake's R_WT R_WC^T quaternion (hemisphere w >= 0),
+    also for (near) half turns about each axis, where every branch of the conversion runs."""
+    for axis in np.eye(3):
+        R_T = RotationMatrix(AngleAxis(half_turn, axis)).multiply(R_WC) if half_turn else R_WT
+        q = R_T.multiply(R_WC.inverse()).ToQuaternion().wxyz()
+        q = q if q[0] >= 0 else -q
+        angle = 2 * np.arctan2(np.linalg.norm(q[1:]), q[0])
+        axis_angle = q[1:] * angle / max(np.sin(angle / 2), 1e-300)
+        e_r = pose_error(RigidTransform(R_T, np.zeros(3)), RigidTransform(R_WC, np.zeros(3)))[:3]
+        if abs(angle - np.pi) > 1e-6:  # (a half turn's sign is arbitrary)
+            np.testing.assert_allclose(e_r, axis_angle, atol=1e-9)
+        assert np.linalg.norm(e_r) == pytest.approx(angle, abs=1e-7)
+
+
 @pytest.mark.parametrize("order", ["tilt_then_pivot", "pivot_then_tilt"])
 def test_deviation_error_is_exact_for_a_full_pivot_with_a_small_tilt(order):
     # Paper sec. 5.2.2: pivot 360 deg about world z while the tool keeps its inclination.

@@ -91,6 +91,14 @@ class VirtualFixture:
         P_U_in_F = _block_projection(self._angular_basis, self._linear_basis)
         P_U_in_F.setflags(write=False)
         object.__setattr__(self, "_P_U_in_F", P_U_in_F)
+        # Both bases as the columns (angular, then linear) of one (6, k + p) matrix, zero
+        # off their blocks; as (2, 3, k + p) it rotates into W in one product.
+        k, p = len(self.angular), len(self.linear)
+        basis = np.zeros((6, k + p))
+        basis[:3, :k], basis[3:, k:] = self._angular_basis, self._linear_basis
+        basis.setflags(write=False)
+        object.__setattr__(self, "_basis_in_F", basis)
+        object.__setattr__(self, "_basis_blocks_in_F", basis.reshape(2, 3, k + p))
 
     def rotation_to_world(self, X_WT, X_WC):
         """R_WF (3x3), the rotation from the fixture frame F into W."""
@@ -115,16 +123,27 @@ class VirtualFixture:
 
     def projection(self, X_WT, X_WC):
         """P_U in W (6x6, read-only): eq. 3 from the units' orthonormal bases, no solve."""
-        if self.frame == "world":
-            return self._P_U_in_F
-        return _block_projection(*self.world_bases(X_WT, X_WC))
+        return self._projection(self._basis_in_world(self.rotation_to_world(X_WT, X_WC)))
 
     def world_bases(self, X_WT, X_WC):
         """Orthonormal bases (3, k) of the angular and (3, p) of the linear span, in W."""
+        return self._split(self._basis_in_world(self.rotation_to_world(X_WT, X_WC)))
+
+    def _basis_in_world(self, R_WF):
+        """The (6, k + p) basis matrix in W, from R_WF (3x3 array)."""
         if self.frame == "world":
-            return self._angular_basis, self._linear_basis
-        R_WF = self.rotation_to_world(X_WT, X_WC)
-        return R_WF @ self._angular_basis, R_WF @ self._linear_basis
+            return self._basis_in_F
+        return (R_WF @ self._basis_blocks_in_F).reshape(self._basis_in_F.shape)
+
+    def _projection(self, basis_in_world):
+        if self.frame == "world":
+            return self._P_U_in_F
+        return basis_in_world @ basis_in_world.T  # (zero off the diagonal blocks)
+
+    def _split(self, basis):
+        """(angular (3, k), linear (3, p)) bases from the (6, k + p) matrix."""
+        k = len(self.angular)
+        return basis[:3, :k], basis[3:, k:]
 
 
 def projection_matrices(D):
@@ -171,25 +190,43 @@ def _conjugate(q):
     return (q[0], -q[1], -q[2], -q[3])
 
 
-def _error_quaternion(X_WT, X_WC):
-    """q of R_WT R_WC^T (takes C's orientation onto T's, in W), hemisphere w >= 0."""
-    q = tuple(X_WT.rotation().multiply(X_WC.rotation().inverse()).ToQuaternion().wxyz().tolist())
-    return q if q[0] >= 0 else tuple(-c for c in q)
+def _quaternion_of(R):
+    """The unit quaternion (w >= 0) of the rotation matrix R (3x3 nested lists), by
+    Shepperd's method: from the largest of the trace and the diagonal, so never 0 / 0."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = R
+    trace = m00 + m11 + m22
+    if trace >= m00 and trace >= m11 and trace >= m22:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = (0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s)
+    elif m00 >= m11 and m00 >= m22:
+        s = 2.0 * math.sqrt(1.0 + m00 - m11 - m22)
+        q = ((m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s)
+    elif m11 >= m22:
+        s = 2.0 * math.sqrt(1.0 + m11 - m00 - m22)
+        q = ((m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s)
+    else:
+        s = 2.0 * math.sqrt(1.0 + m22 - m00 - m11)
+        q = ((m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s)
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    if q[0] < 0:
+        norm = -norm
+    return tuple(c / norm for c in q)
 
 
-def _pose_error(X_WT, X_WC):
-    """(q_err, e): the error quaternion and pose_error."""
-    q_err = _error_quaternion(X_WT, X_WC)
+def _pose_error(T, C):
+    """(q_err, e) from the 3x4 arrays [R | p] of X_WT and X_WC: q_err the quaternion of
+    R_WT R_WC^T (takes C's orientation onto T's, in W, w >= 0) and e the pose error."""
+    q_err = _quaternion_of((T[:, :3] @ C[:, :3].T).tolist())
     e = np.empty(6)
     e[:3] = _rotation_vector(q_err)
-    e[3:] = X_WT.translation() - X_WC.translation()
+    e[3:] = T[:, 3] - C[:, 3]
     return q_err, e
 
 
 def pose_error(X_WT, X_WC):
     """``[e_r; e_p]`` in W (eqs. 10-13 in Drake order): ``R_WT = exp([e_r]x) R_WC``, ``e_p =
     p_WT - p_WC``; the shortest rotation, so that ``w = k e_r`` moves C toward T."""
-    return _pose_error(X_WT, X_WC)[1]
+    return _pose_error(X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34())[1]
 
 
 def _swing(q, axis):
@@ -241,10 +278,11 @@ def deviation_error(fixture, X_WT, X_WC):
 def projection_and_errors(fixture, X_WT, X_WC):
     """``(P_U, e, e_V)``: fixture.projection, pose_error and deviation_error in one pass,
     sharing their work (what VFProjector computes every tick)."""
-    angular_basis, linear_basis = fixture.world_bases(X_WT, X_WC)
-    P_U = fixture.projection(X_WT, X_WC) if fixture.frame == "world" else _block_projection(
-        angular_basis, linear_basis)
-    q_err, e = _pose_error(X_WT, X_WC)
+    T, C = X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34()
+    basis = fixture._basis_in_world(T[:, :3] if fixture.frame == "target" else C[:, :3])
+    angular_basis, linear_basis = fixture._split(basis)
+    P_U = fixture._projection(basis)
+    q_err, e = _pose_error(T, C)
     e_V = np.empty(6)
     e_V[:3] = e[:3] if angular_basis.shape[1] == 0 else _rotational_deviation(
         q_err, angular_basis)
