@@ -67,6 +67,21 @@ def test_damping_rises_only_near_singularities():
     assert np.all(np.isfinite(v)) and np.linalg.norm(v) < 1.0
 
 
+@pytest.mark.parametrize("dof", [6, 7])
+@pytest.mark.parametrize("s_min", [1.0, 0.2, 0.051, 0.049, 0.01, 1e-6, 0.0])
+def test_solution_is_the_damped_least_squares_formula_at_any_conditioning(dof, s_min):
+    """Whichever branch runs (inverse with its trace test, or eigen-decomposition), v is
+    J^T (J J^T + lambda^2 I)^-1 V with lambda from the exact smallest singular value."""
+    rng = np.random.default_rng(dof)
+    U, _, Wt = np.linalg.svd(rng.normal(size=(6, dof)))
+    singular_values = np.array([2.0, 1.5, 1.0, 0.7, 0.5, s_min])
+    J = U @ np.diag(singular_values) @ Wt[:6]
+    V = rng.normal(size=6)
+    s = solver(MakeTestArm(dof)[0], singular_value_threshold=0.05, max_damping=0.05)
+    expected = J.T @ np.linalg.solve(J @ J.T + s.damping_squared(s_min) * np.eye(6), V)
+    np.testing.assert_allclose(s._damped_least_squares(J, V), expected, rtol=1e-9, atol=1e-9)
+
+
 def test_velocity_limits_scale_the_whole_command_keeping_its_direction():
     plant, tcp = MakeTestArm(6)
     J = jacobian(plant, tcp, Q_START[6])

@@ -43,6 +43,7 @@ class JointVelocitySolver:
                                       speed_limits.tolist()))
         self._params = params
         self._period = period
+        self._undamped_trace = params.singular_value_threshold ** -2
 
     def damping_squared(self, smallest_singular_value):
         """lambda^2 of step 1 (0 away from singularities)."""
@@ -50,7 +51,16 @@ class JointVelocitySolver:
         return 0.0 if ratio >= 1.0 else self._params.max_damping ** 2 * (1.0 - ratio * ratio)
 
     def _damped_least_squares(self, J, V):
-        eigenvalues, E = np.linalg.eigh(J @ J.T)  # J J^T = E diag(s_i^2) E^T
+        JJt = J @ J.T
+        # The common case first: sum_i 1 / s_i^2 = trace((J J^T)^-1) >= 1 / s_min^2, so a trace
+        # at most 1 / threshold^2 proves s_min >= threshold (no damping) with one inverse.
+        try:
+            inverse = np.linalg.inv(JJt)
+            if 0.0 < sum(inverse.diagonal().tolist()) <= self._undamped_trace:
+                return J.T @ (inverse @ V)
+        except np.linalg.LinAlgError:
+            pass  # singular: the eigen-decomposition below decides
+        eigenvalues, E = np.linalg.eigh(JJt)  # J J^T = E diag(s_i^2) E^T
         denominators = eigenvalues + self.damping_squared(math.sqrt(max(eigenvalues[0], 0.0)))
         if denominators[0] <= 0.0:
             return np.zeros(J.shape[1])  # singular and undamped: no safe answer, stand still
