@@ -1,7 +1,9 @@
 """The ``vfdrake`` command (vfdrake.cli)."""
 
 import json
+import sys
 
+import numpy as np
 import pytest
 
 from vfdrake.cli import main
@@ -75,3 +77,66 @@ def test_sweep_is_a_vfdrake_command_with_one_line_errors(capsys):
     assert main(["sweep", "no/such/sweep.yaml"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("vfdrake sweep:") and "\n" not in err
+
+
+FAILING_TRIAL = "translational_manual"
+DIVERGED = RuntimeError("solver diverged\nat t = 3 s")
+
+
+def _fake_simulate(scenario, replay_path=None):
+    """A stand-in for experiments.simulate (module level: worker processes unpickle it): a
+    constant 1 mm deviation per trial; FAILING_TRIAL raises DIVERGED."""
+    from vfdrake.experiments import TrialResult
+    from vfdrake.metrics import trial_metrics
+
+    if scenario.name == FAILING_TRIAL:
+        raise DIVERGED
+    times = np.linspace(0.0, 1.0, 11)
+    e_V = np.zeros((6, 11))
+    e_V[5] = 0.001
+    zeros = np.zeros((6, 11))
+    return TrialResult(scenario.name, times, np.zeros((12, 11)), zeros, e_V, zeros[:3],
+                       zeros[:3], zeros, zeros, trial_metrics(times, e_V), 1.0, 0.01)
+
+
+def _reproduce_quick(out, workers=1):
+    return main(["reproduce", "--quick", "--workers", str(workers), "--out", str(out)])
+
+
+def _finished_before_the_failing_trial(out):
+    from vfdrake import experiments
+    results = json.loads((out / "results.json").read_text())
+    assert [row["k_d"] for row in results["kd_sweep"]] == list(experiments.QUICK_KD_VALUES)
+    assert results["translational"]["none"]["mean_position_error_mm"] == pytest.approx(1.0)
+    assert "manual" not in results["translational"]
+    assert results["meta"]["complete"] is False
+    return results
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failing_trial_leaves_the_others_results_on_disk(monkeypatch, tmp_path, capsys,
+                                                          workers):
+    from vfdrake import experiments
+    monkeypatch.setattr(experiments, "simulate", _fake_simulate)
+    assert _reproduce_quick(tmp_path, workers) == 1
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("vfdrake reproduce: error: 1 of 9 trials failed (first: "
+                          "translational_manual: RuntimeError: solver diverged at t = 3 s)")
+    results = _finished_before_the_failing_trial(tmp_path)
+    assert set(results["rotational"]) == {"none", "manual", "autonomous"}  # the rest still ran
+    assert results["meta"]["failed"] == {
+        "translational_manual": "RuntimeError: solver diverged at t = 3 s"}
+    assert "| manual | (not finished) | 0.1006 |" in (tmp_path / "tables.md").read_text()
+
+
+def test_an_interrupt_keeps_the_finished_trials_on_disk(monkeypatch, tmp_path, capsys):
+    from vfdrake import experiments
+    monkeypatch.setattr(sys.modules[__name__], "DIVERGED", KeyboardInterrupt())
+    monkeypatch.setattr(experiments, "simulate", _fake_simulate)
+    assert _reproduce_quick(tmp_path) == 130
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err == ("vfdrake reproduce: interrupted; the trials that finished are in "
+                   f"{tmp_path / 'results.json'}")
+    results = _finished_before_the_failing_trial(tmp_path)
+    assert results["rotational"] == {}  # nothing started after the interrupt
+    assert len(results["meta"]["not_finished"]) == 5

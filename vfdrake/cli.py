@@ -42,8 +42,16 @@ def _reproduce(args):
     if args.workers < 1:
         raise ValueError(f"--workers: expected an integer >= 1, got {args.workers}")
     replay = not args.quick if args.replay is None else args.replay
-    results = experiments.reproduce(args.out, quick=args.quick, workers=args.workers,
-                                    replay=replay)
+    try:
+        results = experiments.reproduce(args.out, quick=args.quick, workers=args.workers,
+                                        replay=replay)
+    except experiments.ReproductionFailed as failure:
+        print(f"vfdrake reproduce: error: {failure}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"\nvfdrake reproduce: interrupted; the trials that finished are in "
+              f"{pathlib.Path(args.out) / 'results.json'}", file=sys.stderr)
+        return 130
     print(experiments.format_tables(results))
     print(f"results in {pathlib.Path(args.out).resolve()}")
 

@@ -220,8 +220,17 @@ def _scaled(scenario, quick, group):
                                duration=grasp + factor * (scenario.duration - grasp))
 
 
+class ReproductionFailed(Exception):
+    """Some trials of ``reproduce`` failed; the others' results are in results.json."""
+
+
 def reproduce(out_dir, quick=False, workers=2, replay=True, progress=None):
     """Runs every trial, writes results.json, tables.md and the figures to ``out_dir``.
+
+    results.json is rewritten as each trial finishes, so the finished trials' results stay
+    on disk if a later one fails or the run is interrupted; its ``meta`` says which trials
+    ``failed`` (with the error), which are ``not_finished`` (interrupted or never started),
+    and whether it is ``complete``.
 
     Args:
         out_dir: output directory (created).
@@ -232,6 +241,11 @@ def reproduce(out_dir, quick=False, workers=2, replay=True, progress=None):
 
     Returns:
         the results dict (DESIGN's results.json schema).
+
+    Raises:
+        ReproductionFailed: one or more trials raised (the others still ran); its message
+            is one line naming them. KeyboardInterrupt passes through once results.json
+            holds what finished.
     """
     from vfdrake import plots
 
@@ -239,40 +253,78 @@ def reproduce(out_dir, quick=False, workers=2, replay=True, progress=None):
     out_dir.mkdir(parents=True, exist_ok=True)
     if replay:
         (out_dir / "replays").mkdir(exist_ok=True)
-    progress = progress or _print_progress
     trials = protocol_scenarios(quick)
+    outcomes, failed = {}, {}
     start = time.perf_counter()
-    jobs = [(scenario, str(out_dir / "replays" / f"{scenario.name}.html") if replay else None)
-            for _, _, scenario in trials]
-    outcomes = [None] * len(trials)
-    with _executor(workers) as executor:
-        futures = {executor.submit(simulate, *job): i for i, job in enumerate(jobs)}
-        for done, future in enumerate(concurrent.futures.as_completed(futures), start=1):
-            i = futures[future]
-            outcomes[i] = future.result()
-            progress(done, len(trials), outcomes[i].name)
-    results = _results(trials, outcomes, quick, time.perf_counter() - start)
-    (out_dir / "results.json").write_text(json.dumps(results, indent=2, default=_json_default))
-    tables = format_tables(results)
-    (out_dir / "tables.md").write_text(tables)
-    plots.write_figures(out_dir, {(g, label): r for (g, label, _), r in zip(trials, outcomes)})
+
+    def write_results():
+        results = _results(trials, outcomes, failed, quick, time.perf_counter() - start)
+        _write_atomically(out_dir / "results.json",
+                          json.dumps(results, indent=2, default=_json_default))
+        return results
+
+    try:
+        for i, outcome in _run_trials(trials, out_dir / "replays" if replay else None, workers,
+                                      progress or _print_progress):
+            if isinstance(outcome, TrialResult):
+                outcomes[i] = outcome
+            else:
+                failed[trials[i][2].name] = outcome
+            write_results()
+    finally:  # also on KeyboardInterrupt: keep what finished
+        results = write_results()
+    (out_dir / "tables.md").write_text(format_tables(results))
+    if failed:
+        first = next(iter(failed.items()))
+        raise ReproductionFailed(
+            f"{len(failed)} of {len(trials)} trials failed (first: {first[0]}: {first[1]}); "
+            f"the {len(outcomes)} finished and every error are in {out_dir / 'results.json'}")
+    plots.write_figures(out_dir, {trials[i][:2]: outcome for i, outcome in outcomes.items()})
     return results
 
 
-class _InlineExecutor(concurrent.futures.Executor):
-    """Runs each job at submit, in this process (workers=1)."""
+def _run_trials(trials, replay_dir, workers, progress):
+    """Yields (index, TrialResult or one-line error text) for each trial as it finishes."""
+    jobs = [(scenario, None if replay_dir is None
+             else str(replay_dir / f"{scenario.name}.html"))
+            for _, _, scenario in trials]
+    finished = _in_this_process(jobs) if workers <= 1 else _in_workers(jobs, workers)
+    for done, (i, outcome) in enumerate(finished, start=1):
+        yield i, outcome
+        progress(done, len(jobs), trials[i][2].name)
 
-    def submit(self, fn, *args):
-        future = concurrent.futures.Future()
-        future.set_result(fn(*args))
-        return future
+
+def _in_this_process(jobs):
+    for i, (scenario, replay_path) in enumerate(jobs):
+        try:
+            outcome = simulate(scenario, replay_path=replay_path)
+        except Exception as error:  # noqa: BLE001 - one trial's failure, reported by name
+            outcome = _one_line(error)
+        yield i, outcome
 
 
-def _executor(workers):
-    if workers <= 1:
-        return _InlineExecutor()
-    return concurrent.futures.ProcessPoolExecutor(
-        max_workers=workers, mp_context=multiprocessing.get_context("fork"))
+def _in_workers(jobs, workers):
+    with concurrent.futures.ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("fork")) as executor:
+        futures = {executor.submit(simulate, scenario, replay_path=replay_path): i
+                   for i, (scenario, replay_path) in enumerate(jobs)}
+        try:
+            for future in concurrent.futures.as_completed(futures):
+                error = future.exception()
+                yield futures[future], future.result() if error is None else _one_line(error)
+        finally:  # interrupted: start no more trials
+            for future in futures:
+                future.cancel()
+
+
+def _one_line(error):
+    return " ".join(f"{type(error).__name__}: {error}".split())
+
+
+def _write_atomically(path, text):
+    partial = path.with_name(path.name + ".partial")
+    partial.write_text(text)
+    partial.replace(path)
 
 
 def _print_progress(done, total, label):
@@ -282,23 +334,31 @@ def _print_progress(done, total, label):
           end="\n" if done == total else "", file=sys.stderr, flush=True)
 
 
-def _results(trials, outcomes, quick, wall_seconds):
+def _results(trials, outcomes, failed, quick, wall_seconds):
+    """The results.json dict of the finished trials (``outcomes``: index -> TrialResult)
+    and of the ``failed`` ones (name -> error text)."""
     from importlib.metadata import version
 
     results = {"translational": {}, "rotational": {}, "kd_sweep": []}
-    for (group, label, _), outcome in zip(trials, outcomes):
+    for i, outcome in sorted(outcomes.items()):
+        group, label, _ = trials[i]
         metrics = {k: (v if np.isfinite(v) else None) for k, v in outcome.metrics.items()}
         if group == "kd_sweep":
             results["kd_sweep"].append({"k_d": label, **metrics})
         else:
             results[group][label] = metrics
+    finished = list(outcomes.values())
     results["meta"] = {
         "quick": quick,
+        "complete": len(finished) == len(trials),
+        "failed": dict(failed),
+        "not_finished": [scenario.name for i, (_, _, scenario) in enumerate(trials)
+                    if i not in outcomes and scenario.name not in failed],
         "versions": {"vfdrake": _vfdrake_version(), "drake": version("drake"),
                      "numpy": np.__version__, "python": platform.python_version()},
-        "simulated_seconds": float(sum(o.sim_seconds for o in outcomes)),
+        "simulated_seconds": float(sum(o.sim_seconds for o in finished)),
         "wall_seconds": float(wall_seconds),
-        "trial_wall_seconds": {o.name: float(o.wall_seconds) for o in outcomes},
+        "trial_wall_seconds": {o.name: float(o.wall_seconds) for o in finished},
     }
     return results
 
@@ -314,6 +374,9 @@ def _json_default(value):
     raise TypeError(f"not JSON serializable: {value!r}")
 
 
+NOT_FINISHED = "(not finished)"
+
+
 def format_tables(results):
     """Tables I and II (simulated beside the paper) and the k_d sweep, as Markdown."""
     lines = []
@@ -324,11 +387,11 @@ def format_tables(results):
                   "| orientation (deg), sim | orientation (deg), paper |",
                   "|---|---|---|---|---|"]
         for compensation in COMPENSATIONS:
-            row = results[group][compensation]
-            lines.append(f"| {compensation} | {row['mean_position_error_mm']:.4f} "
-                         f"| {paper[compensation][0]:.4f} "
-                         f"| {row['mean_orientation_error_deg']:.4f} "
-                         f"| {paper[compensation][1]:.4f} |")
+            row = results[group].get(compensation)  # None: the trial did not finish
+            simulated = [NOT_FINISHED if row is None else f"{row[key]:.4f}" for key in
+                         ("mean_position_error_mm", "mean_orientation_error_deg")]
+            lines.append(f"| {compensation} | {simulated[0]} | {paper[compensation][0]:.4f} "
+                         f"| {simulated[1]} | {paper[compensation][1]:.4f} |")
         lines.append("")
     lines += ["### Section 5.1: k_d sweep (manual compensation from 6 mm along z)", "",
               "| k_d | mean position (mm) | final position (mm) | settles to 10 % at (s) "
@@ -341,5 +404,7 @@ def format_tables(results):
                      f"| {row['mean_orientation_error_deg']:.4f} |")
     meta = results["meta"]
     lines += ["", f"{meta['simulated_seconds']:.1f} s simulated in {meta['wall_seconds']:.1f} s "
-              f"of wall time{' (quick)' if meta['quick'] else ''}.", ""]
-    return "\n".join(lines)
+              f"of wall time{' (quick)' if meta['quick'] else ''}."]
+    lines += [f"Trial {name} failed: {error}" for name, error in meta.get("failed", {}).items()]
+    lines += [f"Trial {name} did not finish." for name in meta.get("not_finished", [])]
+    return "\n".join(lines + [""])
