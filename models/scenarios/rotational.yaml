@@ -12,9 +12,8 @@ compensation: autonomous
 controller: { c_U: 1.0, c_V: 0.0, k_d: 0.9, k_V: 5.0, angular_admittance: 0.5 }  # (est) peak ~1.3 N*m
 fixture: { angular: [[0.0, 0.0, 1.0]], frame: world }
 motion: { kind: pivot, axis: [0.0, 0.0, 1.0], amplitude: -6.283185307179586, period: 30.0 }
-# mini45 DAQ: one sample every second servo period, 769 Hz (est: the sheet leaves the rate to
-# the DAQ); 3.8 samples averaged per controller tick, half the Python cost of 1538 Hz.
-sensor: { sample_period: 0.0013003901170351106 }
+# mini45 DAQ at the servo rate, 1538 Hz (the FTSensorParams default; issue 4): see
+# docs/fidelity.md for the wall time.
 # PA10 velocity-mode driver (docs/fidelity.md). 30 Hz bandwidth and 1 cycle of dead time:
 # the servo defaults (sheet, est). Coulomb friction 4 % of each effort cap (sheet: 3-5 %, est).
 # integral_leak_time_constant: CHOSEN TO MATCH the translational "none" row's order of
