@@ -30,6 +30,16 @@ def test_run_prints_and_writes_the_trial_metrics(tmp_path, capsys):
     assert 0.0 <= written["mean_position_error_mm"] < 1.0
 
 
+def test_run_meshcat_prints_the_url_then_the_metrics(tmp_path, capsys):
+    scenario = tmp_path / "tiny.yaml"
+    scenario.write_text(TINY.replace("duration: 0.8", "duration: 0.4"))  # real time: 0.4 s
+    assert main(["run", str(scenario), "--meshcat", "--out", str(tmp_path)]) == 0
+    url, metrics = capsys.readouterr().out.split("\n", 1)
+    assert url.startswith("Meshcat: http")
+    assert json.loads(metrics) == json.loads((tmp_path / "metrics.json").read_text())
+    assert not (tmp_path / "tiny.html").exists()
+
+
 @pytest.mark.parametrize("text, message", [
     (None, "does not exist"),
     ("hand: {stifness: 3}\n", "hand.stifness: unknown key"),

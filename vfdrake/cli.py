@@ -31,7 +31,7 @@ def _parser():
     run.add_argument("--out", default=None, help="also write metrics.json and a replay here")
     run.add_argument("--meshcat", action="store_true",
                      help="show the run live in Meshcat at real-time rate (prints the URL); "
-                          "writes nothing")
+                          "--out then gets metrics.json only, no replay")
     run.set_defaults(func=_run)
     add_sweep_command(commands)
     return parser
@@ -59,14 +59,15 @@ def _reproduce(args):
 def _run(args):
     from vfdrake import experiments
     scenario = experiments.load_scenario(args.scenario)
-    if args.meshcat:  # live only: watch it; metrics and replays come from a run without it
-        from vfdrake.visualization import run_live
-        run_live(scenario)
-        return 0
     out = pathlib.Path(args.out) if args.out else None
     if out:
         out.mkdir(parents=True, exist_ok=True)
-    trial = experiments.simulate(scenario, replay_path=out / f"{scenario.name}.html" if out else None)
+    if args.meshcat:  # drawn live: no replay (recording one would stop the live view)
+        from vfdrake.visualization import run_live
+        trial = run_live(scenario)
+    else:
+        replay = out / f"{scenario.name}.html" if out else None
+        trial = experiments.simulate(scenario, replay_path=replay)
     text = json.dumps({k: (v if v != float("inf") else None) for k, v in trial.metrics.items()},
                       indent=2)
     print(text)
