@@ -110,6 +110,8 @@ class DifferentialIK(LeafSystem):
         self._fault, self._V_limited, self._history, self._v_command = (
             self.DeclareDiscreteState(size) for size in sizes)
         self._groups = (self._fault, self._V_limited, self._history, self._v_command)
+        ends = np.cumsum(sizes).tolist()
+        self._parts = [slice(end - size, end) for size, end in zip(sizes, ends)]
         self.DeclareStateOutputPort("v_command", self._v_command)
         self.DeclareStateOutputPort("fault", self._fault)
         self.DeclareStateOutputPort("V_WC_limited", self._V_limited)
@@ -120,16 +122,12 @@ class DifferentialIK(LeafSystem):
         return port.Eval(context) if port.HasValue(context) else default
 
     def _memory(self, context):
-        return np.concatenate([context.get_discrete_state(group).get_value()
-                               for group in self._groups])
+        discrete = context.get_discrete_state()
+        return np.concatenate([discrete.value(group) for group in self._groups])
 
     def _store(self, memory, discrete_state):
-        start = 0
-        for group in self._groups:
-            vector = discrete_state.get_mutable_vector(group)
-            stop = start + vector.size()
-            vector.SetFromVector(memory[start:stop])
-            start = stop
+        for group, part in zip(self._groups, self._parts):
+            discrete_state.set_value(group, memory[part])
 
     def _wall_position(self, context):
         if self._governor.walls.empty:
