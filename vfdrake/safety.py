@@ -100,14 +100,18 @@ def limit_twist(V_desired, V_previous, params, period):
         params: SafetyParams.
         period: controller period (s).
     """
-    V, previous = _floats(V_desired), _floats(V_previous)
+    return np.array(_limited_twist(_floats(V_desired), _floats(V_previous), params, period))
+
+
+def _limited_twist(V, previous, params, period):
+    """limit_twist on lists of 6 floats, returning one."""
     if not _finite(V + previous):
-        return np.zeros(6)
+        return [0.0] * 6
     w = _step_toward(previous[:3], _cap_norm(V[:3], params.max_angular_speed),
                      params.max_angular_acceleration * period)
     v = _step_toward(previous[3:], _cap_norm(V[3:], params.max_linear_speed),
                      params.max_linear_acceleration * period)
-    return np.array(w + v)
+    return w + v
 
 
 def _cap_rising_speed(desired, previous, max_speed, max_rise):
@@ -123,14 +127,19 @@ def cap_correction(V_correction, V_previous, params, period):
     by at most ``acceleration * period`` per tick above the previous tick's norm. It may
     fall at once (stopping the correction is always safe). Non-finite input gives zero.
     """
-    V, previous = _floats(V_correction), _floats(V_previous)
+    return np.array(_capped_correction(_floats(V_correction), _floats(V_previous), params,
+                                       period))
+
+
+def _capped_correction(V, previous, params, period):
+    """cap_correction on lists of 6 floats, returning one."""
     if not _finite(V + previous):
-        return np.zeros(6)
+        return [0.0] * 6
     w = _cap_rising_speed(V[:3], previous[:3], params.correction_max_angular_speed,
                           params.correction_max_angular_acceleration * period)
     v = _cap_rising_speed(V[3:], previous[3:], params.correction_max_linear_speed,
                           params.correction_max_linear_acceleration * period)
-    return np.array(w + v)
+    return w + v
 
 
 class WallSet:
@@ -366,10 +375,12 @@ class SafetyGovernor:
     def limit_twist(self, memory, p_WC, V_guidance, V_correction):
         """The twist of C to command: the correction capped (:func:`cap_correction`), the
         sum speed/acceleration limited (:func:`limit_twist`), then the walls."""
-        correction = cap_correction(V_correction, memory[self._CORRECTION:self._WRENCH],
-                                    self.params, self.period)
-        V = limit_twist(np.asarray(V_guidance, float) + correction,
-                        memory[self._V:self._CORRECTION], self.params, self.period)
+        correction = _capped_correction(
+            _floats(V_correction), memory[self._CORRECTION:self._WRENCH].tolist(), self.params,
+            self.period)
+        V = np.array(_limited_twist(
+            [g + c for g, c in zip(_floats(V_guidance), correction)],
+            memory[self._V:self._CORRECTION].tolist(), self.params, self.period))
         if not self.walls.empty:
             V[3:] = self.walls.limit(p_WC, V[3:])
         memory[self._CORRECTION:self._WRENCH] = correction

@@ -89,8 +89,8 @@ class JointVelocitySolver:
     def solve(self, J, V, q):
         """Joint velocities (n,) for the twist V (6,) with Jacobian J (6, n) at positions q."""
         v = self._damped_least_squares(J, V)
-        active = np.ones(J.shape[1])
         pushing = self._pushing_into_limit(v, q)
+        active = np.ones(J.shape[1]) if pushing else None
         while pushing:
             active[pushing] = 0.0
             v = self._damped_least_squares(J * active, V) * active
