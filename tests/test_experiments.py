@@ -90,7 +90,10 @@ MANUAL_LAW_HOLDS_ALL_OF_E_V = (
     "which holds the whole e_V: any push along U corrects rotation and translation errors "
     "alike, in any error weighting (diagnostic: with 1 mm weighted like 1 rad, manual's mean "
     "orientation error stays ~10x below none's). The paper's decoupling is not a property of "
-    "the equations; the real implementation may have differed")
+    "the equations; the real implementation may have differed (the scenarios keep "
+    "manual_coupling 'joint'; with 'per_type', eq. 15 per 3-D block, the full run gives "
+    "translational manual 0.106 mm / 0.652 deg and rotational manual 2.45 mm / 0.021 deg, "
+    "the paper's pattern)")
 MANUAL_CORRECTS_ALL_OF_E_V = (
     "quick: translational orientation none 0.311, manual 0.064, autonomous 0.107 deg "
     "(full: 0.870, 0.039, 0.078): manual is lowest, not near none; " + MANUAL_LAW_HOLDS_ALL_OF_E_V)
