@@ -56,7 +56,7 @@ def main():
     parser.add_argument("--dead-time", type=int, default=1, help="servo dead time, cycles")
     args = parser.parse_args()
     params = JointVelocityServoParams(dead_time_cycles=args.dead_time)
-    print(f"PA10 plant (TAMSI, 1/1538 s) + JointVelocityServo (dead time {args.dead_time}), "
+    print(f"PA10 plant (SAP, 1/1538 s) + JointVelocityServo (dead time {args.dead_time}), "
           f"{args.seconds:g} s simulated")
     for name, make_source in _commands(6).items():
         wall = wall_seconds(make_source, args.seconds, params)

@@ -2,7 +2,7 @@
 
 Side by side in one run, each from a fresh Simulator, Meshcat off, no loggers:
 
-- bare: the station's PA10 plant (TAMSI, 1/1538 s, with its SceneGraph) + JointVelocityServo
+- bare: the station's PA10 plant (SAP, 1/1538 s, with its SceneGraph) + JointVelocityServo
   holding zero velocity at the translational experiment's start pose: the floor;
 - closed loop: ``MakePA10Station`` of models/scenarios/translational.yaml (F/T sensor,
   preprocessing, controller, surgeon), compensation as in the file;
@@ -40,7 +40,7 @@ import time
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine
@@ -48,7 +48,8 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine
 import vfdrake
 from vfdrake.controller import AddCooperativeController
 from vfdrake.fixtures import VirtualFixture
-from vfdrake.pa10 import PA10_SERVO_PERIOD, AddPA10, MakePA10Plant, SolveStartConfiguration
+from vfdrake.pa10 import (
+    PA10_SERVO_PERIOD, AddPA10, MakePA10Plant, PA10PlantConfig, SolveStartConfiguration)
 from vfdrake.scenario import LoadScenario
 from vfdrake.station import MakePA10Station
 from vfdrake.systems.servo import JointVelocityServo
@@ -81,8 +82,7 @@ def _start_pose(scenario):
 
 def _add_plant(builder, scenario):
     """The station's plant recipe (see vfdrake.station), with the arm at the scenario's start."""
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=PA10_SERVO_PERIOD, discrete_contact_approximation="tamsi"), builder)
+    plant, _ = AddMultibodyPlant(PA10PlantConfig(), builder)
     model = AddPA10(plant)
     plant.Finalize()
     plant.SetDefaultPositions(SolveStartConfiguration(plant, model.C, _start_pose(scenario)[1]))

@@ -5,14 +5,15 @@ parent directory, as in the README's editable install). Its joints S1 S2 E1 E2 W
 about positive axes (z, y, y, z, y, z); at q = 0 the arm points straight up and the flange
 face is 1.317 m above the base. See the URDF's header for the source of every parameter.
 
-Plant recipe (``MakePA10Plant``; the servo is ``vfdrake.systems.JointVelocityServo``): a
-discrete MultibodyPlant with time step ``PA10_SERVO_PERIOD`` = 1/1538 s and the TAMSI
-discrete solver. The model has no collision geometry, so the choice only decides how joint
-damping and limits are handled and what a step costs: TAMSI treats joint damping implicitly
-and joint limits as a stiff penalty (a free fall onto the S2 limit overshoots it by about
-0.4 deg, where SAP stops exactly), and costs less per step: on this shared 2-core machine
-41 vs 54 ms of wall time per simulated second holding still, 45 vs 194 with the arm lying
-on its limits (SAP's kLagged default). Commanded motion stays inside the limits anyway.
+Plant recipe (``PA10PlantConfig``, used by ``MakePA10Plant`` and the station; the servo is
+``vfdrake.systems.JointVelocityServo``): a discrete MultibodyPlant with time step
+``PA10_SERVO_PERIOD`` = 1/1538 s and Drake's SAP solver (``"lagged"``). The model has no
+collision geometry, so the choice only decides how joint damping and limits are handled and
+what a step costs. SAP treats damping implicitly and joint limits as constraints (a free fall
+onto the S2 limit stops exactly); TAMSI was ~20 % cheaper here (88 vs 107-111 ms of wall time
+per simulated second for plant + servo holding still, on this shared 2-core machine) but is
+deprecated in Drake 1.51 ("removed on or after 2026-09-01"), and ``drake>=1.51,<2`` admits
+the releases without it.
 Note: a discrete plant's output ports are sampled (Drake's default): the reaction forces
 read zero until the first step.
 """
@@ -24,7 +25,8 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
+from pydrake.multibody.plant import (
+    ApplyMultibodyPlantConfig, MultibodyPlant, MultibodyPlantConfig)
 from pydrake.multibody.tree import (
     FixedOffsetFrame, Frame, JacobianWrtVariable, ModelInstanceIndex, WeldJoint)
 from pydrake.solvers import Solve
@@ -112,6 +114,12 @@ def AddPA10(plant, X_EC=None):
     return PA10Model(instance=instance, E=E, S=S, C=C, sensor_weld=sensor_weld)
 
 
+def PA10PlantConfig(time_step=PA10_SERVO_PERIOD):
+    """The PA10 plant's MultibodyPlantConfig (see the module docstring): discrete at
+    ``time_step`` s with SAP; pass it to ``AddMultibodyPlant``."""
+    return MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="lagged")
+
+
 def MakePA10Plant(X_EC=None, time_step=PA10_SERVO_PERIOD):
     """Returns ``(plant, model)``: a finalized discrete plant holding only the PA10 (see module
     docstring for the solver), for tests, benchmarks and controller models.
@@ -120,8 +128,9 @@ def MakePA10Plant(X_EC=None, time_step=PA10_SERVO_PERIOD):
         X_EC: pose of C in E, as in ``AddPA10``.
         time_step: the plant's discrete period (s), 1/1538 by default.
     """
-    plant = MultibodyPlant(time_step)
-    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kTamsi)
+    config = PA10PlantConfig(time_step)
+    plant = MultibodyPlant(config.time_step)
+    ApplyMultibodyPlantConfig(config, plant)
     model = AddPA10(plant, X_EC)
     plant.Finalize()
     return plant, model

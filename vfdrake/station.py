@@ -11,13 +11,13 @@ import dataclasses
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from vfdrake.controller import AddCooperativeController
 from vfdrake.fixtures import VirtualFixture
 from vfdrake.hand_motion import VoluntaryMotion
-from vfdrake.pa10 import PA10_SERVO_PERIOD, TOOL_TIP_X_EC, AddPA10, SolveStartConfiguration
+from vfdrake.pa10 import TOOL_TIP_X_EC, AddPA10, PA10PlantConfig, SolveStartConfiguration
 from vfdrake.scenario import Scenario
 from vfdrake.systems.ft_preprocessing import FTPreprocessor
 from vfdrake.systems.ft_sensor import FTSensor
@@ -64,9 +64,7 @@ class PA10Station(Diagram):
                             f"got {type(scenario).__name__}")
         self.scenario = scenario
         builder = DiagramBuilder()
-        plant, scene_graph = AddMultibodyPlant(
-            MultibodyPlantConfig(time_step=PA10_SERVO_PERIOD,
-                                 discrete_contact_approximation="tamsi"), builder)
+        plant, scene_graph = AddMultibodyPlant(PA10PlantConfig(), builder)
         model = AddPA10(plant, TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else None)
         plant.Finalize()
         X_WT = scenario.X_WT.GetDeterministicValue()
