@@ -4,11 +4,15 @@ One tick = a new robot_state (FixValue, whose own cost is measured and subtracte
 controller's periodic update, which evaluates TcpPose, VFProjector, the compensator and
 DifferentialIK once. CPU time (time.process_time), best of several repeats, so other
 processes on the shared cores inflate it less. Also prints the cost of a 6x6
-np.linalg.solve as a yardstick for this machine (DESIGN.md measured ~4 us). Not a test.
+np.linalg.solve as a yardstick for this machine (DESIGN.md measured ~4 us), the load
+average (other processes inflate even CPU time on 2 shared cores), and where a 6-DOF
+"manual" tick goes: cumulative cost up to each stage's output (each from a fresh
+robot_state). Not a test.
 
     /work/venv/bin/python benchmarks/bench_controller.py
 """
 
+import os
 import pathlib
 import sys
 import time
@@ -34,8 +38,8 @@ def best_us_per_call(function, calls):
                                    timer=time.process_time)) / calls
 
 
-def tick_us(dof, compensation):
-    """us of CPU per controller tick, and of the robot_state FixValue alone."""
+def controller_context(dof, compensation):
+    """(controller, context, robot_state port, the states to cycle through)."""
     plant, tcp = MakeTestArm(dof)
     builder = DiagramBuilder()
     controller = AddCooperativeController(builder, plant, tcp, FIXTURE, compensation)
@@ -50,20 +54,44 @@ def tick_us(dof, compensation):
     controller.GetInputPort("wrench").FixValue(context, [0.1, 0, 0.3, 0.5, 8.0, -0.4])
     robot_state = controller.GetInputPort("robot_state")
     states = [np.concatenate((Q_START[dof] + 1e-4 * i, np.zeros(dof))) for i in range(TICKS)]
+    return controller, context, robot_state, states
+
+
+def us_after_new_state(dof, compensation, evaluate):
+    """us of CPU of ``evaluate(controller, context)`` after a new robot_state, less the
+    FixValue's own cost."""
+    controller, context, robot_state, states = controller_context(dof, compensation)
     index = iter(range(10 ** 9))
 
     def fix_only():
         robot_state.FixValue(context, states[next(index) % TICKS])
 
-    def tick():
+    def fix_and_evaluate():
         fix_only()
-        controller.EvalUniquePeriodicDiscreteUpdate(context)
+        evaluate(controller, context)
 
     fix = best_us_per_call(fix_only, TICKS)
-    return best_us_per_call(tick, TICKS) - fix
+    return best_us_per_call(fix_and_evaluate, TICKS) - fix
+
+
+def tick(controller, context):
+    controller.EvalUniquePeriodicDiscreteUpdate(context)
+
+
+def stage_output(system_name, port_name):
+    """An ``evaluate`` for us_after_new_state: one inner system's output port."""
+    def evaluate(controller, context):
+        system = controller.GetSubsystemByName(system_name)
+        system.GetOutputPort(port_name).Eval(controller.GetSubsystemContext(system, context))
+    return evaluate
+
+
+STAGES = (("tcp_pose", "J_WC"), ("vf_projector", "e_V"),
+          ("manual_compensator", "V_WC_command"))
 
 
 def main():
+    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
     A, b = np.eye(6) * 6 + np.full((6, 6), 0.1), np.ones(6)
     solve = best_us_per_call(lambda: np.linalg.solve(A, b), 2000)
     print(f"yardstick: np.linalg.solve 6x6 = {solve:.1f} us CPU on this machine "
@@ -71,9 +99,15 @@ def main():
     print("controller CPU per tick (us), fixture = 1 linear + 1 angular unit, frame 'target'")
     for dof in (6, 7):
         for compensation in ("none", "manual", "autonomous", "hybrid"):
-            us = tick_us(dof, compensation)
+            us = us_after_new_state(dof, compensation, tick)
             print(f"  {dof}-DOF {compensation:>10}: {us:6.1f} us  ({us / solve:4.1f} solves, "
                   f"{100 * us / 5000:.1f} % of the 5 ms budget)")
+    print("6-DOF manual, cumulative us up to each stage (the lookups add ~2 us):")
+    for system_name, port_name in STAGES:
+        us = us_after_new_state(6, "manual", stage_output(system_name, port_name))
+        print(f"  {system_name}.{port_name}: {us:6.1f} us")
+    print(f"  diff_ik (whole tick): {us_after_new_state(6, 'manual', tick):6.1f} us")
+    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
 
 
 if __name__ == "__main__":

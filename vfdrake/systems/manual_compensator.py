@@ -9,7 +9,10 @@ class ManualCompensator(CompensatorBase):
     The preferred direction is redefined as ``D_e = (1 - k_d) P_U gamma + k_d |gamma| e_V``
     and pushes that increase the error are cut to their U part (eq. 17). Both are computed in
     the weighted metric of AdmittanceParams (manual_error_length, manual_error_angle), which
-    the AdmittanceParams docstring explains. With k_d = 0 and c_V = 0 this equals eq. 6.
+    the AdmittanceParams docstring explains. ``params.manual_coupling`` chooses eq. 15 on
+    the whole 6-vector ("joint": any push corrects both kinds of deviation) or on each 3-D
+    block ("per_type": forces correct position, moments orientation, as the paper's text
+    describes). With k_d = 0 and c_V = 0 either equals eq. 6.
 
     @system
     name: ManualCompensator
