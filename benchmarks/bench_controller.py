@@ -7,7 +7,9 @@ processes on the shared cores inflate it less. Also prints the cost of a 6x6
 np.linalg.solve as a yardstick for this machine (DESIGN.md measured ~4 us), the load
 average (other processes inflate even CPU time on 2 shared cores), and where a 6-DOF
 "manual" tick goes: cumulative cost up to each stage's output (each from a fresh
-robot_state). Not a test.
+robot_state); and the cost per tick inside a Simulator closing the loop through
+tests/'s ideal kinematic robot (1 kHz), less the same loop with a constant zero command
+(the Simulator's per-event bookkeeping is then counted as in the station). Not a test.
 
     /work/venv/bin/python benchmarks/bench_controller.py
 """
@@ -19,11 +21,14 @@ import time
 import timeit
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
 sys.path.insert(0, str(pathlib.Path(__file__).parents[1] / "tests"))
-from ideal_kinematic_robot import Q_START, MakeTestArm  # noqa: E402
+from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm  # noqa: E402
 
 from vfdrake.controller import AddCooperativeController  # noqa: E402
 from vfdrake.fixtures import VirtualFixture  # noqa: E402
@@ -86,6 +91,44 @@ def stage_output(system_name, port_name):
     return evaluate
 
 
+SIMULATED_SECONDS = 2.0
+
+
+def loop_cpu_seconds(dof, compensation):
+    """CPU s to simulate the closed loop; compensation None: a zero command instead."""
+    plant, tcp = MakeTestArm(dof)
+    builder = DiagramBuilder()
+    robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
+    if compensation is None:
+        command = builder.AddSystem(ConstantVectorSource(np.zeros(dof))).get_output_port()
+    else:
+        controller = AddCooperativeController(builder, plant, tcp, FIXTURE, compensation)
+        plant_context = plant.CreateDefaultContext()
+        plant.SetPositions(plant_context, Q_START[dof])
+        X_WC = tcp.CalcPoseInWorld(plant_context)
+        X_WT = RigidTransform(X_WC.rotation(), X_WC.translation() + [0, 0, 0.003])
+        builder.Connect(builder.AddSystem(ConstantValueSource(
+            AbstractValue.Make(X_WT))).get_output_port(), controller.GetInputPort("X_WT"))
+        builder.Connect(builder.AddSystem(ConstantVectorSource(
+            [0.1, 0, 0.3, 0.5, 8.0, -0.4])).get_output_port(), controller.GetInputPort("wrench"))
+        builder.Connect(robot.GetOutputPort("robot_state"),
+                        controller.GetInputPort("robot_state"))
+        command = controller.GetOutputPort("v_command")
+    builder.Connect(command, robot.GetInputPort("v_command"))
+    simulator = Simulator(builder.Build())
+    simulator.Initialize()
+    start = time.process_time()
+    simulator.AdvanceTo(SIMULATED_SECONDS)
+    return time.process_time() - start
+
+
+def in_loop_tick_us(dof, compensation):
+    """us of CPU per controller tick inside a Simulator (best of 3, less the bare loop)."""
+    bare = min(loop_cpu_seconds(dof, None) for _ in range(3))
+    loop = min(loop_cpu_seconds(dof, compensation) for _ in range(3))
+    return 1e6 * (loop - bare) / (SIMULATED_SECONDS / 0.005)
+
+
 STAGES = (("tcp_pose", "J_WC"), ("vf_projector", "e_V"),
           ("manual_compensator", "V_WC_command"))
 
@@ -107,6 +150,9 @@ def main():
         us = us_after_new_state(6, "manual", stage_output(system_name, port_name))
         print(f"  {system_name}.{port_name}: {us:6.1f} us")
     print(f"  diff_ik (whole tick): {us_after_new_state(6, 'manual', tick):6.1f} us")
+    print("inside a Simulator (loop through the ideal kinematic robot), us per tick:")
+    for compensation in ("none", "manual", "autonomous", "hybrid"):
+        print(f"  6-DOF {compensation:>10}: {in_loop_tick_us(6, compensation):6.1f} us")
     print(f"load average (1, 5, 15 min): {os.getloadavg()}")
 
 
