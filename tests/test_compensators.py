@@ -222,9 +222,11 @@ def test_params_load_from_yaml_with_scalar_or_per_component_gains():
     params = yaml_load_typed(schema=AdmittanceParams, data="""
         c_V: [0, 0, 0, 0.5, 0.5, 0]
         k_V: 2.5
+        manual_coupling: per_type
         diff_ik: {max_damping: 0.1}
     """)
     assert params.c_V == [0, 0, 0, 0.5, 0.5, 0] and params.k_V == 2.5
+    assert params.manual_coupling == "per_type"
     assert params.diff_ik.max_damping == 0.1
 
 
