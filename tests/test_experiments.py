@@ -1,8 +1,11 @@
 """The quick reproduction of the paper's section 5, checked against the paper's claims.
 
-Each claim of the paper's sections 5-6 is one test on the simulation's own results. Where
-the simulation honestly disagrees, the test is a strict xfail whose reason says why (see
-the README's discussion); it would start failing (XPASS) the day the model agrees.
+Each claim of the paper's sections 5-6 is one test on the simulation's own results, with
+the scenarios' manual compensation (eqs. 15-17 per rotational / translational block,
+``manual_coupling: per_type``). Where the simulation honestly disagrees, the test is a
+strict xfail whose reason gives the measured figures and the cause (docs/fidelity.md); it
+would start failing (XPASS) the day the model agrees. The extra row ``manual_joint`` (eq. 15
+as one 6-D direction) is checked as a plain fact of the simulation.
 """
 
 import json
@@ -11,6 +14,7 @@ import numpy as np
 import pytest
 
 from vfdrake import experiments
+from vfdrake.experiments import MANUAL_JOINT
 
 
 @pytest.fixture(scope="module")
@@ -33,17 +37,27 @@ def test_outputs_follow_the_results_schema(reproduction):
     out, results = reproduction
     on_disk = json.loads((out / "results.json").read_text())
     for group in ("translational", "rotational"):
-        for compensation in ("none", "manual", "autonomous"):
-            row = on_disk[group][compensation]
+        assert set(on_disk[group]) == {"none", "manual", "autonomous", MANUAL_JOINT}
+        for row in on_disk[group].values():
             assert {"mean_position_error_mm", "mean_orientation_error_deg"} <= set(row)
             assert np.isfinite(row["mean_position_error_mm"])
     assert [row["k_d"] for row in on_disk["kd_sweep"]] == list(experiments.QUICK_KD_VALUES)
     assert on_disk["meta"]["simulated_seconds"] > 0 and on_disk["meta"]["quick"] is True
-    assert "| none |" in (out / "tables.md").read_text()
+    tables = (out / "tables.md").read_text()
+    assert "| none |" in tables
+    assert tables.count("| manual, eq. 15 as one 6-D direction |") == 2
     for name in ("fig5_kd_sweep_error", "fig6_translational_position",
                  "fig7_translational_orientation", "fig8_translational_error",
                  "fig10_rotational_tip_path", "fig11_rotational_error"):
         assert (out / f"{name}.png").stat().st_size > 10_000
+
+
+def test_manual_trials_use_the_per_type_reading_and_the_extra_row_the_joint_one():
+    for group, label, scenario in experiments.protocol_scenarios(quick=True):
+        expected = "joint" if label == MANUAL_JOINT else "per_type"
+        assert scenario.controller.manual_coupling == expected, scenario.name
+        if label == MANUAL_JOINT:
+            assert scenario.compensation == "manual" and group != "kd_sweep"
 
 
 def test_kd_sweep_larger_kd_corrects_faster(reproduction):
@@ -60,60 +74,22 @@ def test_kd_sweep_larger_kd_corrects_faster(reproduction):
     assert means == sorted(means, reverse=True)
 
 
-def test_rotational_both_compensations_cut_the_orientation_error(reproduction):
+def test_kd_sweep_orientation_is_not_influenced_by_kd(reproduction):
+    """Paper 5.1: "the orientation components were not influenced by k_d during
+    translational movements" (a force push corrects position only)."""
     _, results = reproduction
-    for compensation in ("manual", "autonomous"):
-        assert orientation(results, "rotational", compensation) < 0.5 * orientation(
-            results, "rotational", "none")
+    orientations = [row["mean_orientation_error_deg"] for row in results["kd_sweep"]]
+    assert max(orientations) < 1.5 * min(orientations)
 
 
-def test_both_compensations_cut_the_position_error_against_none(reproduction):
+def test_translational_compensations_cut_the_position_error_against_none(reproduction):
     """Holds in the quick run; tenfold only in the full run (see below)."""
     _, results = reproduction
-    for group in ("translational", "rotational"):
-        for compensation in ("manual", "autonomous"):
-            assert position(results, group, compensation) < position(results, group, "none")
-
-
-QUICK_TRIAL_IS_SHORT = (
-    "quick: none 1.43 mm against manual 0.153 mm (9.3x) and autonomous 0.177 mm (8.1x). "
-    "'none' drifts by the leaky servo's creep, which grows with the trial's length, and "
-    "--quick runs the translational trial at 0.2 of its length; the full run holds the "
-    "claim (none 5.42, manual 0.100, autonomous 0.197 mm: 54x and 27x)")
-NONE_ORIENTATION_RETURNS = (
-    "quick: rotational none's orientation error peaks at 1.21 deg and ends at 1.02 deg, "
-    "1.23x its mean of 0.83 deg: it grows, then partly returns before the pivot ends; in "
-    "the full run it grows to the end (final 7.12 deg, 1.85x its mean of 3.86 deg), still "
-    "short of the 2x of a steady growth from zero")
-MANUAL_LAW_HOLDS_ALL_OF_E_V = (
-    "eqs. 15-17 taken literally move C only along D_e = (1-k_d) P_U gamma + k_d |gamma| e_V, "
-    "which holds the whole e_V: any push along U corrects rotation and translation errors "
-    "alike, in any error weighting (diagnostic: with 1 mm weighted like 1 rad, manual's mean "
-    "orientation error stays ~10x below none's). The paper's decoupling is not a property of "
-    "the equations; the real implementation may have differed (the scenarios keep "
-    "manual_coupling 'joint'; with 'per_type', eq. 15 per 3-D block, the full run gives "
-    "translational manual 0.106 mm / 0.652 deg and rotational manual 2.45 mm / 0.021 deg, "
-    "the paper's pattern)")
-MANUAL_CORRECTS_ALL_OF_E_V = (
-    "quick: translational orientation none 0.311, manual 0.064, autonomous 0.107 deg "
-    "(full: 0.870, 0.039, 0.078): manual is lowest, not near none; " + MANUAL_LAW_HOLDS_ALL_OF_E_V)
-MANUAL_OUTPACES_K_V = (
-    "quick: rotational position none 1.85, manual 0.201, autonomous 0.395 mm (full: 4.66, "
-    "0.106, 0.287): manual is lowest, not near none; " + MANUAL_LAW_HOLDS_ALL_OF_E_V +
-    "; here the pivot torque alone drives the position correction (also with a soft 30 N/m "
-    "hand), and manual's rate |x| k_d / (1 - k_d) (~45/s at 10 N, k_d 0.9) outpaces "
-    "k_V = 5/s, so manual, not autonomous, is lowest")
-
-
-@pytest.mark.xfail(strict=True, reason=QUICK_TRIAL_IS_SHORT)
-def test_translational_compensations_cut_position_error_tenfold(reproduction):
-    _, results = reproduction
     for compensation in ("manual", "autonomous"):
-        assert position(results, "translational", compensation) <= 0.1 * position(
+        assert position(results, "translational", compensation) < position(
             results, "translational", "none")
 
 
-@pytest.mark.xfail(strict=True, reason=MANUAL_CORRECTS_ALL_OF_E_V)
 def test_translational_autonomous_has_the_lowest_orientation_error_manual_near_none(
         reproduction):
     _, results = reproduction
@@ -123,14 +99,54 @@ def test_translational_autonomous_has_the_lowest_orientation_error_manual_near_n
     assert 0.5 * none < manual < 2.0 * none
 
 
-@pytest.mark.xfail(strict=True, reason=MANUAL_OUTPACES_K_V)
 def test_rotational_autonomous_has_by_far_the_lowest_position_error_manual_near_none(
         reproduction):
     _, results = reproduction
     none, manual, autonomous = (position(results, "rotational", c)
                                 for c in ("none", "manual", "autonomous"))
-    assert autonomous < 0.3 * manual
+    assert autonomous < 0.3 * min(manual, none)
     assert 0.5 * none < manual < 2.0 * none
+
+
+def test_rotational_both_compensations_cut_the_orientation_error(reproduction):
+    _, results = reproduction
+    for compensation in ("manual", "autonomous"):
+        assert orientation(results, "rotational", compensation) < 0.5 * orientation(
+            results, "rotational", "none")
+
+
+def test_joint_reading_corrects_the_other_type_of_deviation_too(reproduction):
+    """A fact of the simulation, not a claim of the paper: with eq. 15 as one 6-D direction
+    (manual_joint) a push of either kind corrects both kinds of deviation, so the
+    translational push also holds orientation and the pivot's moment also holds position,
+    unlike the per-type reading (and unlike the paper's Tables I and II)."""
+    _, results = reproduction
+    assert orientation(results, "translational", MANUAL_JOINT) < 0.5 * orientation(
+        results, "translational", "manual")
+    assert position(results, "rotational", MANUAL_JOINT) < 0.5 * position(
+        results, "rotational", "manual")
+    for group, same in (("translational", position), ("rotational", orientation)):
+        assert 0.5 < same(results, group, MANUAL_JOINT) / same(results, group, "manual") < 2.0
+
+
+QUICK_TRIAL_IS_SHORT = (
+    "quick: none 1.43 mm against manual 0.151 mm (9.4x) and autonomous 0.177 mm (8.1x). "
+    "'none' drifts by the leaky servo's creep, which grows with the trial's length, and "
+    "--quick runs the translational trial at 0.2 of its length; the full run holds the "
+    "claim (docs/fidelity.md)")
+NONE_ORIENTATION_RETURNS = (
+    "quick: rotational none's orientation error peaks at 1.21 deg and ends at 1.02 deg, "
+    "1.23x its mean of 0.83 deg: it grows, then partly returns before the pivot ends; in "
+    "the full run it grows to the end (docs/fidelity.md), still short of the 2x of a "
+    "steady growth from zero")
+
+
+@pytest.mark.xfail(strict=True, reason=QUICK_TRIAL_IS_SHORT)
+def test_translational_compensations_cut_position_error_tenfold(reproduction):
+    _, results = reproduction
+    for compensation in ("manual", "autonomous"):
+        assert position(results, "translational", compensation) <= 0.1 * position(
+            results, "translational", "none")
 
 
 @pytest.mark.xfail(strict=True, reason=NONE_ORIENTATION_RETURNS)

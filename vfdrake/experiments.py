@@ -7,6 +7,11 @@
 - 5.2.2, rotational: TCP at the tool tip, 45 deg inclination, a 360 deg pivot back and forth
   about world z, fixture angular about world z (models/scenarios/rotational.yaml).
 
+The manual trials read eqs. 15-17 per rotational / translational block (the scenarios'
+``manual_coupling: per_type``, as the paper's secs. 4.2 and 6 describe); the translational
+and rotational protocols also run eq. 15 literally (one 6-D direction, ``joint``) as the
+extra row ``MANUAL_JOINT``.
+
 Every number comes from a simulation of the station (``vfdrake.station``); the paper's
 values (``PAPER_TABLE_I``, ``PAPER_TABLE_II``) are only printed beside them. ``--quick``
 runs each trial shorter with its motion scaled in time and amplitude by the same factor, so
@@ -33,6 +38,10 @@ SCENARIO_DIR = pathlib.Path(__file__).resolve().parent.parent / "models" / "scen
 KD_VALUES = (0.0, 0.3, 0.6, 0.9, 1.0)
 QUICK_KD_VALUES = (0.0, 0.5, 0.9)
 COMPENSATIONS = ("none", "manual", "autonomous")
+MANUAL_JOINT = "manual_joint"
+"""The extra row of Tables I and II: manual compensation with eq. 15 as one 6-D direction."""
+ROW_LABELS = {"none": "none", "manual": "manual", "autonomous": "autonomous",
+              MANUAL_JOINT: "manual, eq. 15 as one 6-D direction"}
 QUICK_TIME_SCALE = {"kd_sweep": 0.5, "translational": 0.2, "rotational": 0.15}
 
 PAPER_TABLE_I = {"none": (6.4582, 0.3044), "manual": (0.1006, 0.3492),
@@ -192,7 +201,8 @@ def run_trial(scenario):
 
 def protocol_scenarios(quick=False):
     """The reproduction's trials: list of (group, label, Scenario), group one of
-    "kd_sweep", "translational", "rotational"; label the k_d or the compensation."""
+    "kd_sweep", "translational", "rotational"; label the k_d, the compensation or
+    ``MANUAL_JOINT`` (manual with ``manual_coupling`` "joint")."""
     trials = []
     kd_base = _scaled(LoadScenario(SCENARIO_DIR / "kd_sweep.yaml"), quick, "kd_sweep")
     for k_d in (QUICK_KD_VALUES if quick else KD_VALUES):
@@ -204,6 +214,9 @@ def protocol_scenarios(quick=False):
         for compensation in COMPENSATIONS:
             trials.append((group, compensation, dataclasses.replace(
                 base, name=f"{group}_{compensation}", compensation=compensation)))
+        joint = dataclasses.replace(base.controller, manual_coupling="joint")
+        trials.append((group, MANUAL_JOINT, dataclasses.replace(
+            base, name=f"{group}_{MANUAL_JOINT}", compensation="manual", controller=joint)))
     return trials
 
 
@@ -386,12 +399,14 @@ def format_tables(results):
                   "| control | position (mm), sim | position (mm), paper "
                   "| orientation (deg), sim | orientation (deg), paper |",
                   "|---|---|---|---|---|"]
-        for compensation in COMPENSATIONS:
-            row = results[group].get(compensation)  # None: the trial did not finish
+        for label in COMPENSATIONS + (MANUAL_JOINT,):
+            row = results[group].get(label)  # None: the trial did not finish
             simulated = [NOT_FINISHED if row is None else f"{row[key]:.4f}" for key in
                          ("mean_position_error_mm", "mean_orientation_error_deg")]
-            lines.append(f"| {compensation} | {simulated[0]} | {paper[compensation][0]:.4f} "
-                         f"| {simulated[1]} | {paper[compensation][1]:.4f} |")
+            published = ([f"{value:.4f}" for value in paper[label]] if label in paper
+                         else ["— (not in the paper)"] * 2)
+            lines.append(f"| {ROW_LABELS[label]} | {simulated[0]} | {published[0]} "
+                         f"| {simulated[1]} | {published[1]} |")
         lines.append("")
     lines += ["### Section 5.1: k_d sweep (manual compensation from 6 mm along z)", "",
               "| k_d | mean position (mm) | final position (mm) | settles to 10 % at (s) "

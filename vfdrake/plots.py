@@ -2,7 +2,17 @@
 
 import numpy as np
 
-COLORS = {"none": "tab:red", "manual": "tab:blue", "autonomous": "tab:green"}
+from vfdrake.experiments import MANUAL_JOINT, ROW_LABELS
+
+COLORS = {"none": "tab:red", "manual": "tab:blue", "autonomous": "tab:green",
+          MANUAL_JOINT: "tab:purple"}
+
+
+def _style(label):
+    """Line style of a compensation's curves: the extra row (eq. 15 as one 6-D direction)
+    dashed, so that it reads as a variant of manual."""
+    return {"color": COLORS.get(label), "label": ROW_LABELS.get(label, label),
+            "linestyle": "--" if label == MANUAL_JOINT else "-"}
 
 
 def _pyplot():
@@ -61,7 +71,7 @@ def _kd_sweep(plt, trials):
         axis.plot(trial.times, _norms(trial)[0], label=f"k_d = {k_d:g}")
     axis.set(xlabel="time (s)", ylabel="|e_Vp| (mm)",
              title="Manual compensation from a 6 mm offset: influence of k_d (cf. Fig. 5)")
-    axis.legend()
+    axis.legend(fontsize="small")
     axis.grid(alpha=0.3)
     figure.tight_layout()
     return figure
@@ -73,10 +83,10 @@ def _pose_components(plt, trials, field, scale, ylabel, names):
         values = scale * np.unwrap(getattr(trial, field), axis=1) if field == "rpy_WC" \
             else scale * getattr(trial, field)
         for axis, row, name in zip(axes, values, names):
-            axis.plot(trial.times, row, color=COLORS.get(label), label=label)
+            axis.plot(trial.times, row, **_style(label))
             axis.set_ylabel(name)
     axes[0].set_title(f"Translational VF: {ylabel} (cf. Figs. 6-7)")
-    axes[0].legend()
+    axes[0].legend(fontsize="small")
     axes[-1].set_xlabel("time (s)")
     for axis in axes:
         axis.grid(alpha=0.3)
@@ -88,11 +98,11 @@ def _error_norms(plt, trials, title):
     figure, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for label, trial in trials.items():
         position, orientation = _norms(trial)
-        axes[0].plot(trial.times, position, color=COLORS.get(label), label=label)
-        axes[1].plot(trial.times, orientation, color=COLORS.get(label), label=label)
+        axes[0].plot(trial.times, position, **_style(label))
+        axes[1].plot(trial.times, orientation, **_style(label))
     axes[0].set(ylabel="|e_Vp| (mm)", title=title)
     axes[1].set(ylabel="|e_Vr| (deg)", xlabel="time (s)")
-    axes[0].legend()
+    axes[0].legend(fontsize="small")
     for axis in axes:
         axis.grid(alpha=0.3)
     figure.tight_layout()
@@ -104,9 +114,9 @@ def _tip_path(plt, trials):
     axis = figure.add_subplot(projection="3d")
     for label, trial in trials.items():
         p = 1e3 * trial.p_WC
-        axis.plot(p[0], p[1], p[2], color=COLORS.get(label), label=label)
+        axis.plot(p[0], p[1], p[2], **_style(label))
     axis.set(xlabel="x (mm)", ylabel="y (mm)", zlabel="z (mm)",
              title="Rotational VF: tool tip position during the pivot (cf. Fig. 10)")
-    axis.legend()
+    axis.legend(fontsize="small")
     figure.tight_layout()
     return figure

@@ -9,7 +9,14 @@ X_WT:                      # the paper's target point, tool axis 45 deg below ho
 start_offset: [0.0, 0.0, 0.0]
 tcp: tool_tip
 compensation: autonomous
-controller: { c_U: 1.0, c_V: 0.0, k_d: 0.9, k_V: 5.0, angular_admittance: 0.5 }  # (est) peak ~1.3 N*m
+# manual_coupling per_type: eqs. 15-17 on each 3-D block (forces correct position, moments
+# orientation), chosen on the paper's TEXT, not on the numbers: sec. 6, "the translational and
+# rotational movements are not directly coupled with each other"; sec. 4.2, "the compensation
+# effect occurs only after the proper force is applied, though the act of rotating rather
+# demands applied moments than forces". `vfdrake reproduce` also runs eq. 15 literally (one
+# 6-D direction, manual_coupling joint) as the extra row manual_joint.
+controller: { c_U: 1.0, c_V: 0.0, k_d: 0.9, k_V: 5.0, manual_coupling: per_type,
+              angular_admittance: 0.5 }  # (est) peak ~1.3 N*m
 fixture: { angular: [[0.0, 0.0, 1.0]], frame: world }
 motion: { kind: pivot, axis: [0.0, 0.0, 1.0], amplitude: -6.283185307179586, period: 30.0 }
 # mini45 DAQ at the servo rate, 1538 Hz (the FTSensorParams default; issue 4): see

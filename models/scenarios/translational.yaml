@@ -9,7 +9,13 @@ X_WT:                      # paper: p = [621, 0, 548] mm, rpy = [-90, 0, -90] de
 start_offset: [0.0, 0.0, 0.0]
 tcp: flange
 compensation: manual
-controller: { c_U: 1.0, c_V: 0.0, k_d: 0.9, k_V: 5.0 }
+# manual_coupling per_type: eqs. 15-17 on each 3-D block (forces correct position, moments
+# orientation), chosen on the paper's TEXT, not on the numbers: sec. 6, "the translational and
+# rotational movements are not directly coupled with each other"; sec. 4.2, "the compensation
+# effect occurs only after the proper force is applied, though the act of rotating rather
+# demands applied moments than forces". `vfdrake reproduce` also runs eq. 15 literally (one
+# 6-D direction, manual_coupling joint) as the extra row manual_joint.
+controller: { c_U: 1.0, c_V: 0.0, k_d: 0.9, k_V: 5.0, manual_coupling: per_type }
 fixture: { linear: [[0.0, 1.0, 0.0]], frame: world }
 motion: { kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.15, period: 10.0 }   # m, s (est)
 # mini45 DAQ at the servo rate, 1538 Hz (the FTSensorParams default; issue 4): see
