@@ -140,10 +140,11 @@ class DifferentialIK(LeafSystem):
         """Limits this tick's twist and solves for the joint velocity, updating memory."""
         V = self._V.Eval(context)
         correction = self._optional(self._correction, context, self._zeros6)
-        J = self._J.Eval(context).reshape(6, -1)
+        J_entries = self._J.Eval(context)
+        J = J_entries.reshape(6, -1)
         # (a sum of squares is finite exactly when every entry is, or huge)
         if not (math.isfinite(V @ V) and math.isfinite(correction @ correction)
-                and math.isfinite(np.einsum("ij,ij", J, J))):
+                and math.isfinite(J_entries @ J_entries)):
             return self._governor.limit_joint_velocity(memory, np.full(J.shape[1], np.nan),
                                                        q, J)
         V_safe = self._governor.limit_twist(memory, self._wall_position(context),
