@@ -70,8 +70,9 @@ class VirtualFixture:
             (fixed in W), ``"target"`` (moves with T, e.g. a pivot about the target's axis) or
             ``"tcp"`` (moves with C, e.g. "along the tool axis").
 
-    Units are stored normalised, as tuples of floats (so fixtures compare and hash). A zero, non-finite, wrong-sized or dependent unit, more than
-    three of a kind, or an unknown frame raises ValueError naming the unit.
+    Units are stored normalised, as tuples of floats (so fixtures compare and hash). A zero,
+    non-finite, wrong-sized or dependent unit, more than three of a kind, or an unknown frame
+    raises ValueError naming the unit.
     """
 
     linear: tuple
