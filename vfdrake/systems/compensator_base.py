@@ -63,7 +63,8 @@ class CompensatorBase(LeafSystem):
                 self._rotation_if_needed(context))
 
     def _calc_twists(self, context, abstract_value):
-        abstract_value.set_value(np.concatenate(self._twists(context, *self._inputs(context))))
+        results = abstract_value.get_mutable_value()
+        results[:6], results[6:] = self._twists(context, *self._inputs(context))
 
     def _output(self, part):
         def calc(context, output):
