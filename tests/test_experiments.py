@@ -76,7 +76,9 @@ def test_kd_sweep_larger_kd_corrects_faster(reproduction):
 
 def test_kd_sweep_orientation_is_not_influenced_by_kd(reproduction):
     """Paper 5.1: "the orientation components were not influenced by k_d during
-    translational movements" (a force push corrects position only)."""
+    translational movements" (per block, a force push corrects position only). The quick
+    sweep's k_d are 0, 0.5 and 0.9; in the full run k_d 0 to 0.9 give 0.61-0.69 deg and
+    k_d = 1 1.27 deg (the push then moves the TCP only along e_V: another motion)."""
     _, results = reproduction
     orientations = [row["mean_orientation_error_deg"] for row in results["kd_sweep"]]
     assert max(orientations) < 1.5 * min(orientations)
@@ -133,12 +135,12 @@ QUICK_TRIAL_IS_SHORT = (
     "quick: none 1.43 mm against manual 0.151 mm (9.4x) and autonomous 0.177 mm (8.1x). "
     "'none' drifts by the leaky servo's creep, which grows with the trial's length, and "
     "--quick runs the translational trial at 0.2 of its length; the full run holds the "
-    "claim (docs/fidelity.md)")
+    "claim (none 5.42, manual 0.106, autonomous 0.197 mm: 51x and 27x)")
 NONE_ORIENTATION_RETURNS = (
     "quick: rotational none's orientation error peaks at 1.21 deg and ends at 1.02 deg, "
     "1.23x its mean of 0.83 deg: it grows, then partly returns before the pivot ends; in "
-    "the full run it grows to the end (docs/fidelity.md), still short of the 2x of a "
-    "steady growth from zero")
+    "the full run it grows to the end (final 7.12 deg, 1.85x its mean of 3.86 deg), "
+    "still short of the 2x of a steady growth from zero")
 
 
 @pytest.mark.xfail(strict=True, reason=QUICK_TRIAL_IS_SHORT)
