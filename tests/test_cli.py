@@ -109,6 +109,11 @@ def _fake_simulate(scenario, replay_path=None):
                        zeros[:3], zeros, zeros, trial_metrics(times, e_V), 1.0, 0.01)
 
 
+def _quick_trial_names():
+    from vfdrake import experiments
+    return [scenario.name for _, _, scenario in experiments.protocol_scenarios(quick=True)]
+
+
 def _reproduce_quick(out, workers=1):
     return main(["reproduce", "--quick", "--workers", str(workers), "--out", str(out)])
 
@@ -130,10 +135,12 @@ def test_a_failing_trial_leaves_the_others_results_on_disk(monkeypatch, tmp_path
     monkeypatch.setattr(experiments, "simulate", _fake_simulate)
     assert _reproduce_quick(tmp_path, workers) == 1
     err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert err.startswith("vfdrake reproduce: error: 1 of 9 trials failed (first: "
-                          "translational_manual: RuntimeError: solver diverged at t = 3 s)")
+    assert err.startswith(f"vfdrake reproduce: error: 1 of {len(_quick_trial_names())} trials "
+                          "failed (first: translational_manual: RuntimeError: solver diverged "
+                          "at t = 3 s)")
     results = _finished_before_the_failing_trial(tmp_path)
-    assert set(results["rotational"]) == {"none", "manual", "autonomous"}  # the rest still ran
+    assert set(results["rotational"]) == {  # the rest still ran
+        "none", "manual", "autonomous", experiments.MANUAL_JOINT}
     assert results["meta"]["failed"] == {
         "translational_manual": "RuntimeError: solver diverged at t = 3 s"}
     assert "| manual | (not finished) | 0.1006 |" in (tmp_path / "tables.md").read_text()
@@ -149,4 +156,5 @@ def test_an_interrupt_keeps_the_finished_trials_on_disk(monkeypatch, tmp_path, c
                    f"{tmp_path / 'results.json'}")
     results = _finished_before_the_failing_trial(tmp_path)
     assert results["rotational"] == {}  # nothing started after the interrupt
-    assert len(results["meta"]["not_finished"]) == 5
+    names = _quick_trial_names()  # the interrupted trial and every one after it
+    assert len(results["meta"]["not_finished"]) == len(names) - names.index("translational_manual")
