@@ -238,8 +238,12 @@ def test_autonomous_compensation_never_increases_the_deviation(fixture, offset, 
         rig.to_next_tick()
         new = rig.output("e_V")
         assert np.all(np.isfinite(new))
-        assert np.linalg.norm(new[:3]) <= np.linalg.norm(e_V[:3]) + 1e-9
-        assert np.linalg.norm(new[3:]) <= np.linalg.norm(e_V[3:]) + 1e-9
+        rotation, translation = np.linalg.norm(e_V[:3]), np.linalg.norm(e_V[3:])
+        # A tick's joint step follows the Jacobian's tangent, so correcting one part moves the
+        # other by a second-order term (~1e-9 here: 1e-4 rad or m steps); a part already at
+        # zero may pick that up. First-order growth would be ~1e-4 of the other part.
+        assert np.linalg.norm(new[:3]) <= rotation + 1e-9 + 1e-6 * translation
+        assert np.linalg.norm(new[3:]) <= translation + 1e-9 + 1e-6 * rotation
         e_V = new
 
 
