@@ -1,4 +1,5 @@
-"""Test rig for the controller: an ideal kinematic robot and the test arms under tests/models/."""
+"""Test rig for the controller: an ideal kinematic robot, the test arms under tests/models/, and
+the closed loop of both with AddCooperativeController."""
 
 import pathlib
 
@@ -7,10 +8,15 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+
+from vfdrake.controller import AddCooperativeController
+from vfdrake.status import WrenchStatus
 
 MODELS = pathlib.Path(__file__).parent / "models"
 ROBOT_PERIOD = 0.001  # s; the controller's 5 ms divides it, so the integration is exact
+CONTROLLER_PERIOD = 0.005  # s, AddCooperativeController's default
 TOOL_LENGTH = 0.1  # m, TCP beyond the flange along its z axis
 # Regular start configurations (rad), away from singularities and limits.
 Q_START = {
@@ -53,3 +59,59 @@ class IdealKinematicRobot(LeafSystem):
     def _calc_state(self, context, output: BasicVector):
         output.SetFromVector(np.concatenate((
             context.get_discrete_state(self._q).get_value(), self._v.Eval(context))))
+
+
+class ControllerLoop:
+    """Test arm + ideal robot + AddCooperativeController, every controller input fixed by the
+    test: ``wrench`` zero, ``X_WT`` the start pose of C moved by ``target_offset`` (rotation
+    applied in W, translation added), ``status`` OK, ``rearm`` 0."""
+
+    def __init__(self, dof, fixture, compensation, params=None, target_offset=RigidTransform()):
+        self.plant, tcp = MakeTestArm(dof)
+        self.fixture = fixture
+        builder = DiagramBuilder()
+        robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
+        self.controller = AddCooperativeController(
+            builder, self.plant, tcp, fixture, compensation, params)
+        builder.Connect(robot.get_output_port(), self.controller.GetInputPort("robot_state"))
+        builder.Connect(self.controller.GetOutputPort("v_command"), robot.get_input_port())
+        for name in ("wrench", "X_WT", "status", "rearm"):
+            builder.ExportInput(self.controller.GetInputPort(name), name)
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        self.context = self.simulator.get_mutable_context()
+        plant_context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(plant_context, Q_START[dof])
+        self.X_WC0 = tcp.CalcPoseInWorld(plant_context)
+        self.X_WT = RigidTransform(target_offset.rotation().multiply(self.X_WC0.rotation()),
+                                   self.X_WC0.translation() + target_offset.translation())
+        self.set("X_WT", self.X_WT)
+        self.push(np.zeros(6))
+        self.set("status", [float(WrenchStatus.OK)])
+        self.set("rearm", [0.0])
+
+    def set(self, name, value):
+        self.diagram.GetInputPort(name).FixValue(self.context, value)
+
+    def push(self, wrench):
+        """Fixes the hand's wrench ([tau; f] at C in W, N*m and N)."""
+        self.set("wrench", np.asarray(wrench, dtype=float))
+
+    def run_for(self, seconds):
+        self.simulator.AdvanceTo(self.context.get_time() + seconds)
+        return self
+
+    def to_next_tick(self):
+        """Advances just past the next controller tick (ticks at multiples of the period)."""
+        next_tick = (np.floor(self.context.get_time() / CONTROLLER_PERIOD + 1e-9) + 1)
+        self.simulator.AdvanceTo(next_tick * CONTROLLER_PERIOD + 1e-4)
+
+    def output(self, name):
+        return self.controller.GetOutputPort(name).Eval(
+            self.controller.GetMyContextFromRoot(self.context))
+
+    def X_WC(self):
+        return self.output("X_WC")
+
+    def q(self):
+        return self.context.get_discrete_state(0).get_value().copy()

@@ -5,10 +5,9 @@ import pytest
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm
+from ideal_kinematic_robot import ControllerLoop, MakeTestArm
 from vfdrake.controller import AddCooperativeController
 from vfdrake.fixtures import VirtualFixture, deviation_error
 from vfdrake.params import AdmittanceParams
@@ -19,46 +18,9 @@ ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])  # the paper's translational fixtur
 OFFSET = RigidTransform(RollPitchYaw(0.05, -0.04, 0.03), [0.01, 0.02, -0.015])
 
 
-class Rig:
+def Rig(dof, fixture, compensation, params=None, target_offset=OFFSET):
     """Arm + ideal robot + controller; the hand wrench and the target are fixed inputs."""
-
-    def __init__(self, dof, fixture, compensation, params=None, target_offset=OFFSET):
-        self.plant, tcp = MakeTestArm(dof)
-        builder = DiagramBuilder()
-        robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
-        self.controller = AddCooperativeController(
-            builder, self.plant, tcp, fixture, compensation, params)
-        builder.Connect(robot.get_output_port(), self.controller.GetInputPort("robot_state"))
-        builder.Connect(self.controller.GetOutputPort("v_command"), robot.get_input_port())
-        for name in ("wrench", "X_WT", "status"):
-            builder.ExportInput(self.controller.GetInputPort(name), name)
-        self.diagram = builder.Build()
-        self.simulator = Simulator(self.diagram)
-        self.context = self.simulator.get_mutable_context()
-        plant_context = self.plant.CreateDefaultContext()
-        self.plant.SetPositions(plant_context, Q_START[dof])
-        self.X_WC0 = tcp.CalcPoseInWorld(plant_context)
-        self.X_WT = RigidTransform(
-            target_offset.rotation().multiply(self.X_WC0.rotation()),
-            self.X_WC0.translation() + target_offset.translation())
-        self.fixture = fixture
-        self.diagram.GetInputPort("X_WT").FixValue(self.context, self.X_WT)
-        self.push(np.zeros(6))
-        self.diagram.GetInputPort("status").FixValue(self.context, [float(WrenchStatus.OK)])
-
-    def push(self, wrench):
-        self.diagram.GetInputPort("wrench").FixValue(self.context, np.asarray(wrench, float))
-
-    def run_for(self, seconds):
-        self.simulator.AdvanceTo(self.context.get_time() + seconds)
-        return self
-
-    def output(self, name):
-        return self.controller.GetOutputPort(name).Eval(
-            self.controller.GetMyContextFromRoot(self.context))
-
-    def X_WC(self):
-        return self.output("X_WC")
+    return ControllerLoop(dof, fixture, compensation, params, target_offset)
 
 
 DOFS = pytest.mark.parametrize("dof", [6, 7])

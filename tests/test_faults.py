@@ -11,10 +11,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
 
-from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm
-from vfdrake.controller import AddCooperativeController
+from ideal_kinematic_robot import CONTROLLER_PERIOD, ControllerLoop
 from vfdrake.fixtures import VirtualFixture
 from vfdrake.params import AdmittanceParams, PlaneWall, SafetyParams
 from vfdrake.safety import ControllerFault
@@ -22,61 +20,21 @@ from vfdrake.scenario import ParseScenario
 from vfdrake.station import MakePA10Station
 from vfdrake.status import WrenchStatus
 
-PERIOD = 0.005
+PERIOD = CONTROLLER_PERIOD
 PUSH = np.array([0, 0, 0, 0, 10.0, 0])  # 10 N along the fixture's y
 ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])
 
 
-class FaultRig:
+def FaultRig(compensation="autonomous", fixture=ALONG_Y, params=None,
+             target_offset=RigidTransform(), dof=6):
     """Test arm + ideal robot + controller, every controller input fixed by the test."""
-
-    def __init__(self, compensation="autonomous", fixture=ALONG_Y, params=None,
-                 target_offset=RigidTransform(), dof=6):
-        self.plant, tcp = MakeTestArm(dof)
-        builder = DiagramBuilder()
-        self.robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
-        self.controller = AddCooperativeController(builder, self.plant, tcp, fixture,
-                                                   compensation, params)
-        builder.Connect(self.robot.get_output_port(), self.controller.GetInputPort("robot_state"))
-        builder.Connect(self.controller.GetOutputPort("v_command"), self.robot.get_input_port())
-        for name in ("wrench", "X_WT", "status", "rearm"):
-            builder.ExportInput(self.controller.GetInputPort(name), name)
-        self.diagram = builder.Build()
-        self.simulator = Simulator(self.diagram)
-        self.context = self.simulator.get_mutable_context()
-        plant_context = self.plant.CreateDefaultContext()
-        self.plant.SetPositions(plant_context, Q_START[dof])
-        X_WC0 = tcp.CalcPoseInWorld(plant_context)
-        self.X_WT = RigidTransform(target_offset.rotation().multiply(X_WC0.rotation()),
-                                   X_WC0.translation() + target_offset.translation())
-        self.set("X_WT", self.X_WT)
-        self.set("wrench", np.zeros(6))
-        self.set("status", [float(WrenchStatus.OK)])
-        self.set("rearm", [0.0])
-
-    def set(self, name, value):
-        self.diagram.GetInputPort(name).FixValue(self.context, value)
-
-    def advance(self, seconds):
-        self.simulator.AdvanceTo(self.context.get_time() + seconds)
-
-    def to_next_tick(self):
-        """Advances just past the next controller tick (ticks at multiples of PERIOD)."""
-        next_tick = (np.floor(self.context.get_time() / PERIOD + 1e-9) + 1) * PERIOD
-        self.simulator.AdvanceTo(next_tick + 1e-4)
-
-    def output(self, name):
-        return self.controller.GetOutputPort(name).Eval(
-            self.controller.GetMyContextFromRoot(self.context))
-
-    def q(self):
-        return self.context.get_discrete_state(0).get_value().copy()
+    return ControllerLoop(dof, fixture, compensation, params, target_offset)
 
 
 def moving_rig(params=None):
     rig = FaultRig(params=params)
     rig.set("wrench", PUSH)
-    rig.advance(0.2 + 0.0023)  # moving, and between two ticks
+    rig.run_for(0.2 + 0.0023)  # moving, and between two ticks
     assert np.abs(rig.output("v_command")).max() > 1e-3
     return rig
 
@@ -89,14 +47,14 @@ def assert_stops_and_stays_stopped(rig, expected, restore):
     assert rig.output("fault")[0] == expected
     restore()
     q_stopped = rig.q()
-    rig.advance(0.3)
+    rig.run_for(0.3)
     np.testing.assert_array_equal(rig.output("v_command"), 0.0)
     np.testing.assert_array_equal(rig.q(), q_stopped)
     assert rig.output("fault")[0] == expected
     rig.set("rearm", [1.0])
     rig.to_next_tick()
     rig.set("rearm", [0.0])
-    rig.advance(0.1)
+    rig.run_for(0.1)
     assert rig.output("fault")[0] == ControllerFault.OK
     assert np.abs(rig.output("v_command")).max() > 1e-4
 
@@ -165,7 +123,7 @@ def test_non_finite_robot_state_stops_and_latches_without_crashing():
     np.testing.assert_array_equal(rig.output("v_command"), 0.0)
     assert rig.output("fault")[0] == ControllerFault.NON_FINITE_STATE
     assert np.isnan(rig.output("e")).all()  # the errors say "unknown", not a crash
-    rig.advance(0.2)
+    rig.run_for(0.2)
     np.testing.assert_array_equal(rig.output("v_command"), 0.0)
 
 
@@ -175,7 +133,7 @@ def test_far_target_autonomous_correction_never_exceeds_the_caps():
     safety = SafetyParams()
     rig = FaultRig(target_offset=RigidTransform(RollPitchYaw(0.5, 0, 0), [0.3, 0, 0]),
                    fixture=ALONG_Y, params=AdmittanceParams(k_V=5.0, safety=safety))
-    rig.advance(1e-4)  # the tick at t = 0
+    rig.run_for(1e-4)  # the tick at t = 0
     previous = rig.output("V_WC_limited")
     for _ in range(200):  # 1 s
         rig.to_next_tick()
@@ -192,7 +150,7 @@ def test_hybrid_does_not_move_on_its_own_toward_a_far_target():
     rig = FaultRig(compensation="hybrid",
                    target_offset=RigidTransform(RollPitchYaw(0.5, 0, 0), [0.3, 0, 0]))
     q0 = rig.q()
-    rig.advance(0.5)
+    rig.run_for(0.5)
     np.testing.assert_array_equal(rig.q(), q0)
 
 
@@ -208,7 +166,7 @@ def test_tcp_never_crosses_a_wall_while_pushed_into_it():
     for tick in range(300):  # 1.5 s: the free motion would go 30 cm
         ramp = min(1.0, tick / 20)  # a hand's push builds up over 0.1 s
         rig.set("wrench", ramp * np.r_[0, 0, 0, 40.0, 8.0, 0])  # 40 N into the wall, 8 along
-        rig.advance(0.005)
+        rig.run_for(0.005)
         xs.append(rig.output("X_WC").translation()[0])
     assert max(xs) <= wall_x + 1e-6  # DLS tracking is exact to ~1e-9 here
     assert max(xs) > wall_x - 1e-3  # it got there
