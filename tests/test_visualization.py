@@ -8,13 +8,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.geometry import Meshcat
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake import visualization as vis
-from vfdrake.fixtures import VirtualFixture, projection_matrices
+from vfdrake.fixtures import VirtualFixture
 from vfdrake.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10, MakePA10Plant
 from vfdrake.systems.fixture_visualizer import FixtureVisualizer
 

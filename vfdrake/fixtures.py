@@ -126,10 +126,6 @@ class VirtualFixture:
         """P_U in W (6x6, read-only): eq. 3 from the units' orthonormal bases, no solve."""
         return self._projection(self._basis_in_world(self.rotation_to_world(X_WT, X_WC)))
 
-    def world_bases(self, X_WT, X_WC):
-        """Orthonormal bases (3, k) of the angular and (3, p) of the linear span, in W."""
-        return self._split(self._basis_in_world(self.rotation_to_world(X_WT, X_WC)))
-
     def _basis_in_world(self, R_WF):
         """The (6, k + p) basis matrix in W, from R_WF (3x3 array)."""
         if self.frame == "world":
