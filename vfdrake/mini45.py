@@ -13,6 +13,8 @@ import typing
 
 import numpy as np
 
+from vfdrake.validation import require_positive, require_vector
+
 MASS = 0.0917  # kg, sheet (mini45 datasheet)
 
 # SI-145-5 calibration range, [tau; f] order: +-5 N*m, +-145 N Fx/Fy, +-290 N Fz (sheet).
@@ -59,15 +61,6 @@ def wrench_from_voltages(voltages, calibration=CALIBRATION):
     return np.asarray(voltages, dtype=float) @ np.asarray(calibration).T
 
 
-def require_vector(name, value, size, nonnegative=False):
-    """Raises ValueError unless ``value`` is ``size`` finite floats (>= 0 if ``nonnegative``)."""
-    array = np.asarray(value, dtype=float)
-    if array.shape != (size,) or not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be a list of {size} finite floats, got {value!r}")
-    if nonnegative and np.any(array < 0):
-        raise ValueError(f"{name} must be >= 0 element-wise, got {value!r}")
-
-
 @dataclasses.dataclass
 class FTSensorParams:
     """Configuration of the simulated mini45 (``vfdrake.systems.FTSensor``).
@@ -105,8 +98,7 @@ class FTSensorParams:
 
     def validate(self):
         """Raises ValueError naming the first bad field (also call after YAML loading)."""
-        if not (np.isfinite(self.sample_period) and self.sample_period > 0):
-            raise ValueError(f"sample_period must be a float > 0 (s), got {self.sample_period!r}")
+        require_positive("FTSensorParams.sample_period", self.sample_period)
         if not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be an int >= 0, got {self.seed!r}")
         if not (np.isfinite(self.slow_noise_time_constant)
@@ -114,5 +106,5 @@ class FTSensorParams:
             raise ValueError("slow_noise_time_constant must be a float >= sample_period (s; "
                              f"faster noise is white), got {self.slow_noise_time_constant!r}")
         for name in ("noise_std", "slow_noise_std", "initial_bias_std", "calibration_range"):
-            require_vector(name, getattr(self, name), 6, nonnegative=True)
-        require_vector("drift_rate", self.drift_rate, 6)
+            require_vector(f"FTSensorParams.{name}", getattr(self, name), 6, nonnegative=True)
+        require_vector("FTSensorParams.drift_rate", self.drift_rate, 6)

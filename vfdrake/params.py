@@ -12,6 +12,8 @@ import typing
 
 import numpy as np
 
+from vfdrake.validation import require, require_positive, require_vector
+
 # A gain is a scalar or 6 per-component values in Drake order [rx, ry, rz, x, y, z], TCP frame.
 Gain = typing.Union[typing.List[float], float]
 
@@ -19,24 +21,12 @@ Gain = typing.Union[typing.List[float], float]
 MANUAL_COUPLINGS = ("joint", "per_type")
 
 
-def _require(condition, field, expected, value):
-    if not condition:
-        raise ValueError(f"{field}: expected {expected}, got {value!r}")
-
-
-def _require_positive(owner, name, value, allow_zero=False):
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and (
-        value >= 0 if allow_zero else value > 0)
-    _require(ok, f"{owner}.{name}", "a finite number >= 0" if allow_zero else
-             "a finite number > 0", value)
-
-
 def gain_vector(value, field, low=0.0, high=math.inf):
     """A gain (scalar or 6 values) as a 6-vector, ValueError naming ``field`` if out of form."""
     array = np.asarray(value, dtype=float).reshape(-1)
     ok = array.size in (1, 6) and np.all(np.isfinite(array)) and np.all(
         (array >= low) & (array <= high))
-    _require(ok, field, f"a number or a list of 6 numbers, each in [{low}, {high}]", value)
+    require(ok, field, f"a number or a list of 6 numbers, each in [{low}, {high}]", value)
     return np.broadcast_to(array, (6,)).copy()
 
 
@@ -62,23 +52,12 @@ class DifferentialIKParams:
 
     def __post_init__(self):
         owner = "DifferentialIKParams"
-        _require_positive(owner, "singular_value_threshold", self.singular_value_threshold)
-        _require_positive(owner, "max_damping", self.max_damping, allow_zero=True)
-        _require_positive(owner, "joint_limit_margin", self.joint_limit_margin, allow_zero=True)
-        _require_positive(owner, "velocity_limit_scale", self.velocity_limit_scale)
-        _require(self.velocity_limit_scale <= 1.0, f"{owner}.velocity_limit_scale",
+        require_positive(f"{owner}.singular_value_threshold", self.singular_value_threshold)
+        require_positive(f"{owner}.max_damping", self.max_damping, allow_zero=True)
+        require_positive(f"{owner}.joint_limit_margin", self.joint_limit_margin, allow_zero=True)
+        require_positive(f"{owner}.velocity_limit_scale", self.velocity_limit_scale)
+        require(self.velocity_limit_scale <= 1.0, f"{owner}.velocity_limit_scale",
                  "a number in (0, 1]", self.velocity_limit_scale)
-
-
-def _require_vector3(owner, name, value):
-    """``value`` as a finite 3-vector, or ValueError naming ``owner.name``."""
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        array = None
-    _require(array is not None and array.shape == (3,) and np.all(np.isfinite(array)),
-             f"{owner}.{name}", "a list of 3 finite numbers [x, y, z] (m)", value)
-    return array
 
 
 @dataclasses.dataclass
@@ -95,9 +74,9 @@ class PlaneWall:
     normal: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, -1.0])
 
     def __post_init__(self):
-        _require_vector3("PlaneWall", "point", self.point)
-        normal = _require_vector3("PlaneWall", "normal", self.normal)
-        _require(np.linalg.norm(normal) > 1e-9, "PlaneWall.normal", "a non-zero 3-vector",
+        require_vector("PlaneWall.point", self.point, 3)
+        normal = require_vector("PlaneWall.normal", self.normal, 3)
+        require(np.linalg.norm(normal) > 1e-9, "PlaneWall.normal", "a non-zero 3-vector",
                  self.normal)
 
 
@@ -118,11 +97,11 @@ class BoxWall:
     keep: str = "inside"
 
     def __post_init__(self):
-        lower = _require_vector3("BoxWall", "lower", self.lower)
-        upper = _require_vector3("BoxWall", "upper", self.upper)
-        _require(np.all(upper > lower), "BoxWall.upper",
+        lower = require_vector("BoxWall.lower", self.lower, 3)
+        upper = require_vector("BoxWall.upper", self.upper, 3)
+        require(np.all(upper > lower), "BoxWall.upper",
                  f"each component above BoxWall.lower={self.lower!r}", self.upper)
-        _require(self.keep in ("inside", "outside"), "BoxWall.keep", "'inside' or 'outside'",
+        require(self.keep in ("inside", "outside"), "BoxWall.keep", "'inside' or 'outside'",
                  self.keep)
 
 
@@ -187,28 +166,28 @@ class SafetyParams:
         owner = "SafetyParams"
         for field in dataclasses.fields(self):
             if field.type is float:
-                _require_positive(owner, field.name, getattr(self, field.name))
-        _require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 0,
+                require_positive(f"{owner}.{field.name}", getattr(self, field.name))
+        require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 0,
                  f"{owner}.stale_cycles", "an integer >= 0 (0 disables)", self.stale_cycles)
         braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
-        _require(self.wall_slow_zone >= braking_distance, f"{owner}.wall_slow_zone",
+        require(self.wall_slow_zone >= braking_distance, f"{owner}.wall_slow_zone",
                  f"at least max_linear_speed**2 / max_linear_acceleration = "
                  f"{braking_distance:.4g} m", self.wall_slow_zone)
         for name, kind in (("planes", PlaneWall), ("boxes", BoxWall)):
             walls = getattr(self, name)
-            _require(isinstance(walls, list) and all(isinstance(w, kind) for w in walls),
+            require(isinstance(walls, list) and all(isinstance(w, kind) for w in walls),
                      f"{owner}.{name}", f"a list of {kind.__name__}", walls)
             for wall in walls:  # again: yaml_load_typed sets fields after __post_init__
                 wall.__post_init__()
 
     def check_period(self, period):
         """Raises ValueError unless the limits are consistent with the controller period (s)."""
-        _require_positive("controller", "period", period)
-        _require(self.wall_slow_zone >= self.max_linear_speed * period,
+        require_positive("controller.period", period)
+        require(self.wall_slow_zone >= self.max_linear_speed * period,
                  "SafetyParams.wall_slow_zone",
                  f"at least max_linear_speed * period = {self.max_linear_speed * period:.4g} m",
                  self.wall_slow_zone)
-        _require(self.joint_limit_time_constant >= period,
+        require(self.joint_limit_time_constant >= period,
                  "SafetyParams.joint_limit_time_constant",
                  f"at least the controller period {period} s", self.joint_limit_time_constant)
 
@@ -299,19 +278,19 @@ class AdmittanceParams:
         gain_vector(self.c_U, f"{owner}.c_U", high=1.0)
         gain_vector(self.c_V, f"{owner}.c_V", high=1.0)
         gain_vector(self.k_V, f"{owner}.k_V")
-        _require(isinstance(self.k_d, (int, float)) and 0.0 <= self.k_d <= 1.0,
+        require(isinstance(self.k_d, (int, float)) and 0.0 <= self.k_d <= 1.0,
                  f"{owner}.k_d", "a number in [0, 1]", self.k_d)
         for name in ("linear_admittance", "angular_admittance", "manual_error_length",
                      "manual_error_angle", "hybrid_manual_above", "hybrid_autonomous_below"):
-            _require_positive(owner, name, getattr(self, name))
-        _require(self.manual_coupling in MANUAL_COUPLINGS, f"{owner}.manual_coupling",
+            require_positive(f"{owner}.{name}", getattr(self, name))
+        require(self.manual_coupling in MANUAL_COUPLINGS, f"{owner}.manual_coupling",
                  f"one of {MANUAL_COUPLINGS}", self.manual_coupling)
-        _require(self.hybrid_autonomous_below < self.hybrid_manual_above,
+        require(self.hybrid_autonomous_below < self.hybrid_manual_above,
                  f"{owner}.hybrid_autonomous_below", "a number < hybrid_manual_above",
                  self.hybrid_autonomous_below)
-        _require(isinstance(self.diff_ik, DifferentialIKParams), f"{owner}.diff_ik",
+        require(isinstance(self.diff_ik, DifferentialIKParams), f"{owner}.diff_ik",
                  "a DifferentialIKParams", self.diff_ik)
-        _require(isinstance(self.safety, SafetyParams), f"{owner}.safety", "a SafetyParams",
+        require(isinstance(self.safety, SafetyParams), f"{owner}.safety", "a SafetyParams",
                  self.safety)
         # yaml_load_typed sets fields after __post_init__: users of a loaded config call
         # __post_init__ again (AddCooperativeController does), which checks it all.

@@ -20,15 +20,11 @@ from vfdrake.mini45 import FTSensorParams
 from vfdrake.params import AdmittanceParams
 from vfdrake.systems.ft_preprocessing import FTPreprocessorParams
 from vfdrake.systems.servo import JointVelocityServoParams
+from vfdrake.validation import require_positive
 
 COMPENSATIONS = ("none", "manual", "autonomous", "hybrid")
 TCP_CHOICES = ("flange", "tool_tip")
 FIXTURE_FRAMES = ("world", "target", "tcp")
-
-
-def _check_range(owner, name, value, low, high=float("inf")):
-    if not low <= value <= high:
-        raise ValueError(f"{owner}.{name}: expected a value in [{low}, {high}], got {value!r}")
 
 
 def _check_band(owner, name, band):
@@ -84,14 +80,12 @@ class HandConfig:
     grasp_time: float = 0.5
 
     def __post_init__(self):
-        for name in ("stiffness", "damping", "rotational_stiffness", "rotational_damping",
+        for name in ("stiffness", "rotational_stiffness", "rotational_damping",
                      "tremor_force_rms", "tremor_torque_rms", "off_axis_force_rms",
-                     "wrist_torque_rms"):
-            _check_range("hand", name, getattr(self, name), 0.0)
-        _check_range("hand", "grasp_time", self.grasp_time, 0.0)
+                     "wrist_torque_rms", "grasp_time"):
+            require_positive(f"hand.{name}", getattr(self, name), allow_zero=True)
         for name in ("mass", "period"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"hand.{name}: expected a value > 0, got {getattr(self, name)!r}")
+            require_positive(f"hand.{name}", getattr(self, name))
         _check_band("hand", "tremor_band_hz", self.tremor_band_hz)
         _check_band("hand", "imprecision_band_hz", self.imprecision_band_hz)
         if not self.damping > 0.0:

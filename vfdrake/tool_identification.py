@@ -15,7 +15,7 @@ import typing
 
 import numpy as np
 
-from vfdrake.mini45 import require_vector
+from vfdrake.validation import require_positive, require_vector
 
 STANDARD_GRAVITY_W = np.array([0.0, 0.0, -9.81])  # m/s^2, as MultibodyPlant's default
 
@@ -38,9 +38,8 @@ class ToolParams:
 
     def validate(self):
         """Raises ValueError naming the bad field (also call after YAML loading)."""
-        if not (np.isfinite(self.mass) and self.mass >= 0):
-            raise ValueError(f"mass must be a float >= 0 (kg), got {self.mass!r}")
-        require_vector("p_SScm", self.p_SScm, 3)
+        require_positive("ToolParams.mass", self.mass, allow_zero=True)
+        require_vector("ToolParams.p_SScm", self.p_SScm, 3)
 
 
 def gravity_wrench_S(tool, R_SW, gravity_W=STANDARD_GRAVITY_W):

@@ -28,6 +28,8 @@ import numpy as np
 from pydrake.geometry import Box, Cylinder, MeshcatCone, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 
+from vfdrake.validation import require_positive
+
 ROOT = "/vfdrake"
 _DIRECTION_TOLERANCE = 1e-9
 
@@ -83,19 +85,13 @@ class VisualizationParams:
         for name in ("publish_period", "force_scale", "torque_scale", "fixture_half_length",
                      "arc_radius", "triad_length", "position_tolerance",
                      "orientation_tolerance"):
-            _require_positive(name, getattr(self, name))
+            require_positive(f"VisualizationParams.{name}", getattr(self, name))
         if not (isinstance(self.trail_spacing, (int, float)) and self.trail_spacing >= 0):
             raise ValueError(f"VisualizationParams.trail_spacing must be a float >= 0 (m), "
                              f"got {self.trail_spacing!r}")
         if not (isinstance(self.trail_max_points, int) and self.trail_max_points >= 2):
             raise ValueError(f"VisualizationParams.trail_max_points must be an int >= 2, "
                              f"got {self.trail_max_points!r}")
-
-
-def _require_positive(name, value):
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ValueError(f"VisualizationParams.{name} must be a finite float > 0, "
-                         f"got {value!r}")
 
 
 # ---------------------------------------------------------------- pure geometry

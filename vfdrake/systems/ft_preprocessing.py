@@ -8,6 +8,7 @@ from pydrake.systems.framework import LeafSystem
 from vfdrake import mini45
 from vfdrake.status import WrenchStatus
 from vfdrake.tool_identification import ToolParams, cross3, gravity_wrench_S
+from vfdrake.validation import require, require_positive
 
 
 @dataclasses.dataclass
@@ -56,18 +57,15 @@ class FTPreprocessorParams:
 
     def validate(self):
         """Raises ValueError naming the first bad field (also call after YAML loading)."""
+        owner = "FTPreprocessorParams"
         for name in ("period", "filter_cutoff"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a float > 0, got {value!r}")
+            require_positive(f"{owner}.{name}", getattr(self, name))
         for name in ("bias_time", "deadband_force", "deadband_torque", "drift_force_threshold",
                      "drift_torque_threshold", "drift_velocity_threshold", "drift_hold_time",
                      "drift_time_constant"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a float >= 0, got {value!r}")
-        if not isinstance(self.stale_cycles, int) or self.stale_cycles < 1:
-            raise ValueError(f"stale_cycles must be an int >= 1, got {self.stale_cycles!r}")
+            require_positive(f"{owner}.{name}", getattr(self, name), allow_zero=True)
+        require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 1,
+                f"{owner}.stale_cycles", "an integer >= 1", self.stale_cycles)
 
 
 # Layout of the memory state group.
