@@ -15,8 +15,6 @@ tests/'s ideal kinematic robot (1 kHz), less the same loop with a constant zero 
 """
 
 import os
-import pathlib
-import sys
 import time
 import timeit
 
@@ -27,11 +25,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
-sys.path.insert(0, str(pathlib.Path(__file__).parents[1] / "tests"))
-from ideal_kinematic_robot import Q_START, IdealKinematicRobot, MakeTestArm  # noqa: E402
-
-from vfdrake.controller import AddCooperativeController  # noqa: E402
-from vfdrake.fixtures import VirtualFixture  # noqa: E402
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.testing import Q_START, IdealKinematicRobot, MakeTestArm
 
 TICKS = 400
 REPEATS = 7

@@ -20,10 +20,15 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
-from vfdrake.pa10 import PA10_NOMINAL_Q, PA10_SERVO_PERIOD, TOOL_TIP_X_EC, MakePA10Plant
-from vfdrake.systems.ft_preprocessing import FTPreprocessor
-from vfdrake.systems.ft_sensor import FTSensor
-from vfdrake.systems.servo import JointVelocityServo
+from vfdrake.robots.pa10 import (
+    PA10_NOMINAL_Q,
+    PA10_SERVO_PERIOD,
+    TOOL_TIP_X_EC,
+    MakePA10Plant,
+)
+from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
+from vfdrake.systems.sensing.ft_preprocessing import FTPreprocessor
+from vfdrake.systems.sensing.ft_sensor import FTSensor
 
 STAGES = ("plant + servo", "+ no-op Python event, 1538 Hz", "+ FTSensor",
           "+ FTSensor + FTPreprocessor")

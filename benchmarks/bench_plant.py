@@ -15,8 +15,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
-from vfdrake.pa10 import PA10_NOMINAL_Q, MakePA10Plant
-from vfdrake.systems.servo import JointVelocityServo, JointVelocityServoParams
+from vfdrake.robots.pa10 import PA10_NOMINAL_Q, MakePA10Plant
+from vfdrake.systems.drivers.joint_velocity_servo import (
+    JointVelocityServo,
+    JointVelocityServoParams,
+)
 
 SINE_AMPLITUDE = np.array([0.2, 0.2, 0.3, 0.5, 0.5, 0.5])  # rad/s, inside the velocity limits
 SINE_FREQUENCY_HZ = 0.5

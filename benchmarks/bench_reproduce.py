@@ -22,10 +22,11 @@ import time
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 
-# Runs the CLI with vfdrake.experiments reading its scenarios from argv[1].
+# Runs the CLI with vfdrake.experiments.runner reading its scenarios from argv[1].
 _CLI_WITH_SCENARIO_DIR = """
 import pathlib, sys
-from vfdrake import cli, experiments
+from vfdrake import cli
+from vfdrake.experiments import runner as experiments
 experiments.SCENARIO_DIR = pathlib.Path(sys.argv[1])
 sys.exit(cli.main(sys.argv[2:]))
 """

@@ -7,8 +7,8 @@ import timeit
 
 import numpy as np
 
-from vfdrake.params import BoxWall, PlaneWall, SafetyParams
-from vfdrake.safety import SafetyGovernor
+from vfdrake.config import BoxWall, PlaneWall, SafetyParams
+from vfdrake.core.safety import SafetyGovernor
 
 PERIOD = 0.005
 

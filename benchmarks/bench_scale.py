@@ -46,13 +46,18 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine
 
 import vfdrake
-from vfdrake.controller import AddCooperativeController
-from vfdrake.fixtures import VirtualFixture
-from vfdrake.pa10 import (
-    PA10_SERVO_PERIOD, AddPA10, MakePA10Plant, PA10PlantConfig, SolveStartConfiguration)
-from vfdrake.scenario import LoadScenario
-from vfdrake.station import MakePA10Station
-from vfdrake.systems.servo import JointVelocityServo
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.robots.pa10 import (
+    PA10_SERVO_PERIOD,
+    AddPA10,
+    MakePA10Plant,
+    PA10PlantConfig,
+    SolveStartConfiguration,
+)
+from vfdrake.sim.scenario import LoadScenario
+from vfdrake.sim.station import MakePA10Station
+from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 TRANSLATIONAL = REPO / "models" / "scenarios" / "translational.yaml"
@@ -81,7 +86,7 @@ def _start_pose(scenario):
 
 
 def _add_plant(builder, scenario):
-    """The station's plant recipe (see vfdrake.station), with the arm at the scenario's start."""
+    """The station's plant recipe (see vfdrake.sim.station), with the arm at the scenario's start."""
     plant, _ = AddMultibodyPlant(PA10PlantConfig(), builder)
     model = AddPA10(plant)
     plant.Finalize()

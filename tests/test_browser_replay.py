@@ -16,9 +16,9 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from vfdrake import visualization as vis
-from vfdrake.fixtures import VirtualFixture
-from vfdrake.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10
+from vfdrake.visualization import scene as vis
 
 CHROMIUM = pathlib.Path("/usr/bin/chromium")
 # The machine's network is closed: without these Chromium waits on connections it cannot make.

@@ -75,7 +75,7 @@ def test_no_command_prints_help_and_exits_2(capsys):
     (["reproduce", "--no-replay"], False),
 ])
 def test_reproduce_writes_replays_unless_quick(monkeypatch, tmp_path, argv, replay):
-    from vfdrake import experiments
+    from vfdrake.experiments import runner as experiments
     calls = []
     monkeypatch.setattr(experiments, "reproduce", lambda out, **kwargs: calls.append(kwargs))
     monkeypatch.setattr(experiments, "format_tables", lambda results: "")
@@ -96,8 +96,8 @@ DIVERGED = RuntimeError("solver diverged\nat t = 3 s")
 def _fake_simulate(scenario, replay_path=None):
     """A stand-in for experiments.simulate (module level: worker processes unpickle it): a
     constant 1 mm deviation per trial; FAILING_TRIAL raises DIVERGED."""
-    from vfdrake.experiments import TrialResult
-    from vfdrake.metrics import trial_metrics
+    from vfdrake.core.metrics import trial_metrics
+    from vfdrake.experiments.runner import TrialResult
 
     if scenario.name == FAILING_TRIAL:
         raise DIVERGED
@@ -110,7 +110,7 @@ def _fake_simulate(scenario, replay_path=None):
 
 
 def _quick_trial_names():
-    from vfdrake import experiments
+    from vfdrake.experiments import runner as experiments
     return [scenario.name for _, _, scenario in experiments.protocol_scenarios(quick=True)]
 
 
@@ -119,7 +119,7 @@ def _reproduce_quick(out, workers=1):
 
 
 def _finished_before_the_failing_trial(out):
-    from vfdrake import experiments
+    from vfdrake.experiments import runner as experiments
     results = json.loads((out / "results.json").read_text())
     assert [row["k_d"] for row in results["kd_sweep"]] == list(experiments.QUICK_KD_VALUES)
     assert results["translational"]["none"]["mean_position_error_mm"] == pytest.approx(1.0)
@@ -131,7 +131,7 @@ def _finished_before_the_failing_trial(out):
 @pytest.mark.parametrize("workers", [1, 2])
 def test_a_failing_trial_leaves_the_others_results_on_disk(monkeypatch, tmp_path, capsys,
                                                           workers):
-    from vfdrake import experiments
+    from vfdrake.experiments import runner as experiments
     monkeypatch.setattr(experiments, "simulate", _fake_simulate)
     assert _reproduce_quick(tmp_path, workers) == 1
     err = capsys.readouterr().err.strip().splitlines()[-1]
@@ -147,7 +147,7 @@ def test_a_failing_trial_leaves_the_others_results_on_disk(monkeypatch, tmp_path
 
 
 def test_an_interrupt_keeps_the_finished_trials_on_disk(monkeypatch, tmp_path, capsys):
-    from vfdrake import experiments
+    from vfdrake.experiments import runner as experiments
     monkeypatch.setattr(sys.modules[__name__], "DIVERGED", KeyboardInterrupt())
     monkeypatch.setattr(experiments, "simulate", _fake_simulate)
     assert _reproduce_quick(tmp_path) == 130

@@ -2,16 +2,17 @@
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RollPitchYaw
 
-from vfdrake.admittance import CompensationMode
-from vfdrake.fixtures import VirtualFixture, projection_matrices
-from vfdrake.params import AdmittanceParams, DifferentialIKParams
-from vfdrake.systems.autonomous_compensator import AutonomousCompensator
-from vfdrake.systems.hybrid_compensator import HybridCompensator
-from vfdrake.systems.manual_compensator import ManualCompensator
+from vfdrake.config import AdmittanceParams, DifferentialIKParams
+from vfdrake.core.admittance import CompensationMode
+from vfdrake.core.fixtures import VirtualFixture, projection_matrices
+from vfdrake.systems.controller.autonomous_compensator import AutonomousCompensator
+from vfdrake.systems.controller.hybrid_compensator import HybridCompensator
+from vfdrake.systems.controller.manual_compensator import ManualCompensator
 
 wrenches = st.lists(st.floats(-20, 20, allow_nan=False), min_size=6, max_size=6).map(np.array)
 errors = st.lists(st.floats(-0.05, 0.05, allow_nan=False), min_size=6, max_size=6).map(np.array)

@@ -7,11 +7,11 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
-from ideal_kinematic_robot import ControllerLoop, MakeTestArm
-from vfdrake.controller import AddCooperativeController
-from vfdrake.fixtures import VirtualFixture, deviation_error
-from vfdrake.params import AdmittanceParams
-from vfdrake.status import WrenchStatus
+from vfdrake.config import AdmittanceParams
+from vfdrake.core.fixtures import VirtualFixture, deviation_error
+from vfdrake.core.status import WrenchStatus
+from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.testing import ControllerLoop, MakeTestArm
 
 ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])  # the paper's translational fixture (sec. 5.1)
 # A 6-DOF offset of the target from the start pose: rotation (rad) and translation (m).

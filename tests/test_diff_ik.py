@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from ideal_kinematic_robot import Q_START, MakeTestArm
-from vfdrake.params import DifferentialIKParams, PlaneWall, SafetyParams
-from vfdrake.safety import ControllerFault
-from vfdrake.status import WrenchStatus
-from vfdrake.systems.diff_ik import DifferentialIK
-from vfdrake.systems.tcp_pose import TcpPose
-from vfdrake.velocity_solver import JointVelocitySolver
+from vfdrake.config import DifferentialIKParams, PlaneWall, SafetyParams
+from vfdrake.core.safety import ControllerFault
+from vfdrake.core.status import WrenchStatus
+from vfdrake.core.velocity_solver import JointVelocitySolver
+from vfdrake.systems.controller.diff_ik import DifferentialIK
+from vfdrake.systems.controller.tcp_pose import TcpPose
+from vfdrake.testing import Q_START, MakeTestArm
 
 PERIOD = 0.005
 

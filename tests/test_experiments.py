@@ -13,8 +13,8 @@ import json
 import numpy as np
 import pytest
 
-from vfdrake import experiments
-from vfdrake.experiments import MANUAL_JOINT
+from vfdrake.experiments import runner as experiments
+from vfdrake.experiments.runner import MANUAL_JOINT
 
 
 @pytest.fixture(scope="module")

@@ -8,17 +8,18 @@ chain, surgeon).
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
-from ideal_kinematic_robot import CONTROLLER_PERIOD, ControllerLoop
-from vfdrake.fixtures import VirtualFixture
-from vfdrake.params import AdmittanceParams, PlaneWall, SafetyParams
-from vfdrake.safety import ControllerFault
-from vfdrake.scenario import ParseScenario
-from vfdrake.station import MakePA10Station
-from vfdrake.status import WrenchStatus
+from vfdrake.config import AdmittanceParams, PlaneWall, SafetyParams
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.core.safety import ControllerFault
+from vfdrake.core.status import WrenchStatus
+from vfdrake.sim.scenario import ParseScenario
+from vfdrake.sim.station import MakePA10Station
+from vfdrake.testing import CONTROLLER_PERIOD, ControllerLoop
 
 PERIOD = CONTROLLER_PERIOD
 PUSH = np.array([0, 0, 0, 0, 10.0, 0])  # 10 N along the fixture's y

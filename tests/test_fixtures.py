@@ -2,12 +2,17 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from vfdrake.fixtures import (VirtualFixture, deviation_error, pose_error,
-                              projection_matrices)
+from vfdrake.core.fixtures import (
+    VirtualFixture,
+    deviation_error,
+    pose_error,
+    projection_matrices,
+)
 
 finite = st.floats(-1.0, 1.0, allow_nan=False)
 vector3 = st.tuples(finite, finite, finite).map(np.array)

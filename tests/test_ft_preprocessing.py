@@ -8,7 +8,7 @@ Bounds asserted (deadband off unless stated):
 - a wrench applied at C through the plant: within 0.1 N and 10 mN*m.
 - a bias drifting at 0.2 N/min for 1 min: residual < 0.03 N (0.2 N without compensation).
 
-On the PA10 model (vfdrake.pa10, joints locked, the chain into the controller):
+On the PA10 model (vfdrake.robots.pa10, joints locked, the chain into the controller):
 - nobody touching, six orientations across the workspace: |f| < 0.1 N, |tau| < 10 mN*m
   (the averaged noise: 0.016 N slow Fz noise; 10 mN*m covers |p_SC| = 0.14 m times it);
 - a wrench applied at the TCP through the plant, recovered at C in W within 0.1 N and
@@ -18,21 +18,24 @@ On the PA10 model (vfdrake.pa10, joints locked, the chain into the controller):
 
 import numpy as np
 import pytest
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.common.value import AbstractValue
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-
 from test_ft_sensor import make_test_plant
-from vfdrake import mini45
-from vfdrake.controller import AddCooperativeController
-from vfdrake.fixtures import VirtualFixture
-from vfdrake.pa10 import PA10_NOMINAL_Q, TOOL_TIP_X_EC, MakePA10Plant
-from vfdrake.status import WrenchStatus
-from vfdrake.systems.ft_preprocessing import FTPreprocessor, FTPreprocessorParams
-from vfdrake.systems.ft_sensor import FTSensor
-from vfdrake.tool_identification import ToolParams, cross3, gravity_wrench_S
+
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.core.status import WrenchStatus
+from vfdrake.robots import mini45
+from vfdrake.robots.pa10 import PA10_NOMINAL_Q, TOOL_TIP_X_EC, MakePA10Plant
+from vfdrake.robots.tool_identification import ToolParams, cross3, gravity_wrench_S
+from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.systems.sensing.ft_preprocessing import (
+    FTPreprocessor,
+    FTPreprocessorParams,
+)
+from vfdrake.systems.sensing.ft_sensor import FTSensor
 
 NO_DEADBAND = dict(deadband_force=0.0, deadband_torque=0.0)
 GAUGE_FROM_WRENCH = np.linalg.inv(mini45.CALIBRATION)

@@ -12,10 +12,14 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (
-    FixedOffsetFrame, RevoluteJoint, SpatialInertia, WeldJoint)
+    FixedOffsetFrame,
+    RevoluteJoint,
+    SpatialInertia,
+    WeldJoint,
+)
 
-from vfdrake import mini45
-from vfdrake.systems.ft_sensor import FTSensor
+from vfdrake.robots import mini45
+from vfdrake.systems.sensing.ft_sensor import FTSensor
 
 PERIOD = 1.0 / 1538.0  # FTSensorParams default
 QUANTISATION = np.abs(mini45.CALIBRATION).sum(axis=1) * mini45.ADC_LSB / 2

@@ -1,9 +1,9 @@
-"""Metrics of eq. 19 (vfdrake.metrics)."""
+"""Metrics of eq. 19 (vfdrake.core.metrics)."""
 
 import numpy as np
 import pytest
 
-from vfdrake.metrics import error_norms, settling_time, trial_metrics
+from vfdrake.core.metrics import error_norms, settling_time, trial_metrics
 
 
 def test_error_norms_split_rotation_and_position_rows():

@@ -2,15 +2,22 @@
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.geometry import Role
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
 
-from vfdrake.pa10 import (
-    PA10_JOINT_NAMES, PA10_NOMINAL_Q, PA10_SERVO_PERIOD, PAPER_X_WT, TOOL_TIP_X_EC, AddPA10,
-    MakePA10Plant, SolveStartConfiguration)
+from vfdrake.robots.pa10 import (
+    PA10_JOINT_NAMES,
+    PA10_NOMINAL_Q,
+    PA10_SERVO_PERIOD,
+    PAPER_X_WT,
+    TOOL_TIP_X_EC,
+    AddPA10,
+    MakePA10Plant,
+    SolveStartConfiguration,
+)
 
 
 @pytest.fixture(scope="module")

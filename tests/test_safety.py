@@ -1,14 +1,21 @@
-"""Unit tests of vfdrake.safety: configs, wall geometry and profile, fault rules."""
+"""Unit tests of vfdrake.core.safety: configs, wall geometry and profile, fault rules."""
 
 import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from vfdrake.params import BoxWall, PlaneWall, SafetyParams
-from vfdrake.safety import (ControllerFault, SafetyGovernor, WallSet, approach_speed_limit,
-                            cap_correction, limit_twist, status_fault,
-                            wrench_fault)
-from vfdrake.status import WrenchStatus
+from vfdrake.config import BoxWall, PlaneWall, SafetyParams
+from vfdrake.core.safety import (
+    ControllerFault,
+    SafetyGovernor,
+    WallSet,
+    approach_speed_limit,
+    cap_correction,
+    limit_twist,
+    status_fault,
+    wrench_fault,
+)
+from vfdrake.core.status import WrenchStatus
 
 PERIOD = 0.005
 
@@ -234,7 +241,7 @@ def test_governor_joints_accelerate_within_the_cap_scale_into_limits_and_guard_n
     ("name: [x\n  :: bad", "not valid YAML"),
 ])
 def test_scenario_safety_errors_are_one_line_and_name_the_field(text, message):
-    from vfdrake.scenario import ParseScenario
+    from vfdrake.sim.scenario import ParseScenario
     with pytest.raises(ValueError, match=message) as error:
         ParseScenario(text)
     assert "\n" not in str(error.value)

@@ -1,20 +1,26 @@
-"""Property tests of vfdrake.safety and the controller: no NaN/inf ever leaves, limits
+"""Property tests of vfdrake.core.safety and the controller: no NaN/inf ever leaves, limits
 always hold, walls are never crossed, the joint command never jumps, autonomous correction
 never increases the deviation (ideal kinematics)."""
 
 import math
 
 import numpy as np
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 
-from ideal_kinematic_robot import MakeTestArm
-from vfdrake.controller import AddCooperativeController
-from vfdrake.fixtures import VirtualFixture
-from vfdrake.params import BoxWall, PlaneWall, SafetyParams
-from vfdrake.safety import (SafetyGovernor, WallSet, cap_correction, joint_velocity_scale,
-                            limit_twist)
+from vfdrake.config import BoxWall, PlaneWall, SafetyParams
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.core.safety import (
+    SafetyGovernor,
+    WallSet,
+    cap_correction,
+    joint_velocity_scale,
+    limit_twist,
+)
+from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.testing import MakeTestArm
 
 PERIOD = 0.005
 PARAMS = SafetyParams()

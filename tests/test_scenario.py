@@ -1,12 +1,12 @@
-"""Scenario dataclasses and their YAML loading (vfdrake.scenario)."""
+"""Scenario dataclasses and their YAML loading (vfdrake.sim.scenario)."""
 
 import pickle
 
 import numpy as np
 import pytest
 
-from vfdrake.scenario import LoadScenario, ParseScenario, Scenario
-from vfdrake.experiments import SCENARIO_DIR
+from vfdrake.experiments.runner import SCENARIO_DIR
+from vfdrake.sim.scenario import LoadScenario, ParseScenario, Scenario
 
 
 @pytest.mark.parametrize("name", ["kd_sweep", "translational", "rotational"])

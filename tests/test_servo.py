@@ -11,8 +11,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
 
-from vfdrake.pa10 import PA10_NOMINAL_Q, PA10_SERVO_PERIOD, MakePA10Plant
-from vfdrake.systems.servo import JointVelocityServo, JointVelocityServoParams
+from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PA10_SERVO_PERIOD, MakePA10Plant
+from vfdrake.systems.drivers.joint_velocity_servo import (
+    JointVelocityServo,
+    JointVelocityServoParams,
+)
 
 N = 6
 

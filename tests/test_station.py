@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from vfdrake.scenario import ParseScenario
-from vfdrake.station import STATION_OUTPUTS, MakePA10Station
+from vfdrake.sim.scenario import ParseScenario
+from vfdrake.sim.station import STATION_OUTPUTS, MakePA10Station
 
 PUSH_ALONG_Y = """
 name: push

@@ -1,4 +1,4 @@
-"""SimulatedSurgeon and the hand's motion/noise models (vfdrake.hand_motion)."""
+"""SimulatedSurgeon and the hand's motion/noise models (vfdrake.sim.hand_motion)."""
 
 import dataclasses
 
@@ -8,10 +8,14 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 
-from vfdrake.hand_motion import (
-    BandLimitedNoise, VoluntaryMotion, back_and_forth, rotation_vector)
-from vfdrake.scenario import HandConfig
-from vfdrake.systems.surgeon import SimulatedSurgeon
+from vfdrake.sim.hand_motion import (
+    BandLimitedNoise,
+    VoluntaryMotion,
+    back_and_forth,
+    rotation_vector,
+)
+from vfdrake.sim.scenario import HandConfig
+from vfdrake.sim.surgeon import SimulatedSurgeon
 
 QUIET_HAND = HandConfig(tremor_force_rms=0.0, tremor_torque_rms=0.0, off_axis_force_rms=0.0,
                         wrist_torque_rms=0.0, grasp_time=0.0)

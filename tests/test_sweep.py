@@ -1,4 +1,4 @@
-"""Tests of vfdrake.sweep: variants, overrides, the executors (local processes and a Dask
+"""Tests of vfdrake.experiments.sweep: variants, overrides, the executors (local processes and a Dask
 LocalCluster give equal results for equal seeds), failure reporting, outputs and the command.
 
 The trial here is a small picklable stand-in (``toy_trial`` on ``ToyScenario``), so that the
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from vfdrake import sweep
+from vfdrake.experiments import sweep
 
 TOY_TRIAL = f"{__name__}:toy_trial"
 TOY_LOADER = f"{__name__}:load_toy"
@@ -42,7 +42,7 @@ class ToyScenario:
 
 
 def load_toy(path):
-    """A stand-in for vfdrake.scenario.LoadScenario."""
+    """A stand-in for vfdrake.sim.scenario.LoadScenario."""
     return yaml_load_typed(schema=ToyScenario, filename=str(path))
 
 
@@ -282,10 +282,10 @@ def test_sweep_command_reports_configuration_errors(tmp_path, capsys):
 
 
 def test_the_real_trial_runs_through_the_sweep_in_worker_processes(tmp_path):
-    """vfdrake.experiments.run_trial on the translational scenario, cut to 1 s (the hand
+    """vfdrake.experiments.runner.run_trial on the translational scenario, cut to 1 s (the hand
     grasps at 0.5 s): the default trial and loader plug in, and a worker's metrics equal
     an in-process run's."""
-    experiments = pytest.importorskip("vfdrake.experiments")
+    experiments = pytest.importorskip("vfdrake.experiments.runner")
     scenario_file = experiments.SCENARIO_DIR / "translational.yaml"
     path = tmp_path / "real.yaml"
     path.write_text(f"scenario: {scenario_file}\nfixed: {{duration: 1.0}}\nseeds: [3]\n"

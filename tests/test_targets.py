@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from vfdrake.systems.targets import TargetSource
+from vfdrake.sim.targets import TargetSource
 
 X_WT0 = RigidTransform(RollPitchYaw(np.deg2rad([-90.0, 0.0, -90.0])), [0.621, 0.0, 0.548])
 

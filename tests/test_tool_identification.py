@@ -6,13 +6,19 @@ orientations, mass within 5 g, COM within 2 mm, force bias within 0.03 N.
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RollPitchYaw, RotationMatrix
 
-from vfdrake import mini45
-from vfdrake.tool_identification import (
-    STANDARD_GRAVITY_W, ToolParams, cross3, gravity_wrench_S, identify_tool)
+from vfdrake.robots import mini45
+from vfdrake.robots.tool_identification import (
+    STANDARD_GRAVITY_W,
+    ToolParams,
+    cross3,
+    gravity_wrench_S,
+    identify_tool,
+)
 
 SIX_ORIENTATIONS = [RotationMatrix(RollPitchYaw(rpy)) for rpy in (
     [0, 0, 0], [np.pi / 2, 0, 0], [0, np.pi / 2, 0], [np.pi, 0, 0.3],

@@ -1,4 +1,4 @@
-"""vfdrake.visualization and FixtureVisualizer: geometry, scene contents, replay export."""
+"""vfdrake.visualization.scene and FixtureVisualizer: geometry, scene contents, replay export."""
 
 import math
 
@@ -13,10 +13,10 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from vfdrake import visualization as vis
-from vfdrake.fixtures import VirtualFixture
-from vfdrake.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10, MakePA10Plant
-from vfdrake.systems.fixture_visualizer import FixtureVisualizer
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10, MakePA10Plant
+from vfdrake.visualization import scene as vis
+from vfdrake.visualization.fixture_visualizer import FixtureVisualizer
 
 
 class FakeMeshcat:
@@ -274,7 +274,7 @@ hand: {grasp_time: 0.02}
 
 
 def test_run_live_draws_the_station_and_prints_the_url(capsys):
-    from vfdrake.scenario import ParseScenario
+    from vfdrake.sim.scenario import ParseScenario
 
     meshcat = Meshcat()
     run = vis.run_live(ParseScenario(STATION_YAML), meshcat, duration=0.05)
@@ -285,8 +285,8 @@ def test_run_live_draws_the_station_and_prints_the_url(capsys):
 
 
 def test_simulate_draws_in_meshcat_logs_and_writes_a_replay(tmp_path):
-    from vfdrake.experiments import simulate
-    from vfdrake.scenario import ParseScenario
+    from vfdrake.experiments.runner import simulate
+    from vfdrake.sim.scenario import ParseScenario
 
     run = simulate(ParseScenario(STATION_YAML), Meshcat(), duration=0.2,
                    replay_path=tmp_path / "run.html")
@@ -299,8 +299,8 @@ def test_simulate_draws_in_meshcat_logs_and_writes_a_replay(tmp_path):
 
 
 def test_simulate_rejects_a_run_that_ends_before_the_grasp():
-    from vfdrake.experiments import simulate
-    from vfdrake.scenario import ParseScenario
+    from vfdrake.experiments.runner import simulate
+    from vfdrake.sim.scenario import ParseScenario
 
     with pytest.raises(ValueError, match=r"duration: .*> hand.grasp_time \(0.02 s"):
         simulate(ParseScenario(STATION_YAML), duration=0.01)

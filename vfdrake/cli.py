@@ -6,7 +6,7 @@ import pathlib
 import sys
 
 import vfdrake
-from vfdrake.sweep import add_sweep_command
+from vfdrake.experiments.sweep import add_sweep_command
 
 
 def _parser():
@@ -38,7 +38,7 @@ def _parser():
 
 
 def _reproduce(args):
-    from vfdrake import experiments
+    from vfdrake.experiments import runner as experiments
     if args.workers < 1:
         raise ValueError(f"--workers: expected an integer >= 1, got {args.workers}")
     replay = not args.quick if args.replay is None else args.replay
@@ -57,13 +57,13 @@ def _reproduce(args):
 
 
 def _run(args):
-    from vfdrake import experiments
+    from vfdrake.experiments import runner as experiments
     scenario = experiments.load_scenario(args.scenario)
     out = pathlib.Path(args.out) if args.out else None
     if out:
         out.mkdir(parents=True, exist_ok=True)
     if args.meshcat:  # drawn live: no replay (recording one would stop the live view)
-        from vfdrake.visualization import run_live
+        from vfdrake.visualization.scene import run_live
         trial = run_live(scenario)
     else:
         replay = out / f"{scenario.name}.html" if out else None

@@ -8,19 +8,19 @@ from vfdrake._lazy import lazy_exports
 
 # public name -> module that defines it
 _EXPORTS = {
-    "JointVelocityServo": "vfdrake.systems.servo",
-    "JointVelocityServoParams": "vfdrake.systems.servo",
-    "VFProjector": "vfdrake.systems.vf_projector",
-    "ManualCompensator": "vfdrake.systems.manual_compensator",
-    "AutonomousCompensator": "vfdrake.systems.autonomous_compensator",
-    "HybridCompensator": "vfdrake.systems.hybrid_compensator",
-    "DifferentialIK": "vfdrake.systems.diff_ik",
-    "TcpPose": "vfdrake.systems.tcp_pose",
-    "FTSensor": "vfdrake.systems.ft_sensor",
-    "FTPreprocessor": "vfdrake.systems.ft_preprocessing",
-    "SimulatedSurgeon": "vfdrake.systems.surgeon",
-    "TargetSource": "vfdrake.systems.targets",
-    "FixtureVisualizer": "vfdrake.systems.fixture_visualizer",
+    "JointVelocityServo": "vfdrake.systems.drivers.joint_velocity_servo",
+    "JointVelocityServoParams": "vfdrake.systems.drivers.joint_velocity_servo",
+    "VFProjector": "vfdrake.systems.controller.vf_projector",
+    "ManualCompensator": "vfdrake.systems.controller.manual_compensator",
+    "AutonomousCompensator": "vfdrake.systems.controller.autonomous_compensator",
+    "HybridCompensator": "vfdrake.systems.controller.hybrid_compensator",
+    "DifferentialIK": "vfdrake.systems.controller.diff_ik",
+    "TcpPose": "vfdrake.systems.controller.tcp_pose",
+    "FTSensor": "vfdrake.systems.sensing.ft_sensor",
+    "FTPreprocessor": "vfdrake.systems.sensing.ft_preprocessing",
+    "SimulatedSurgeon": "vfdrake.sim.surgeon",
+    "TargetSource": "vfdrake.sim.targets",
+    "FixtureVisualizer": "vfdrake.visualization.fixture_visualizer",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -1,0 +1,306 @@
+"""Configuration of the cooperative controller, loadable with ``yaml_load_typed``.
+
+Example::
+
+    from pydrake.common.yaml import yaml_load_typed
+    params = yaml_load_typed(schema=AdmittanceParams, data="{c_V: 0.2, k_V: 5.0}")
+"""
+
+import dataclasses
+import math
+import typing
+
+import numpy as np
+
+from vfdrake.core.checks import require, require_positive, require_vector
+
+# A gain is a scalar or 6 per-component values in Drake order [rx, ry, rz, x, y, z], TCP frame.
+Gain = typing.Union[typing.List[float], float]
+
+# AdmittanceParams.manual_coupling: eq. 15 on the whole 6-vector, or on each 3-D block.
+MANUAL_COUPLINGS = ("joint", "per_type")
+
+
+def gain_vector(value, field, low=0.0, high=math.inf):
+    """A gain (scalar or 6 values) as a 6-vector, ValueError naming ``field`` if out of form."""
+    array = np.asarray(value, dtype=float).reshape(-1)
+    ok = array.size in (1, 6) and np.all(np.isfinite(array)) and np.all(
+        (array >= low) & (array <= high))
+    require(ok, field, f"a number or a list of 6 numbers, each in [{low}, {high}]", value)
+    return np.broadcast_to(array, (6,)).copy()
+
+
+@dataclasses.dataclass
+class DifferentialIKParams:
+    """Twist-to-joint-velocity stage (DifferentialIK): damping and limits.
+
+    Args:
+        singular_value_threshold: below this smallest singular value of J_WC (SI, mixed rad
+            and m rows) damping starts rising; above it the solution is the exact
+            (pseudo-)inverse. (est: about 3 deg of elbow bend from straight on a 1 m arm.)
+        max_damping: the damping factor lambda reached at an exact singularity (est).
+        joint_limit_margin: rad (or m) from a position limit inside which a joint that would
+            move further toward the limit is frozen and the others take over (est).
+        velocity_limit_scale: fraction of the plant's joint velocity limits to command, in
+            (0, 1]; joint speeds are scaled together so the direction of motion is kept.
+    """
+
+    singular_value_threshold: float = 0.05
+    max_damping: float = 0.05
+    joint_limit_margin: float = 0.05
+    velocity_limit_scale: float = 1.0
+
+    def __post_init__(self):
+        owner = "DifferentialIKParams"
+        require_positive(f"{owner}.singular_value_threshold", self.singular_value_threshold)
+        require_positive(f"{owner}.max_damping", self.max_damping, allow_zero=True)
+        require_positive(f"{owner}.joint_limit_margin", self.joint_limit_margin, allow_zero=True)
+        require_positive(f"{owner}.velocity_limit_scale", self.velocity_limit_scale)
+        require(self.velocity_limit_scale <= 1.0, f"{owner}.velocity_limit_scale",
+                 "a number in (0, 1]", self.velocity_limit_scale)
+
+
+@dataclasses.dataclass
+class PlaneWall:
+    """A plane in W that the TCP may not cross.
+
+    Args:
+        point: a point on the plane, in W (m), ``[x, y, z]``.
+        normal: the plane's normal in W, pointing into the forbidden side (any non-zero
+            length; it is normalised).
+    """
+
+    point: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    normal: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, -1.0])
+
+    def __post_init__(self):
+        require_vector("PlaneWall.point", self.point, 3)
+        normal = require_vector("PlaneWall.normal", self.normal, 3)
+        require(np.linalg.norm(normal) > 1e-9, "PlaneWall.normal", "a non-zero 3-vector",
+                 self.normal)
+
+
+@dataclasses.dataclass
+class BoxWall:
+    """An axis-aligned box in W: the TCP stays inside it (a workspace) or outside it (an
+    obstacle).
+
+    Args:
+        lower: the box's minimum corner in W (m), ``[x, y, z]``.
+        upper: the box's maximum corner in W (m), each component > lower's.
+        keep: ``"inside"`` (the TCP may not leave the box) or ``"outside"`` (the TCP may
+            not enter it).
+    """
+
+    lower: list[float] = dataclasses.field(default_factory=lambda: [-1.0, -1.0, -1.0])
+    upper: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
+    keep: str = "inside"
+
+    def __post_init__(self):
+        lower = require_vector("BoxWall.lower", self.lower, 3)
+        upper = require_vector("BoxWall.upper", self.upper, 3)
+        require(np.all(upper > lower), "BoxWall.upper",
+                 f"each component above BoxWall.lower={self.lower!r}", self.upper)
+        require(self.keep in ("inside", "outside"), "BoxWall.keep", "'inside' or 'outside'",
+                 self.keep)
+
+
+@dataclasses.dataclass
+class SafetyParams:
+    """Limits, walls and fault thresholds of the cooperative controller (SI units).
+
+    Args:
+        max_linear_speed: cap on the TCP's speed (m/s); 0.25 m/s is the reduced speed of
+            ISO 10218-1 for hand guiding.
+        max_angular_speed: cap on the TCP's angular speed (rad/s) (est).
+        max_linear_acceleration: cap on the commanded TCP acceleration (m/s^2) (est).
+        max_angular_acceleration: cap on the commanded angular acceleration (rad/s^2) (est).
+        correction_max_linear_speed: cap on the speed of the autonomous correction
+            ``k_V e_V`` (m/s) (est).
+        correction_max_angular_speed: cap on its angular speed (rad/s) (est).
+        correction_max_linear_acceleration: how fast the correction's speed may rise
+            (m/s^2) (est).
+        correction_max_angular_acceleration: how fast its angular speed may rise
+            (rad/s^2) (est).
+        wall_slow_zone: distance from a wall (m) within which the speed toward it falls
+            linearly to zero at the wall; at least ``max_linear_speed**2 /
+            max_linear_acceleration`` so that braking stays within the acceleration cap.
+        planes: the plane walls.
+        boxes: the box walls.
+        joint_limit_time_constant: a joint approaches a position limit at most at
+            ``distance / joint_limit_time_constant`` (s); at least the controller period.
+        max_joint_acceleration: cap on any joint's commanded acceleration (rad/s^2 or
+            m/s^2) (est: the PA10 wrist's 2 pi rad/s in 0.3 s).
+        max_force: wrench force magnitude (N) above which the sensor counts as saturated;
+            145 N is the mini45 SI-145-5 Fx/Fy range (ATI).
+        max_torque: wrench torque magnitude (N*m) counted as saturated; 5 N*m is the
+            SI-145-5 torque range (ATI).
+        max_force_rate: fastest plausible change of the hand's force (N/s); a faster change
+            between ticks is an implausible jump (est: 50 N peaks at 5 Hz is ~1600 N/s).
+        max_torque_rate: fastest plausible change of the hand's torque (N*m/s) (est).
+        stale_cycles: a wrench bit-for-bit identical for more than this many controller
+            ticks is stale; 0 disables this check (then only the F/T chain's ``status``
+            reports staleness: a noiseless simulated sensor repeats values legitimately).
+    """
+
+    max_linear_speed: float = 0.25
+    max_angular_speed: float = 1.0
+    max_linear_acceleration: float = 2.5
+    max_angular_acceleration: float = 10.0
+    correction_max_linear_speed: float = 0.02
+    correction_max_angular_speed: float = 0.1
+    correction_max_linear_acceleration: float = 0.1
+    correction_max_angular_acceleration: float = 0.5
+    wall_slow_zone: float = 0.03
+    planes: list[PlaneWall] = dataclasses.field(default_factory=list)
+    boxes: list[BoxWall] = dataclasses.field(default_factory=list)
+    joint_limit_time_constant: float = 0.1
+    max_joint_acceleration: float = 20.0
+    max_force: float = 145.0
+    max_torque: float = 5.0
+    max_force_rate: float = 5000.0
+    max_torque_rate: float = 250.0
+    stale_cycles: int = 0
+
+    def __post_init__(self):
+        owner = "SafetyParams"
+        for field in dataclasses.fields(self):
+            if field.type is float:
+                require_positive(f"{owner}.{field.name}", getattr(self, field.name))
+        require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 0,
+                 f"{owner}.stale_cycles", "an integer >= 0 (0 disables)", self.stale_cycles)
+        braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
+        require(self.wall_slow_zone >= braking_distance, f"{owner}.wall_slow_zone",
+                 f"at least max_linear_speed**2 / max_linear_acceleration = "
+                 f"{braking_distance:.4g} m", self.wall_slow_zone)
+        for name, kind in (("planes", PlaneWall), ("boxes", BoxWall)):
+            walls = getattr(self, name)
+            require(isinstance(walls, list) and all(isinstance(w, kind) for w in walls),
+                     f"{owner}.{name}", f"a list of {kind.__name__}", walls)
+            for wall in walls:  # again: yaml_load_typed sets fields after __post_init__
+                wall.__post_init__()
+
+    def check_period(self, period):
+        """Raises ValueError unless the limits are consistent with the controller period (s)."""
+        require_positive("controller.period", period)
+        require(self.wall_slow_zone >= self.max_linear_speed * period,
+                 "SafetyParams.wall_slow_zone",
+                 f"at least max_linear_speed * period = {self.max_linear_speed * period:.4g} m",
+                 self.wall_slow_zone)
+        require(self.joint_limit_time_constant >= period,
+                 "SafetyParams.joint_limit_time_constant",
+                 f"at least the controller period {period} s", self.joint_limit_time_constant)
+
+
+@dataclasses.dataclass
+class AdmittanceParams:
+    """Gains of the virtual-fixture admittance law ``V = A C_U (P_U + C_V P_V) gamma + k_V e_V``.
+
+    All twists are at the TCP C in W, Drake order ``[w; v]``.
+
+    Args:
+        c_U: compliance along the preferred subspace U, in [0, 1] (eq. 6); a number, or 6
+            per-component values [rx, ry, rz, x, y, z] in the TCP frame (eq. 7).
+        c_V: compliance along V, in [0, 1]: 0 hard guidance (the paper's choice, sec. 5),
+            1 no guidance; scalar or 6 per-component values as c_U.
+        k_d: manual compensation weight in [0, 1] (eq. 15); the paper's 0.9 (sec. 5.1).
+        k_V: autonomous compensation gain, 1/s (eq. 18), >= 0; 0 is the paper's "no
+            compensation" (eq. 6). The paper's 5 (sec. 5.2.1). Scalar or 6 components.
+        linear_admittance: A for forces, m/s per N (est: 10 N -> 50 mm/s, a comfortable
+            hands-on speed for 2-20 N guiding forces).
+        angular_admittance: A for torques, rad/s per N*m (est: 1 N*m -> 11 deg/s).
+        manual_error_length: m of deviation that counts as one unit of force direction in the
+            manual law (eq. 15), see below (est).
+        manual_error_angle: rad of deviation that counts as one unit, likewise (est).
+        manual_coupling: "joint" (eq. 15 literally: one 6-D direction D_e, a push of either
+            kind corrects both kinds of deviation) or "per_type" (eqs. 15-17 per 3-D block:
+            moments correct orientation, forces position, as the paper's text describes);
+            see below.
+        hybrid_manual_above: HybridCompensator switches to manual when the weighted error
+            norm |W e_V| (units as above) rises above this.
+        hybrid_autonomous_below: ... and back to autonomous when it falls below this; must
+            be smaller (the gap is the hysteresis that stops chattering).
+        diff_ik: DifferentialIKParams.
+        safety: SafetyParams: limits, walls, caps on the autonomous correction and fault
+            thresholds (vfdrake.core.safety).
+
+    Manual compensation's unit weighting. Eq. 15, ``D_e = (1 - k_d) P_U gamma + k_d |gamma|
+    e_V``, adds a wrench (N*m; N) to an error (rad; m), and the projection P_Ue it builds is
+    orthogonal only in some metric, so the result depends on units. vfdrake makes the metric
+    explicit: the manual law works on the dimensionless vectors ``x = W A gamma`` (the free
+    admittance twist) and ``W e_V``, with ``W = diag(I/manual_error_angle, I/manual_error_length)``
+    (rotation first). So a deviation of ``manual_error_length`` m weighs as much as the whole
+    preferred push: with k_d = 0.5 it tilts the motion 45 deg toward the fixture. The defaults
+    (10 mm, 0.1 rad; ratio 100 mm, the lever of a hand-held tool) keep the linearised correction
+    rate ``|x| k_d / (1 - k_d)`` at about 45/s for a 10 N push with k_d = 0.9: a 20 ms time
+    constant, stable at 200 Hz up to ~40 N pushes (the rate times the 5 ms period stays < 2).
+    The paper (eq. 15 in mm and N implicitly) would be 1 mm, which chatters at 200 Hz here.
+    Because P_U is block diagonal, W changes nothing when k_d = 0 (manual equals none).
+    Whatever W, the motion the law adds along V is a non-negative multiple of e_V itself, so
+    rotational and translational deviations shrink together at one rate; W sets that rate
+    (with manual_coupling "joint", below).
+
+    Manual compensation's coupling (``manual_coupling``). Eq. 15 literally is ONE 6-D
+    direction D_e: ``"joint"``. Then a push of either kind corrects both kinds of deviation
+    at one relative rate: manual corrects orientation during a translational push and
+    position during a pivot, unlike the paper's results (sec. 5.2.1, Table I: manual's
+    orientation error ~ none's; sec. 5.2.2, Table II: manual's position error ~ none's). The
+    paper's text describes eqs. 15-17 applied per motion type: sec. 6, "the translational
+    and rotational movements are not directly coupled with each other... when performing
+    one of these two types of movements, any deviation error appearing on the other type of
+    movement may not necessarily be compensated for"; sec. 4.2 (pivoting), "the compensation
+    effect occurs only after the proper force is applied, though the act of rotating rather
+    demands applied moments than forces". ``"per_type"`` is that reading: eqs. 15-17 on each
+    3-D block alone (P_U is block diagonal because D is), ``D_e,r = (1 - k_d) P_U,r tau +
+    k_d |tau| e_V,r`` (moments correct orientation) and ``D_e,p = (1 - k_d) P_U,p f + k_d |f|
+    e_V,p`` (forces correct position), each projected on its own block, eq. 17 per block.
+    So a pure force push corrects e_V,p only and a pure moment e_V,r only. Within a block
+    the weights still set the rate (``manual_error_length`` for position,
+    ``manual_error_angle`` for orientation); their ratio no longer matters.
+    """
+
+    c_U: Gain = 1.0
+    c_V: Gain = 0.0
+    k_d: float = 0.9
+    k_V: Gain = 5.0
+    linear_admittance: float = 0.005
+    angular_admittance: float = 0.2
+    manual_error_length: float = 0.01
+    manual_error_angle: float = 0.1
+    manual_coupling: str = "joint"
+    hybrid_manual_above: float = 1.0
+    hybrid_autonomous_below: float = 0.5
+    diff_ik: DifferentialIKParams = dataclasses.field(default_factory=DifferentialIKParams)
+    safety: SafetyParams = dataclasses.field(default_factory=SafetyParams)
+
+    def __post_init__(self):
+        owner = "AdmittanceParams"
+        gain_vector(self.c_U, f"{owner}.c_U", high=1.0)
+        gain_vector(self.c_V, f"{owner}.c_V", high=1.0)
+        gain_vector(self.k_V, f"{owner}.k_V")
+        require(isinstance(self.k_d, (int, float)) and 0.0 <= self.k_d <= 1.0,
+                 f"{owner}.k_d", "a number in [0, 1]", self.k_d)
+        for name in ("linear_admittance", "angular_admittance", "manual_error_length",
+                     "manual_error_angle", "hybrid_manual_above", "hybrid_autonomous_below"):
+            require_positive(f"{owner}.{name}", getattr(self, name))
+        require(self.manual_coupling in MANUAL_COUPLINGS, f"{owner}.manual_coupling",
+                 f"one of {MANUAL_COUPLINGS}", self.manual_coupling)
+        require(self.hybrid_autonomous_below < self.hybrid_manual_above,
+                 f"{owner}.hybrid_autonomous_below", "a number < hybrid_manual_above",
+                 self.hybrid_autonomous_below)
+        require(isinstance(self.diff_ik, DifferentialIKParams), f"{owner}.diff_ik",
+                 "a DifferentialIKParams", self.diff_ik)
+        require(isinstance(self.safety, SafetyParams), f"{owner}.safety", "a SafetyParams",
+                 self.safety)
+        # yaml_load_typed sets fields after __post_init__: users of a loaded config call
+        # __post_init__ again (AddCooperativeController does), which checks it all.
+        self.diff_ik.__post_init__()
+        self.safety.__post_init__()
+
+    def admittance(self):
+        """A as a 6-vector (rotation first): rad/s per N*m, then m/s per N."""
+        return np.repeat([self.angular_admittance, self.linear_admittance], 3)
+
+    def error_weights(self):
+        """The diagonal of W (rotation first), 1/rad then 1/m: see the class docstring."""
+        return np.repeat([1.0 / self.manual_error_angle, 1.0 / self.manual_error_length], 3)

@@ -1,0 +1,453 @@
+"""Parameter sweeps: many scenario variants run through a ``concurrent.futures.Executor``.
+
+A sweep (``SweepConfig``, from YAML) is a base scenario plus overrides: ``fixed`` values set
+in every variant, and every combination of the ``grid`` (numeric fields, e.g.
+``controller.k_d``, or ``sensor.noise_std*`` to scale a per-axis list) and ``options``
+(string fields, e.g. ``compensation``) values, each run once per seed. Each variant is one
+call ``run_trial(scenario) -> dict of metrics``, executed in local worker processes by
+default, or on a Dask cluster (``dask.distributed``'s ``Client.get_executor()``). A variant
+that fails is reported in the table with its error and the others are kept. Results go to
+``results.json``, ``results.md`` and one plot per grid field (each metric against that
+field, mean over seeds, min/max as error bars).
+
+The trial and the scenario loader are named ``"module:function"`` so that workers import
+them themselves; nothing but the scenario dataclass and the metrics crosses process
+boundaries.
+"""
+
+import concurrent.futures
+import dataclasses
+import importlib
+import itertools
+import json
+import math
+import pathlib
+import sys
+import time
+import traceback
+
+DEFAULT_TRIAL = "vfdrake.experiments.runner:run_trial"
+DEFAULT_SCENARIO_LOADER = "vfdrake.sim.scenario:LoadScenario"
+SCALE_SUFFIX = "*"
+"""Ends a swept field path that scales the field (e.g. ``sensor.noise_std*``)."""
+
+
+@dataclasses.dataclass
+class SweepConfig:
+    """A set of scenario variants and how to run them.
+
+    Args:
+        scenario: path of the base scenario YAML file; a relative path is taken relative
+            to the sweep file (or to the working directory when the sweep is not a file).
+        fixed: dotted path of a numeric scenario field -> value set in every variant
+            (e.g. a shorter ``duration``); ``*`` scales as in ``grid``.
+        seeds: each variant runs once per seed; the seed goes into ``seed_field``.
+        seed_field: dotted path of the scenario's integer seed field.
+        grid: dotted path of a numeric scenario field -> list of values; the variants are
+            all the combinations (cartesian product) of ``grid`` and ``options``, in the
+            order written. A path ending in ``*`` scales the field (a number or a list of
+            numbers) by each value: ``sensor.noise_std*: [0, 1, 4]``.
+        options: dotted path of a string scenario field (e.g. ``compensation``) -> list of
+            choices, combined with ``grid`` as above.
+        metrics: metric names shown in the Markdown table and the plots, in this order;
+            empty shows every metric the trial returns. ``results.json`` has them all.
+        trial: ``"module:function"``; ``function(scenario)`` returns a dict of name ->
+            float metrics.
+        scenario_loader: ``"module:function"``; ``function(path)`` returns the scenario
+            dataclass of a YAML file (raising ValueError on a bad file).
+    """
+
+    scenario: str = ""
+    fixed: dict[str, float] = dataclasses.field(default_factory=dict)
+    seeds: list[int] = dataclasses.field(default_factory=lambda: [0])
+    seed_field: str = "seed"
+    grid: dict[str, list[float]] = dataclasses.field(default_factory=dict)
+    options: dict[str, list[str]] = dataclasses.field(default_factory=dict)
+    metrics: list[str] = dataclasses.field(default_factory=list)
+    trial: str = DEFAULT_TRIAL
+    scenario_loader: str = DEFAULT_SCENARIO_LOADER
+
+    def __post_init__(self):
+        if not self.seeds:
+            raise ValueError("SweepConfig.seeds: expected a non-empty list of integers")
+        for name, kind in (("grid", "numbers"), ("options", "strings")):
+            for field_path, values in getattr(self, name).items():
+                if not values:
+                    raise ValueError(f"SweepConfig.{name}[{field_path!r}]: expected a "
+                                     f"non-empty list of {kind}")
+        if set(self.grid) & set(self.options):
+            raise ValueError("SweepConfig.options: expected fields not already in grid, got "
+                             f"{sorted(set(self.grid) & set(self.options))}")
+        for name in ("trial", "scenario_loader"):
+            _split_reference(getattr(self, name), f"SweepConfig.{name}")
+
+    def swept_fields(self):
+        """Dotted path -> values of every swept field: ``grid`` then ``options``."""
+        return {**self.grid, **self.options}
+
+
+@dataclasses.dataclass
+class Variant:
+    """One scenario of a sweep: the base scenario with ``overrides`` and ``seed`` applied.
+
+    Args:
+        name: unique label, e.g. ``"controller.k_d=0.9 seed=1"``.
+        seed: the seed written into the scenario.
+        overrides: dotted field path -> value, from ``grid`` and ``options``.
+        scenario: the scenario dataclass to run.
+    """
+
+    name: str
+    seed: int
+    overrides: dict
+    scenario: object
+
+
+def load_sweep(filename):
+    """Loads and validates a ``SweepConfig`` from a YAML file; a relative ``scenario``
+    path is resolved against the file's directory."""
+    path = pathlib.Path(filename)
+    if not path.is_file():
+        raise ValueError(f"sweep file: {str(path)!r} does not exist; expected a YAML file")
+    from pydrake.common.yaml import (
+        yaml_load_typed,  # here: `vfdrake --help` skips pydrake
+    )
+
+    try:
+        config = yaml_load_typed(schema=SweepConfig, filename=str(path))
+    except RuntimeError as e:
+        raise ValueError(f"sweep file {str(path)!r}: {e}") from None
+    if not config.scenario:
+        raise ValueError(f"{path}: scenario: expected the path of a scenario YAML file")
+    scenario_path = pathlib.Path(config.scenario)
+    if not scenario_path.is_absolute():
+        scenario_path = path.parent / scenario_path
+    # yaml_load_typed sets fields after construction: replace() runs __post_init__ on them.
+    return dataclasses.replace(config, scenario=str(scenario_path))
+
+
+def import_reference(reference, what="reference"):
+    """Returns the attribute named by ``"module:attribute"``."""
+    module_name, attribute = _split_reference(reference, what)
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as e:
+        raise ValueError(f"{what}: cannot import {module_name!r} ({e})") from None
+    try:
+        return getattr(module, attribute)
+    except AttributeError:
+        raise ValueError(f"{what}: module {module_name!r} has no attribute {attribute!r}") from None
+
+
+def _split_reference(reference, what):
+    module_name, colon, attribute = reference.partition(":")
+    if not (module_name and colon and attribute):
+        raise ValueError(f"{what}: expected 'module:attribute', got {reference!r}")
+    return module_name, attribute
+
+
+def with_overrides(scenario, overrides):
+    """Returns a copy of the dataclass ``scenario`` with each dotted field path set.
+
+    A numeric field takes a number (an integer field only an integral one: a YAML grid
+    holds floats), a string field a string. A path ending in ``*`` (``sensor.noise_std*``)
+    scales the field, a number or a list of numbers, by the value instead of setting it:
+    the way to sweep a per-component level such as sensor noise. Raises ValueError naming
+    the path when a field does not exist or the value does not fit it.
+    """
+    for field_path, value in overrides.items():
+        scale = field_path.endswith(SCALE_SUFFIX)
+        names = field_path.removesuffix(SCALE_SUFFIX).split(".")
+        scenario = _replace_path(scenario, names, value, field_path, scale)
+    return scenario
+
+
+def _replace_path(obj, names, value, field_path, scale):
+    name = names[0]
+    if not dataclasses.is_dataclass(obj) or name not in {f.name for f in dataclasses.fields(obj)}:
+        fields = [f.name for f in dataclasses.fields(obj)] if dataclasses.is_dataclass(obj) else []
+        raise ValueError(
+            f"sweep override {field_path!r}: {type(obj).__name__} has no field {name!r}; "
+            f"expected one of {fields}")
+    current = getattr(obj, name)
+    if len(names) > 1:
+        new = _replace_path(current, names[1:], value, field_path, scale)
+    elif scale:
+        new = _scaled(current, value, field_path)
+    else:
+        new = _coerce(current, value, field_path)
+    return dataclasses.replace(obj, **{name: new})
+
+
+def _scaled(current, factor, field_path):
+    if isinstance(current, list) and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) for x in current):
+        return [float(x) * factor for x in current]
+    if isinstance(current, float):
+        return current * factor
+    raise ValueError(f"sweep override {field_path!r}: scaling expects a float or a list of "
+                     f"numbers, found {type(current).__name__}")
+
+
+def _coerce(current, value, field_path):
+    if isinstance(current, str) and isinstance(value, str):
+        return value
+    if isinstance(current, bool) or not isinstance(current, (int, float)) or isinstance(
+            value, str):
+        raise ValueError(
+            f"sweep override {field_path!r}: expected a numeric field for a number or a "
+            f"string field for a string, found {type(current).__name__} for {value!r}")
+    if isinstance(current, int):
+        if float(value) != int(value):
+            raise ValueError(f"sweep override {field_path!r}: expected an integer, got {value}")
+        return int(value)
+    return float(value)
+
+
+def make_variants(config, base_scenario):
+    """Returns the list of ``Variant``s of ``config`` applied to ``base_scenario``: the
+    cartesian product of the swept fields (in order), each with every seed."""
+    swept = config.swept_fields()
+    variants = []
+    for values in itertools.product(*swept.values()):
+        overrides = dict(zip(swept, values))
+        for seed in config.seeds:
+            scenario = with_overrides(base_scenario, {**overrides, config.seed_field: seed})
+            label = " ".join([f"{p}={v if isinstance(v, str) else format(v, 'g')}"
+                              for p, v in overrides.items()] + [f"seed={seed}"])
+            variants.append(Variant(label, seed, overrides, scenario))
+    return variants
+
+
+def run_variant(trial, scenario):
+    """Runs ``trial`` (``"module:function"``) on ``scenario`` in the current process.
+
+    Returns a dict with ``status`` (``"ok"`` or ``"failed"``), ``metrics`` (name -> float),
+    ``error`` (the exception's last traceback line, empty when ok), ``wall_s`` and ``cpu_s``
+    (the worker's CPU time: when it is well below ``wall_s`` the workers lacked CPUs).
+    """
+    start, cpu_start = time.perf_counter(), time.process_time()
+    try:
+        metrics = import_reference(trial, "SweepConfig.trial")(scenario)
+        metrics = {str(k): float(v) for k, v in dict(metrics).items()}
+        status, error = "ok", ""
+    except Exception:  # noqa: BLE001 (a failed variant is reported, the sweep goes on)
+        metrics = {}
+        status, error = "failed", traceback.format_exc(limit=-1).strip().splitlines()[-1]
+    return {"status": status, "metrics": metrics, "error": error,
+            "wall_s": time.perf_counter() - start, "cpu_s": time.process_time() - cpu_start}
+
+
+def run_sweep(config, executor, progress=None):
+    """Runs every variant of ``config`` on ``executor`` and returns the table rows.
+
+    Args:
+        config: the ``SweepConfig``.
+        executor: a ``concurrent.futures.Executor`` (local processes, Dask, threads).
+        progress: optional callable taking one line of text per finished variant.
+
+    Returns:
+        A list of dicts in variant order, each with ``variant``, ``seed``, the swept
+        fields, ``status``, ``error``, ``wall_s``, ``cpu_s`` and the metrics. A variant
+        whose worker died (the future itself failed) is reported as failed like one whose
+        trial raised.
+    """
+    base = with_overrides(import_reference(
+        config.scenario_loader, "SweepConfig.scenario_loader")(config.scenario), config.fixed)
+    variants = make_variants(config, base)
+    futures = {executor.submit(run_variant, config.trial, v.scenario): i
+               for i, v in enumerate(variants)}
+    outcomes = [None] * len(variants)
+    for done, future in enumerate(concurrent.futures.as_completed(futures), start=1):
+        index = futures[future]
+        try:
+            outcomes[index] = future.result()
+        except Exception as e:  # noqa: BLE001 (worker lost: report, keep the others)
+            outcomes[index] = {"status": "failed", "metrics": {},
+                               "error": f"{type(e).__name__}: {e}", "wall_s": math.nan,
+                               "cpu_s": math.nan}
+        if progress is not None:
+            outcome = outcomes[index]
+            progress(f"[{done}/{len(variants)}] {variants[index].name}: {outcome['status']}"
+                     f"{' ' + outcome['error'] if outcome['error'] else ''}")
+    return [_row(v, o) for v, o in zip(variants, outcomes)]
+
+
+def _row(variant, outcome):
+    return {"variant": variant.name, "seed": variant.seed, **variant.overrides,
+            "status": outcome["status"], "error": outcome["error"],
+            "wall_s": outcome["wall_s"], "cpu_s": outcome["cpu_s"], **outcome["metrics"]}
+
+
+def metric_names(config, rows):
+    """The metrics to show: ``config.metrics``, or every metric found in ``rows``."""
+    if config.metrics:
+        return list(config.metrics)
+    fixed = {"variant", "seed", "status", "error", "wall_s", "cpu_s", *config.swept_fields()}
+    names = []
+    for row in rows:
+        names += [k for k in row if k not in fixed and k not in names]
+    return names
+
+
+def markdown_table(config, rows):
+    """Returns the rows as a Markdown table (grid fields, seed, metrics, status), followed
+    by the list of failed variants with their errors."""
+    columns = [*config.swept_fields(), "seed", *metric_names(config, rows), "status"]
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for row in rows:
+        lines.append("| " + " | ".join(_cell(row.get(c, "")) for c in columns) + " |")
+    failed = [row for row in rows if row["status"] != "ok"]
+    if failed:
+        lines += ["", f"{len(failed)} of {len(rows)} variants failed:"]
+        lines += [f"- {row['variant']}: {row['error']}" for row in failed]
+    return "\n".join(lines) + "\n"
+
+
+def _cell(value):
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
+
+def plot_sweep(config, rows, out_dir):
+    """Writes ``sweep_<field>.png`` for each numeric (``grid``) field: each metric against
+    that field, one line per combination of the other swept fields, mean over seeds,
+    min/max bars (non-finite values left out). Returns the paths written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    metrics = metric_names(config, rows)
+    ok_rows = [row for row in rows if row["status"] == "ok"]
+    paths = []
+    for field_path in config.grid:
+        others = [p for p in config.swept_fields() if p != field_path]
+        fig, axes = plt.subplots(1, max(len(metrics), 1), squeeze=False,
+                                 figsize=(4.5 * max(len(metrics), 1), 3.5))
+        for ax, metric in zip(axes[0], metrics):
+            for key in sorted({tuple(row[p] for p in others) for row in ok_rows}):
+                group = [row for row in ok_rows if tuple(row[p] for p in others) == key]
+                xs, means, lows, highs = _seed_statistics(group, field_path, metric)
+                label = ", ".join(f"{p}={v}" for p, v in zip(others, key)) or None
+                ax.errorbar(xs, means, yerr=[lows, highs], marker="o", capsize=3, label=label)
+            ax.set_xlabel(field_path.removesuffix(SCALE_SUFFIX) + (
+                " (scale factor)" if field_path.endswith(SCALE_SUFFIX) else ""))
+            ax.set_ylabel(metric)
+            ax.grid(True, alpha=0.3)
+            if others:
+                ax.legend(fontsize="small")
+        fig.tight_layout()
+        stem = field_path.removesuffix(SCALE_SUFFIX).replace(".", "_")
+        suffix = "_scale" if field_path.endswith(SCALE_SUFFIX) else ""
+        path = pathlib.Path(out_dir) / f"sweep_{stem}{suffix}.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _seed_statistics(rows, field_path, metric):
+    finite = [row for row in rows if math.isfinite(row.get(metric, math.nan))]
+    xs = sorted({row[field_path] for row in finite})
+    means, lows, highs = [], [], []
+    for x in xs:
+        values = [row[metric] for row in finite if row[field_path] == x]
+        mean = sum(values) / len(values)
+        means.append(mean)
+        lows.append(mean - min(values))
+        highs.append(max(values) - mean)
+    return xs, means, lows, highs
+
+
+def write_results(config, rows, out_dir):
+    """Writes ``results.json`` (the config and every row; non-finite numbers as null, so
+    that it is strict JSON), ``results.md`` and the plots into ``out_dir``; returns the
+    paths written."""
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    json_path, md_path = out / "results.json", out / "results.md"
+    failed = [row["variant"] for row in rows if row["status"] != "ok"]
+    strict_rows = [{k: _finite_or_none(v) for k, v in row.items()} for row in rows]
+    json_path.write_text(json.dumps(
+        {"config": dataclasses.asdict(config), "rows": strict_rows, "failed": failed},
+        indent=2, allow_nan=False))
+    md_path.write_text(markdown_table(config, rows))
+    return [json_path, md_path, *plot_sweep(config, rows, out)]
+
+
+def _finite_or_none(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+class _DaskExecutor:
+    """A Dask client's executor that closes the client when the executor is shut down."""
+
+    def __init__(self, address):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ValueError(
+                "--dask: dask.distributed is not installed; pip install 'dask[distributed]'"
+            ) from None
+        self._client = Client(address)
+        self._executor = self._client.get_executor()
+
+    def submit(self, fn, *args, **kwargs):
+        return self._executor.submit(fn, *args, **kwargs)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self._executor.shutdown()
+        self._client.close()
+
+
+def make_executor(dask_address=None, workers=None):
+    """Returns the executor for a sweep, to use in a ``with`` block: a Dask cluster's when
+    ``dask_address`` is given (``"tcp://host:8786"``), else local processes (``workers``
+    of them; ``None``: one per CPU)."""
+    if dask_address:
+        if workers is not None:
+            raise ValueError("--workers: applies to local processes only; "
+                             "a Dask cluster's size is set where the cluster is started")
+        return _DaskExecutor(dask_address)
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers: expected a positive integer, got {workers}")
+    return concurrent.futures.ProcessPoolExecutor(max_workers=workers)
+
+
+def add_sweep_command(subparsers):
+    """Adds ``sweep SWEEP.yaml [--dask ADDRESS] [--out DIR] [--workers N]`` to the
+    ``vfdrake`` command's subparsers; the parsed args carry ``func=run_sweep_command``."""
+    parser = subparsers.add_parser(
+        "sweep", help="run scenario variants (seeds, gains, noise) in parallel",
+        description="Runs every variant of a sweep YAML file on local processes or a Dask "
+                    "cluster; writes results.json, results.md and plots.")
+    parser.add_argument("sweep_file", metavar="SWEEP.yaml", help="the sweep configuration")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
+    parser.add_argument("--out", metavar="DIR", default="sweep_results",
+                        help="output directory (default: %(default)s)")
+    parser.add_argument("--workers", metavar="N", type=int, default=None,
+                        help="number of local worker processes (default: one per CPU)")
+    parser.set_defaults(func=run_sweep_command)
+    return parser
+
+
+def run_sweep_command(args):
+    """Runs the ``vfdrake sweep`` command; returns 0 when every variant succeeded, 1 when
+    some failed (their rows are kept and reported), 2 on a configuration error."""
+    try:
+        config = load_sweep(args.sweep_file)
+        with make_executor(args.dask, args.workers) as executor:
+            rows = run_sweep(config, executor, progress=lambda line: print(line, file=sys.stderr))
+    except ValueError as e:
+        print(f"vfdrake sweep: {e}", file=sys.stderr)
+        return 2
+    paths = write_results(config, rows, args.out)
+    print(markdown_table(config, rows))
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 1 if any(row["status"] != "ok" for row in rows) else 0

@@ -1,0 +1,110 @@
+"""The tool on the F/T sensor: its parameters and their identification by least squares.
+
+Model of a static reading of the sensor (wrench the tool exerts on the sensor, at S in S,
+Drake order [tau; f]) at orientation R_WS, with g_S = R_WS^T g_W:
+
+    f_S   = bias_f   + m g_S
+    tau_S = bias_tau + p_SScm x (m g_S)
+
+linear in (m p_SScm, m, bias): 6 equations per orientation, 10 unknowns. Three orientations
+whose gravity directions in S span 3-D make it well posed.
+"""
+
+import dataclasses
+import typing
+
+import numpy as np
+
+from vfdrake.core.checks import require_positive, require_vector
+
+STANDARD_GRAVITY_W = np.array([0.0, 0.0, -9.81])  # m/s^2, as MultibodyPlant's default
+
+
+@dataclasses.dataclass
+class ToolParams:
+    """The tool (handle) carried by the F/T sensor.
+
+    Args:
+        mass: tool mass beyond the sensor's measuring face, kg (default: the PA10 model's
+            handle, 0.45 kg, est).
+        p_SScm: the tool's centre of mass in S, m (default 70 mm along z of S, est).
+    """
+
+    mass: float = 0.45
+    p_SScm: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.07])
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Raises ValueError naming the bad field (also call after YAML loading)."""
+        require_positive("ToolParams.mass", self.mass, allow_zero=True)
+        require_vector("ToolParams.p_SScm", self.p_SScm, 3)
+
+
+def gravity_wrench_S(tool, R_SW, gravity_W=STANDARD_GRAVITY_W):
+    """Returns the wrench [tau; f] the tool's weight exerts on the sensor, at S in S.
+
+    Args:
+        tool: ToolParams.
+        R_SW: 3x3 rotation matrix (numpy) from W to S.
+        gravity_W: gravity acceleration in W, m/s^2.
+    """
+    f = tool.mass * (R_SW @ gravity_W)
+    return np.concatenate([cross3(tool.p_SScm, f), f])
+
+
+def cross3(a, b):
+    """Returns a x b for 3-vectors, written out (np.cross costs ~15 us on hot paths)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _skew(v):
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def identify_tool(R_WS_list, wrenches_S, gravity_W=STANDARD_GRAVITY_W):
+    """Estimates tool mass, centre of mass and sensor bias from static readings.
+
+    Call it after changing the tool: hold the robot still at three or more orientations
+    (nobody touching the handle), average the sensor's wrench (C @ mean voltages) at each,
+    and pass the orientations and averages. Feed the result to ``FTPreprocessor`` as its
+    ``tool``; the bias is informative (the preprocessor re-estimates it at start-up).
+
+    Args:
+        R_WS_list: N >= 3 rotations of S in W (RotationMatrix or 3x3 arrays).
+        wrenches_S: N x 6 measured wrenches [tau; f] at S in S, N*m and N.
+        gravity_W: gravity acceleration in W, m/s^2.
+
+    Returns:
+        (ToolParams, bias): the tool and the sensor's zero offset (6,), [tau; f].
+
+    Raises:
+        ValueError: fewer than 3 orientations, mismatched sizes, non-finite data, or
+            orientations whose gravity directions do not span 3-D.
+    """
+    rotations = [np.asarray(R.matrix() if hasattr(R, "matrix") else R, dtype=float)
+                 for R in R_WS_list]
+    wrenches = np.asarray(wrenches_S, dtype=float)
+    if len(rotations) < 3 or wrenches.shape != (len(rotations), 6):
+        raise ValueError("identify_tool needs N >= 3 rotations and an N x 6 array of "
+                         f"wrenches_S, got {len(rotations)} and shape {wrenches.shape}")
+    if not np.all(np.isfinite(wrenches)) or any(R.shape != (3, 3) for R in rotations):
+        raise ValueError("R_WS_list must hold 3x3 rotations and wrenches_S finite values")
+    rows = []
+    for R_WS in rotations:
+        g_S = R_WS.T @ np.asarray(gravity_W, dtype=float)
+        # unknowns x = [m p_SScm (3), m, bias_tau (3), bias_f (3)]
+        torque_rows = np.hstack([-_skew(g_S), np.zeros((3, 1)), np.eye(3), np.zeros((3, 3))])
+        force_rows = np.hstack([np.zeros((3, 3)), g_S[:, None], np.zeros((3, 3)), np.eye(3)])
+        rows.append(np.vstack([torque_rows, force_rows]))
+    A = np.vstack(rows)
+    x, _, rank, _ = np.linalg.lstsq(A, wrenches.reshape(-1), rcond=None)
+    if rank < 10:
+        raise ValueError("the orientations' gravity directions in S do not span 3-D: use "
+                         "three or more orientations with independent tool axes")
+    mass = x[3]
+    if mass <= 0:
+        raise ValueError(f"identified mass {mass:.4g} kg is not positive: check the data")
+    return ToolParams(mass=float(mass), p_SScm=list(x[:3] / mass)), x[4:]

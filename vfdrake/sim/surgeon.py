@@ -1,0 +1,136 @@
+"""SimulatedSurgeon: a hand holding the tool handle through a 6-D spring-damper."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce, SpatialVelocity
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import LeafSystem
+
+from vfdrake.sim.hand_motion import BandLimitedNoise, cross3, rotation_vector
+from vfdrake.sim.scenario import HandConfig
+
+
+class SimulatedSurgeon(LeafSystem):
+    """A surgeon's hand pushing a plant body toward a moving hand target.
+
+    The hand grasps body B at point G (``p_BG``, in B). Every ``config.period`` seconds it
+    computes the spring-damper wrench that pulls G toward the hand target H of ``motion``
+    (a ``vfdrake.sim.hand_motion.VoluntaryMotion``)::
+
+        f   = K  (p_WH - p_WG)        + B  (v_WH - v_WG)
+        tau = K_r rotvec(R_WH R_WG^T) + B_r (w_WH - w_WG)
+
+    low-passes it with the hand's mechanical time constant ``mass / damping`` (the hand's
+    mass, modelled as a first-order lag on the force), and adds physiological tremor
+    (band-limited, ``config.tremor_band_hz``) and the slowly varying imprecision of a real
+    hand (off-axis force and wrist torque, band ``config.imprecision_band_hz``). Tremor
+    and imprecision are seeded (``seed``) functions of time, so runs repeat exactly.
+    The wrench is held between updates. Before ``config.grasp_time`` the hand does not
+    touch the handle (zero wrench); its motion's time and the noise start at the grasp.
+
+    @system{SimulatedSurgeon,
+      @input_port{body_poses}
+      @input_port{body_spatial_velocities},
+      @output_port{applied_spatial_force}
+      @output_port{F_H_W}
+    }
+
+    Input ports:
+        body_poses: abstract std::vector<RigidTransform>, X_WB of every body of the plant
+            (the plant's ``body_poses`` output), m.
+        body_spatial_velocities: abstract std::vector<SpatialVelocity>, V_WB of every body
+            (the plant's ``body_spatial_velocities`` output), [rad/s; m/s] in W.
+
+    Output ports:
+        applied_spatial_force: abstract std::vector<ExternallyAppliedSpatialForce>, one
+            entry: the hand wrench on B at G, in W, for the plant's
+            ``applied_spatial_force`` input.
+        F_H_W: 6-vector, the same hand wrench [tau (N*m); f (N)] at G, in W (discrete
+            state, for logging).
+    """
+
+    def __init__(self, body_index, p_BG, motion, config=None, seed=0):
+        """Args:
+            body_index: BodyIndex of the grasped body B in the plant.
+            p_BG: grasp point G in B (3,), m.
+            motion: VoluntaryMotion of the hand target H (its X_WH0 is the target's pose
+                at t = 0, normally the grasp frame's pose X_WG at the start).
+            config: HandConfig (defaults if None).
+            seed: seeds the tremor and imprecision signals.
+        """
+        super().__init__()
+        self._config = HandConfig() if config is None else config
+        if not isinstance(self._config, HandConfig):
+            raise TypeError(f"config must be a HandConfig, got {type(config).__name__}")
+        p_BG = np.asarray(p_BG, dtype=float)
+        if p_BG.shape != (3,):
+            raise ValueError(f"p_BG must be a 3-vector in m, got shape {p_BG.shape}")
+        self._body_index = BodyIndex(int(body_index))
+        self._index = int(body_index)
+        self._p_BG = p_BG
+        self._motion = motion
+        self._gains = _SpringDamperGains(self._config)
+        rng = np.random.default_rng(seed)
+        cfg = self._config
+        tremor = BandLimitedNoise(
+            [cfg.tremor_torque_rms] * 3 + [cfg.tremor_force_rms] * 3, cfg.tremor_band_hz, 6, rng)
+        imprecision = BandLimitedNoise(
+            [cfg.wrist_torque_rms] * 3 + [cfg.off_axis_force_rms] * 3,
+            cfg.imprecision_band_hz, 6, rng)
+        self._noise = tremor + imprecision
+        self._lag = 1.0 - np.exp(-cfg.period * cfg.damping / cfg.mass)
+
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._velocities = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", AbstractValue.Make([SpatialVelocity.Zero()]))
+        self._spring_state = self.DeclareDiscreteState(6)
+        self._wrench_state = self.DeclareDiscreteState(6)
+        self.DeclarePeriodicDiscreteUpdateEvent(cfg.period, 0.0, self._update)
+        self.DeclareAbstractOutputPort(
+            "applied_spatial_force",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_applied_force,
+            prerequisites_of_calc={self.discrete_state_ticket(self._wrench_state)})
+        self.DeclareStateOutputPort("F_H_W", self._wrench_state)
+
+    def _update(self, context, discrete_state):
+        t = context.get_time() - self._config.grasp_time
+        if t < 0.0:
+            return  # not holding the handle yet: the wrench stays zero
+        X_WB = self._poses.Eval(context)[self._index]
+        V_WB = self._velocities.Eval(context)[self._index]
+        R_WB = X_WB.rotation().matrix()  # the grasp frame G has B's orientation
+        p_BG_W = R_WB @ self._p_BG
+        w_WB = V_WB.rotational()
+        V_WG = np.concatenate([w_WB, V_WB.translational() + cross3(w_WB, p_BG_W)])
+        R_WH, p_WH, V_WH = self._motion.pose_and_twist(t)
+        spring = self._gains.wrench(R_WH, p_WH, V_WH, R_WB, X_WB.translation() + p_BG_W, V_WG)
+        lowpassed = context.get_discrete_state(self._spring_state).value()
+        lowpassed = lowpassed + self._lag * (spring - lowpassed)
+        discrete_state.set_value(self._spring_state, lowpassed)
+        discrete_state.set_value(self._wrench_state,
+                                 lowpassed + self._noise(t))
+
+    def _calc_applied_force(self, context, output):
+        F = context.get_discrete_state(self._wrench_state).value()
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = self._body_index
+        force.p_BoBq_B = self._p_BG
+        force.F_Bq_W = SpatialForce(tau=F[:3], f=F[3:])
+        output.set_value([force])
+
+
+class _SpringDamperGains:
+    """The hand's 6-D spring-damper: wrench [tau; f] pulling frame G toward frame H."""
+
+    def __init__(self, config):
+        self._stiffness = np.array([config.rotational_stiffness] * 3 + [config.stiffness] * 3)
+        self._damping = np.array([config.rotational_damping] * 3 + [config.damping] * 3)
+
+    def wrench(self, R_WH, p_WH, V_WH, R_WG, p_WG, V_WG):
+        """Rotations as 3x3 arrays, positions (3,), twists [w; v] (6,), all in W."""
+        displacement = np.concatenate([rotation_vector(R_WH @ R_WG.T), p_WH - p_WG])
+        return self._stiffness * displacement + self._damping * (V_WH - V_WG)

@@ -1,0 +1,33 @@
+"""AutonomousCompensator: guidance plus the robot's own correction along V (eq. 18)."""
+
+from vfdrake.systems.controller.compensator_base import CompensatorBase
+
+
+class AutonomousCompensator(CompensatorBase):
+    """``V_WC = A C_U (P_U + C_V P_V) gamma + k_V e_V`` (eq. 18); k_V = 0 is eq. 6 ("none").
+
+    @system
+    name: AutonomousCompensator
+    input_ports:
+    - wrench
+    - P_U
+    - P_V
+    - e_V
+    - X_WC
+    output_ports:
+    - V_WC_command
+    - V_WC_correction
+    @endsystem
+
+    Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
+    row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component
+    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W), ``V_WC_correction`` (6, its
+    k_V e_V part). Direct feedthrough, stateless.
+
+    Args:
+        params: AdmittanceParams (None: the defaults). For "none" pass k_V = 0.
+    """
+
+    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
+        correction = self._law.correction(e_V, R_WC)
+        return self._law.guidance(gamma, P_U, P_V, R_WC) + correction, correction

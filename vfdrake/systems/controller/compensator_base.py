@@ -1,0 +1,75 @@
+"""CompensatorBase: the ports and input handling every compensator system shares."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from vfdrake.config import AdmittanceParams
+from vfdrake.core.admittance import AdmittanceLaw
+
+NO_CORRECTION = np.zeros(6)
+"""V_WC_correction when the robot does not move on its own (manual compensation)."""
+
+
+class CompensatorBase(LeafSystem):
+    """Base of the compensators: wrench, projections and deviation in, commanded twist out.
+
+    Ports (all at C in W, Drake order, rotation first):
+      - ``wrench`` (6): [tau (N*m); f (N)] the hand applies to the tool at C, in W.
+      - ``P_U`` (36), ``P_V`` (36): projections onto U and V, row-major (from VFProjector).
+      - ``e_V`` (6): deviation error along V, [rad; m].
+      - ``X_WC`` (abstract RigidTransform): TCP pose; read only when a gain is given per
+        component (eq. 7, components in the TCP frame), may stay unconnected otherwise.
+      - ``V_WC_command`` (6): commanded twist of C in W, [w (rad/s); v (m/s)].
+      - ``V_WC_correction`` (6): the part of V_WC_command that the robot makes on its own,
+        the autonomous correction k_V e_V [rad/s; m/s] (zero for manual compensation), so
+        that DifferentialIK can cap it (vfdrake.core.safety.cap_correction).
+
+    Subclasses implement ``_twists(context, gamma, P_U, P_V, e_V, R_WC)`` returning
+    ``(V_WC_command, V_WC_correction)``; both outputs share one computation per context.
+
+    Args:
+        params: AdmittanceParams (None: the defaults).
+    """
+
+    def __init__(self, params=None):
+        super().__init__()
+        self._law = AdmittanceLaw(AdmittanceParams() if params is None else params)
+        self._wrench = self.DeclareVectorInputPort("wrench", 6)
+        self._P_U = self.DeclareVectorInputPort("P_U", 36)
+        self._P_V = self.DeclareVectorInputPort("P_V", 36)
+        self._e_V = self.DeclareVectorInputPort("e_V", 6)
+        self._X_WC = self.DeclareAbstractInputPort("X_WC", AbstractValue.Make(RigidTransform()))
+        self._results = self.DeclareCacheEntry(
+            "V_WC_command, V_WC_correction",
+            ValueProducer(allocate=AbstractValue.Make(np.zeros(12)).Clone,
+                          calc=self._calc_twists))
+        for name, part in (("V_WC_command", slice(0, 6)), ("V_WC_correction", slice(6, 12))):
+            self.DeclareVectorOutputPort(name, 6, self._output(part), {self._results.ticket()})
+
+    def _rotation_if_needed(self, context):
+        if not self._law.needs_tcp_rotation:
+            return None
+        if not self._X_WC.HasValue(context):
+            raise ValueError(
+                f"{self.get_name()}: per-component gains need the X_WC input connected")
+        return self._X_WC.Eval(context).rotation().matrix()
+
+    def _inputs(self, context):
+        """(gamma, P_U, P_V, e_V, R_WC) from the input ports."""
+        return (self._wrench.Eval(context), self._P_U.Eval(context).reshape(6, 6),
+                self._P_V.Eval(context).reshape(6, 6), self._e_V.Eval(context),
+                self._rotation_if_needed(context))
+
+    def _calc_twists(self, context, abstract_value):
+        results = abstract_value.get_mutable_value()
+        results[:6], results[6:] = self._twists(context, *self._inputs(context))
+
+    def _output(self, part):
+        def calc(context, output):
+            output.SetFromVector(self._results.Eval(context)[part])
+        return calc
+
+    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
+        raise NotImplementedError

@@ -1,0 +1,140 @@
+"""AddCooperativeController: the 200 Hz virtual-fixture admittance controller as one Diagram."""
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Frame
+from pydrake.systems.framework import DiagramBuilder
+
+from vfdrake.config import AdmittanceParams
+from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.systems.controller.autonomous_compensator import AutonomousCompensator
+from vfdrake.systems.controller.diff_ik import DifferentialIK
+from vfdrake.systems.controller.hybrid_compensator import HybridCompensator
+from vfdrake.systems.controller.manual_compensator import ManualCompensator
+from vfdrake.systems.controller.tcp_pose import TcpPose
+from vfdrake.systems.controller.vf_projector import VFProjector
+
+COMPENSATIONS = ("none", "manual", "autonomous", "hybrid")
+
+
+def _validate(plant, tcp_frame, fixture, compensation, params, period):
+    if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
+        raise ValueError("plant: expected a finalized MultibodyPlant (the controller's model)")
+    if plant.num_positions() != plant.num_velocities() or plant.num_velocities() < 6:
+        raise ValueError(
+            "plant: expected an arm with nq == nv >= 6 (no floating bodies), got "
+            f"nq={plant.num_positions()}, nv={plant.num_velocities()}")
+    if not isinstance(tcp_frame, Frame) or not plant.HasFrameNamed(
+            tcp_frame.name(), tcp_frame.model_instance()) or plant.GetFrameByName(
+            tcp_frame.name(), tcp_frame.model_instance()).index() != tcp_frame.index():
+        raise ValueError("tcp_frame: expected a Frame of `plant` (the TCP C)")
+    if not isinstance(fixture, VirtualFixture):
+        raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
+    if compensation not in COMPENSATIONS:
+        raise ValueError(f"compensation: expected one of {COMPENSATIONS}, got {compensation!r}")
+    if not isinstance(params, AdmittanceParams):
+        raise TypeError(f"params: expected AdmittanceParams or None, got {type(params).__name__}")
+    params.__post_init__()  # a config from yaml_load_typed was not checked when loaded
+    if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
+        raise ValueError(f"period: expected a number > 0 s, got {period!r}")
+
+
+def _make_compensator(compensation, params, period):
+    if compensation == "none":
+        return AutonomousCompensator(dataclasses.replace(params, k_V=0.0))
+    if compensation == "manual":
+        return ManualCompensator(params)
+    if compensation == "autonomous":
+        return AutonomousCompensator(params)
+    return HybridCompensator(params, period)
+
+
+def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, params=None,
+                             period=0.005, name="controller"):
+    """Adds the cooperative virtual-fixture controller (paper Fig. 3) to ``builder``.
+
+    TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
+    is the controller's one event per tick (HybridCompensator adds a second, storing its
+    mode); the other stages are direct-feedthrough outputs evaluated once during it.
+    DifferentialIK applies every safety rule (vfdrake.core.safety, configured by
+    ``params.safety``): faults latched with their reason, the autonomous correction capped,
+    Cartesian and joint speed/acceleration limits, virtual walls, joint-limit slow-down.
+
+    Input ports:
+      - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W.
+      - ``X_WT`` (abstract RigidTransform): target pose in W (the fixture moves with it).
+      - ``robot_state`` (nq + nv): the model plant's [q; v].
+      - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
+        latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
+        checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
+      - ``rearm`` (1): > 0.5 at a tick with status OK clears the latch (level-triggered: hold
+        it only to re-arm); may stay unconnected.
+    Output ports:
+      - ``v_command`` (nv): joint velocities, rad/s, changing only at controller ticks.
+      - ``V_WC_command`` (6): compensator's twist of C in W [rad/s; m/s] (before limits).
+      - ``V_WC_limited`` (6): the twist the joint command makes, after every limit
+        (J_WC v_command) [rad/s; m/s].
+      - ``e`` (6), ``e_V`` (6): pose and deviation errors in W [rad; m].
+      - ``fault`` (1): latched reason, a vfdrake.core.safety.ControllerFault code (0 = armed;
+        1-4 are the WrenchStatus codes; 5 target, 6 robot state, 7 unknown status code,
+        8 non-finite command).
+      - ``X_WC`` (abstract RigidTransform): the model's TCP pose.
+
+    Args:
+        builder: the DiagramBuilder to add to.
+        plant: a finalized MultibodyPlant used as the controller's model: any arm with
+            nq == nv >= 6 (the simulated plant itself is fine; the controller uses its own
+            context).
+        tcp_frame: the plant's Frame of the TCP C.
+        fixture: a VirtualFixture.
+        compensation: "none" (eq. 6), "manual" (eqs. 15-17), "autonomous" (eq. 18) or
+            "hybrid" (sec. 6).
+        params: AdmittanceParams (None: the defaults); "none" ignores k_V.
+        period: s, the controller tick (0.005: the paper's 200 Hz).
+        name: the name of the added Diagram.
+
+    Returns:
+        The controller Diagram, already added to ``builder``.
+    """
+    params = AdmittanceParams() if params is None else params
+    _validate(plant, tcp_frame, fixture, compensation, params, period)
+    inner = DiagramBuilder()
+    tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame))
+    projector = inner.AddNamedSystem("vf_projector", VFProjector(fixture))
+    compensator = inner.AddNamedSystem(
+        f"{compensation}_compensator", _make_compensator(compensation, params, period))
+    diff_ik = inner.AddNamedSystem(
+        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety))
+
+    X_WC = tcp.GetOutputPort("X_WC")
+    inner.Connect(X_WC, projector.GetInputPort("X_WC"))
+    inner.Connect(X_WC, compensator.GetInputPort("X_WC"))
+    for port in ("P_U", "P_V", "e_V"):
+        inner.Connect(projector.GetOutputPort(port), compensator.GetInputPort(port))
+    inner.Connect(compensator.GetOutputPort("V_WC_command"),
+                  diff_ik.GetInputPort("V_WC_desired"))
+    inner.Connect(compensator.GetOutputPort("V_WC_correction"),
+                  diff_ik.GetInputPort("V_WC_correction"))
+    inner.Connect(tcp.GetOutputPort("J_WC"), diff_ik.GetInputPort("J_WC"))
+    inner.Connect(X_WC, diff_ik.GetInputPort("X_WC"))
+    inner.Connect(projector.GetOutputPort("e"), diff_ik.GetInputPort("e"))
+
+    inner.ExportInput(compensator.GetInputPort("wrench"), "wrench")
+    inner.ConnectInput("wrench", diff_ik.GetInputPort("wrench"))
+    inner.ExportInput(projector.GetInputPort("X_WT"), "X_WT")
+    inner.ExportInput(tcp.GetInputPort("robot_state"), "robot_state")
+    inner.ConnectInput("robot_state", diff_ik.GetInputPort("robot_state"))
+    inner.ExportInput(diff_ik.GetInputPort("status"), "status")
+    inner.ExportInput(diff_ik.GetInputPort("rearm"), "rearm")
+    inner.ExportOutput(diff_ik.GetOutputPort("v_command"), "v_command")
+    inner.ExportOutput(compensator.GetOutputPort("V_WC_command"), "V_WC_command")
+    inner.ExportOutput(projector.GetOutputPort("e"), "e")
+    inner.ExportOutput(projector.GetOutputPort("e_V"), "e_V")
+    inner.ExportOutput(diff_ik.GetOutputPort("fault"), "fault")
+    inner.ExportOutput(X_WC, "X_WC")
+    inner.ExportOutput(diff_ik.GetOutputPort("V_WC_limited"), "V_WC_limited")
+    diagram = inner.Build()
+    diagram.set_name(name)
+    return builder.AddSystem(diagram)

@@ -1,0 +1,169 @@
+"""DifferentialIK: the controller's last stage, where every limit and fault check lives."""
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from vfdrake.config import DifferentialIKParams, SafetyParams
+from vfdrake.core.safety import ControllerFault, SafetyGovernor
+from vfdrake.core.status import WrenchStatus
+from vfdrake.core.velocity_solver import JointVelocitySolver
+
+# WrenchStatus codes as floats: reading an IntEnum member costs microseconds per tick.
+_OK = float(WrenchStatus.OK)
+_ARMED = float(ControllerFault.OK)
+
+
+class DifferentialIK(LeafSystem):
+    """Commanded TCP twist to joint velocities, once per controller tick, with the safety
+    rules of vfdrake.core.safety (caps, walls, limits) and a latched stop on any fault.
+
+    @system
+    name: DifferentialIK
+    input_ports:
+    - V_WC_desired
+    - J_WC
+    - robot_state
+    - status
+    - rearm
+    - V_WC_correction
+    - X_WC
+    - wrench
+    - e
+    output_ports:
+    - v_command
+    - fault
+    - V_WC_limited
+    @endsystem
+
+    Ports (twists and wrenches at C in W, Drake order, rotation first):
+      - ``V_WC_desired`` (6): twist of C in W, [w (rad/s); v (m/s)].
+      - ``J_WC`` (6 nv): Jacobian of C in W, 6 x nv row-major (from TcpPose).
+      - ``robot_state`` (nq + nv): the model plant's [q; v]; q for the joint limits.
+      - ``status`` (1): WrenchStatus code of the measured wrench; unconnected means OK.
+      - ``rearm`` (1): > 0.5 at a tick while status is OK clears a latched fault; may stay
+        unconnected.
+      - ``V_WC_correction`` (6): the part of V_WC_desired that is the autonomous correction
+        k_V e_V [rad/s; m/s], capped separately; unconnected means none.
+      - ``X_WC`` (abstract RigidTransform): TCP pose in W, m; needed only with walls.
+      - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W, checked for NaN,
+        saturation, staleness and jumps; unconnected means not checked.
+      - ``e`` (6): pose error [rad; m]; a non-finite value means a non-finite target;
+        unconnected means not checked.
+      - ``v_command`` (nv): joint velocities, rad/s (m/s for prismatic joints); discrete
+        state, so it changes only at ticks and is held in between.
+      - ``fault`` (1): the latched reason, a vfdrake.core.safety.ControllerFault code (0 = OK,
+        armed; 1-4 are the WrenchStatus codes).
+      - ``V_WC_limited`` (6): the twist of C the command makes, J_WC v_command [rad/s; m/s].
+
+    At each tick: SafetyGovernor.detect latches a bad status, a non-finite, saturated,
+    stale or jumping wrench, a non-finite target or robot state, and commands zero until
+    re-armed (the re-armed command ramps up from rest). Otherwise: the correction is capped,
+    the twist speed/acceleration limited and the walls applied (SafetyGovernor.limit_twist);
+    JointVelocitySolver (vfdrake.core.velocity_solver) maps it to joints: damped least squares
+    near singularities, joints frozen rather than pushed into a position limit, scaling to
+    the velocity limits; then the joint acceleration is capped and the whole command slowed
+    smoothly near position limits (SafetyGovernor.limit_joint_velocity). A non-finite twist,
+    Jacobian or solution latches NON_FINITE_COMMAND.
+
+    Args:
+        plant: the finalized model MultibodyPlant (nq == nv >= 6); its position and
+            velocity limits are used.
+        params: DifferentialIKParams (None: the defaults).
+        period: s, the controller tick (0.005: 200 Hz).
+        safety: SafetyParams (None: the defaults).
+    """
+
+    def __init__(self, plant, params=None, period=0.005, safety=None):
+        super().__init__()
+        params = DifferentialIKParams() if params is None else params
+        safety = SafetyParams() if safety is None else safety
+        nv = plant.num_velocities()
+        if plant.num_positions() != nv:
+            raise ValueError(f"DifferentialIK.plant: expected nq == nv (revolute or prismatic "
+                             f"joints only), got nq={plant.num_positions()}, nv={nv}")
+        if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
+            raise ValueError(f"DifferentialIK.period: expected a number > 0 s, got {period!r}")
+        self._nq = nv
+        q_lower, q_upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+        v_limit = params.velocity_limit_scale * plant.GetVelocityUpperLimits()
+        self._solver = JointVelocitySolver(q_lower, q_upper, plant.GetVelocityUpperLimits(),
+                                           params, period)
+        margin = params.joint_limit_margin  # slow down to rest where the solver would freeze
+        self._governor = SafetyGovernor(safety, period, q_lower + margin, q_upper - margin,
+                                        v_limit)
+        self._V = self.DeclareVectorInputPort("V_WC_desired", 6)
+        self._J = self.DeclareVectorInputPort("J_WC", 6 * nv)
+        self._state = self.DeclareVectorInputPort("robot_state", self._nq + nv)
+        self._status = self.DeclareVectorInputPort("status", 1)
+        self._rearm = self.DeclareVectorInputPort("rearm", 1)
+        self._correction = self.DeclareVectorInputPort("V_WC_correction", 6)
+        self._X_WC = self.DeclareAbstractInputPort("X_WC", AbstractValue.Make(RigidTransform()))
+        self._wrench = self.DeclareVectorInputPort("wrench", 6)
+        self._e = self.DeclareVectorInputPort("e", 6)
+        # The governor's memory, split so that its outputs are state output ports:
+        # [fault | twist | history | v_command] (see SafetyGovernor).
+        sizes = SafetyGovernor.memory_groups(nv)
+        self._fault, self._V_limited, self._history, self._v_command = (
+            self.DeclareDiscreteState(size) for size in sizes)
+        self._groups = (self._fault, self._V_limited, self._history, self._v_command)
+        ends = np.cumsum(sizes).tolist()
+        self._parts = [slice(end - size, end) for size, end in zip(sizes, ends)]
+        self.DeclareStateOutputPort("v_command", self._v_command)
+        self.DeclareStateOutputPort("fault", self._fault)
+        self.DeclareStateOutputPort("V_WC_limited", self._V_limited)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self._zeros6 = np.zeros(6)
+
+    def _optional(self, port, context, default):
+        return port.Eval(context) if port.HasValue(context) else default
+
+    def _memory(self, context):
+        discrete = context.get_discrete_state()
+        return np.concatenate([discrete.value(group) for group in self._groups])
+
+    def _store(self, memory, discrete_state):
+        for group, part in zip(self._groups, self._parts):
+            discrete_state.set_value(group, memory[part])
+
+    def _wall_position(self, context):
+        if self._governor.walls.empty:
+            return None
+        if not self._X_WC.HasValue(context):
+            raise ValueError(f"{self.get_name()}: walls need the X_WC input connected")
+        return self._X_WC.Eval(context).translation()
+
+    def _command(self, context, memory, q):
+        """Limits this tick's twist and solves for the joint velocity, updating memory."""
+        V = self._V.Eval(context)
+        correction = self._optional(self._correction, context, self._zeros6)
+        J_entries = self._J.Eval(context)
+        J = J_entries.reshape(6, -1)
+        # (a sum of squares is finite exactly when every entry is, or huge)
+        if not (math.isfinite(V @ V) and math.isfinite(correction @ correction)
+                and math.isfinite(J_entries @ J_entries)):
+            return self._governor.limit_joint_velocity(memory, np.full(J.shape[1], np.nan),
+                                                       q, J)
+        V_safe = self._governor.limit_twist(memory, self._wall_position(context),
+                                            V - correction, correction)
+        v = self._solver.solve(J, V_safe, q)
+        return self._governor.limit_joint_velocity(memory, v, q, J)
+
+    def _update(self, context, discrete_state):
+        memory = self._memory(context)
+        status = self._optional(self._status, context, (_OK,))[0]
+        if status == _OK and self._optional(self._rearm, context, (0.0,))[0] > 0.5:
+            SafetyGovernor.rearm(memory)
+        x = self._state.Eval(context)
+        # With a non-finite state the errors are not even computed (TcpPose gives NaN).
+        e = self._zeros6
+        if math.isfinite(x @ x):
+            e = self._optional(self._e, context, self._zeros6)
+        wrench = self._optional(self._wrench, context, None)
+        if self._governor.detect(memory, status, wrench, e, x) == _ARMED:
+            self._command(context, memory, x[:self._nq])
+        self._store(memory, discrete_state)
+        return EventStatus.Succeeded()

@@ -1,0 +1,65 @@
+"""HybridCompensator: manual far from the fixture, autonomous near it (paper sec. 6)."""
+
+import numpy as np
+
+from vfdrake.core.admittance import MANUAL
+from vfdrake.systems.controller.compensator_base import NO_CORRECTION, CompensatorBase
+
+
+class HybridCompensator(CompensatorBase):
+    """Manual compensation (eqs. 15-17) while the error is large, autonomous (eq. 18) once
+    the TCP is near the fixture, with hysteresis so it does not chatter.
+
+    The paper's safety argument (sec. 6): a fixture defined far from the TCP must not make
+    the robot move on its own; autonomous correction only *keeps* the TCP on the fixture.
+    The switch uses the weighted error norm |W e_V| (AdmittanceParams): to manual above
+    ``hybrid_manual_above``, to autonomous below ``hybrid_autonomous_below``. It starts in
+    manual. The mode is discrete state, stored at each controller tick; between ticks the
+    output already applies the switch to the current error, so output and stored mode agree.
+
+    @system
+    name: HybridCompensator
+    input_ports:
+    - wrench
+    - P_U
+    - P_V
+    - e_V
+    - X_WC
+    output_ports:
+    - V_WC_command
+    - V_WC_correction
+    - mode
+    @endsystem
+
+    Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
+    row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component
+    gains), ``V_WC_command`` (6, rad/s; m/s, at C in W), ``V_WC_correction`` (6, its
+    k_V e_V part, zero in manual mode); plus ``mode`` (1, the stored
+    CompensationMode: 0 autonomous, 1 manual).
+
+    Args:
+        params: AdmittanceParams (None: the defaults).
+        period: s, the controller tick at which the mode is stored (0.005: 200 Hz).
+    """
+
+    def __init__(self, params=None, period=0.005):
+        super().__init__(params)
+        if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
+            raise ValueError(f"HybridCompensator.period: expected a number > 0 s, got {period!r}")
+        self._mode = self.DeclareDiscreteState(np.array([float(MANUAL)]))
+        self.DeclareStateOutputPort("mode", self._mode)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._store_mode)
+
+    def _current_mode(self, context):
+        stored = context.get_discrete_state(self._mode).GetAtIndex(0)
+        return self._law.next_mode(int(stored), self._e_V.Eval(context))
+
+    def _store_mode(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._mode).SetAtIndex(
+            0, float(self._current_mode(context)))
+
+    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
+        if self._current_mode(context) == MANUAL:
+            return self._law.manual(gamma, P_U, e_V, R_WC), NO_CORRECTION
+        correction = self._law.correction(e_V, R_WC)
+        return self._law.guidance(gamma, P_U, P_V, R_WC) + correction, correction

@@ -1,0 +1,117 @@
+"""Test rig for the controller: an ideal kinematic robot, the test arms under models/test_arms/, and
+the closed loop of both with AddCooperativeController."""
+
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import FixedOffsetFrame
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+
+from vfdrake.core.status import WrenchStatus
+from vfdrake.resources import MODELS_DIR
+from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+
+MODELS = MODELS_DIR / "test_arms"
+ROBOT_PERIOD = 0.001  # s; the controller's 5 ms divides it, so the integration is exact
+CONTROLLER_PERIOD = 0.005  # s, AddCooperativeController's default
+TOOL_LENGTH = 0.1  # m, TCP beyond the flange along its z axis
+# Regular start configurations (rad), away from singularities and limits.
+Q_START = {
+    6: np.array([0.1, 0.5, 1.0, 0.2, 0.8, 0.1]),
+    7: np.array([0.1, 0.5, 0.1, -1.2, 0.1, 0.9, 0.1]),
+}
+
+
+def MakeTestArm(dof):
+    """A finalized MultibodyPlant of the 6- or 7-DOF test arm and its TCP frame C."""
+    plant = MultibodyPlant(time_step=0.0)
+    instance = Parser(plant).AddModels(str(MODELS / f"test_arm{dof}.urdf"))[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link", instance))
+    flange = plant.GetFrameByName(f"link{dof}", instance)
+    tcp = plant.AddFrame(FixedOffsetFrame("tcp", flange, RigidTransform([0, 0, TOOL_LENGTH])))
+    plant.Finalize()
+    return plant, tcp
+
+
+class IdealKinematicRobot(LeafSystem):
+    """q integrates v_command exactly (zero-order hold at ROBOT_PERIOD).
+
+    Ports: ``v_command`` (n, rad/s) in; ``robot_state`` (2n, [q (rad); v (rad/s)]) out, where v
+    is the velocity being held.
+    """
+
+    def __init__(self, q0):
+        super().__init__()
+        n = len(q0)
+        self._v = self.DeclareVectorInputPort("v_command", n)
+        self._q = self.DeclareDiscreteState(np.asarray(q0, dtype=float))
+        self.DeclareVectorOutputPort("robot_state", 2 * n, self._calc_state)
+        self.DeclarePeriodicDiscreteUpdateEvent(ROBOT_PERIOD, 0.0, self._integrate)
+
+    def _integrate(self, context, discrete_state):
+        q = context.get_discrete_state(self._q).get_value()
+        discrete_state.get_mutable_vector(self._q).SetFromVector(
+            q + ROBOT_PERIOD * self._v.Eval(context))
+
+    def _calc_state(self, context, output: BasicVector):
+        output.SetFromVector(np.concatenate((
+            context.get_discrete_state(self._q).get_value(), self._v.Eval(context))))
+
+
+class ControllerLoop:
+    """Test arm + ideal robot + AddCooperativeController, every controller input fixed by the
+    test: ``wrench`` zero, ``X_WT`` the start pose of C moved by ``target_offset`` (rotation
+    applied in W, translation added), ``status`` OK, ``rearm`` 0."""
+
+    def __init__(self, dof, fixture, compensation, params=None, target_offset=RigidTransform()):
+        self.plant, tcp = MakeTestArm(dof)
+        self.fixture = fixture
+        builder = DiagramBuilder()
+        robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
+        self.controller = AddCooperativeController(
+            builder, self.plant, tcp, fixture, compensation, params)
+        builder.Connect(robot.get_output_port(), self.controller.GetInputPort("robot_state"))
+        builder.Connect(self.controller.GetOutputPort("v_command"), robot.get_input_port())
+        for name in ("wrench", "X_WT", "status", "rearm"):
+            builder.ExportInput(self.controller.GetInputPort(name), name)
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        self.context = self.simulator.get_mutable_context()
+        plant_context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(plant_context, Q_START[dof])
+        self.X_WC0 = tcp.CalcPoseInWorld(plant_context)
+        self.X_WT = RigidTransform(target_offset.rotation().multiply(self.X_WC0.rotation()),
+                                   self.X_WC0.translation() + target_offset.translation())
+        self.set("X_WT", self.X_WT)
+        self.push(np.zeros(6))
+        self.set("status", [float(WrenchStatus.OK)])
+        self.set("rearm", [0.0])
+
+    def set(self, name, value):
+        self.diagram.GetInputPort(name).FixValue(self.context, value)
+
+    def push(self, wrench):
+        """Fixes the hand's wrench ([tau; f] at C in W, N*m and N)."""
+        self.set("wrench", np.asarray(wrench, dtype=float))
+
+    def run_for(self, seconds):
+        self.simulator.AdvanceTo(self.context.get_time() + seconds)
+        return self
+
+    def to_next_tick(self):
+        """Advances just past the next controller tick (ticks at multiples of the period)."""
+        next_tick = (np.floor(self.context.get_time() / CONTROLLER_PERIOD + 1e-9) + 1)
+        self.simulator.AdvanceTo(next_tick * CONTROLLER_PERIOD + 1e-4)
+
+    def output(self, name):
+        return self.controller.GetOutputPort(name).Eval(
+            self.controller.GetMyContextFromRoot(self.context))
+
+    def X_WC(self):
+        return self.output("X_WC")
+
+    def q(self):
+        return self.context.get_discrete_state(0).get_value().copy()
