@@ -8,12 +8,8 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 
-from vfdrake.sim.hand_motion import (
-    BandLimitedNoise,
-    VoluntaryMotion,
-    back_and_forth,
-    rotation_vector,
-)
+from vfdrake.core.spatial import rotation_vector
+from vfdrake.sim.hand_motion import BandLimitedNoise, VoluntaryMotion, back_and_forth
 from vfdrake.sim.scenario import HandConfig
 from vfdrake.sim.surgeon import SimulatedSurgeon
 
@@ -156,13 +152,6 @@ def test_pivot_keeps_the_pivot_point_fixed_and_twist_matches_pose_derivative():
     np.testing.assert_allclose(R_turn, X_WH0.rotation().matrix(), atol=1e-12)
     np.testing.assert_allclose(p_turn, X_WH0.translation(), atol=1e-12)
     assert back_and_forth(2.5, 2 * np.pi, 10.0)[0] == pytest.approx(np.pi)
-
-
-@pytest.mark.parametrize("angle", [0.0, 1e-9, 0.3, 2.0, 3.1])
-def test_rotation_vector_inverts_an_axis_angle_rotation(angle):
-    axis = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
-    R = AngleAxis(angle, axis).rotation() if angle else np.eye(3)
-    np.testing.assert_allclose(rotation_vector(R), angle * axis, atol=1e-12)
 
 
 @pytest.mark.parametrize("kwargs, field", [

@@ -15,7 +15,6 @@ from vfdrake.robots import mini45
 from vfdrake.robots.tool_identification import (
     STANDARD_GRAVITY_W,
     ToolParams,
-    cross3,
     gravity_wrench_S,
     identify_tool,
 )
@@ -41,11 +40,6 @@ def test_gravity_wrench_of_a_hanging_tool():
     np.testing.assert_allclose(wrench[3:], f_S, atol=1e-12)
     np.testing.assert_allclose(wrench[:3], np.cross([0, 0, 0.07], f_S), atol=1e-12)
     assert np.linalg.norm(wrench[:3]) == pytest.approx(0.45 * 9.81 * 0.07)
-
-
-def test_cross3_matches_numpy():
-    a, b = np.array([0.3, -1.2, 2.0]), np.array([-0.7, 0.1, 0.5])
-    np.testing.assert_allclose(cross3(a, b), np.cross(a, b), atol=1e-15)
 
 
 def test_identify_tool_recovers_mass_com_and_bias_with_noise():

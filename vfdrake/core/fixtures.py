@@ -10,6 +10,9 @@ import math
 
 import numpy as np
 
+from vfdrake.core.spatial import (
+    quaternion_conjugate, quaternion_of_matrix, quaternion_product, quaternion_rotation_vector)
+
 FIXTURE_FRAMES = ("world", "target", "tcp")
 
 # Units whose smallest singular value (of the normalised set) is below this are dependent.
@@ -159,63 +162,12 @@ def projection_matrices(D):
     return P_U, np.eye(6) - P_U
 
 
-# Quaternions on the hot path are tuples (w, x, y, z) of Python floats: scalar math on
-# floats is several times cheaper than on numpy scalars.
-
-
-def _rotation_vector(q):
-    """The rotation vector (axis * angle, angle in [0, pi]) of a unit quaternion."""
-    w, x, y, z = q
-    if w < 0:
-        w, x, y, z = -w, -x, -y, -z
-    s = math.sqrt(x * x + y * y + z * z)
-    scale = 2.0 if s < 1e-12 else 2.0 * math.atan2(s, w) / s  # first order near identity
-    return np.array([scale * x, scale * y, scale * z])
-
-
-def _quaternion_product(a, b):
-    """Hamilton product a * b (cross product written by hand)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return (aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw)
-
-
-def _conjugate(q):
-    return (q[0], -q[1], -q[2], -q[3])
-
-
-def _quaternion_of(R):
-    """The unit quaternion (w >= 0) of the rotation matrix R (3x3 nested lists), by
-    Shepperd's method: from the largest of the trace and the diagonal, so never 0 / 0."""
-    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = R
-    trace = m00 + m11 + m22
-    if trace >= m00 and trace >= m11 and trace >= m22:
-        s = 2.0 * math.sqrt(1.0 + trace)
-        q = (0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s)
-    elif m00 >= m11 and m00 >= m22:
-        s = 2.0 * math.sqrt(1.0 + m00 - m11 - m22)
-        q = ((m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s)
-    elif m11 >= m22:
-        s = 2.0 * math.sqrt(1.0 + m11 - m00 - m22)
-        q = ((m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s)
-    else:
-        s = 2.0 * math.sqrt(1.0 + m22 - m00 - m11)
-        q = ((m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s)
-    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    if q[0] < 0:
-        norm = -norm
-    return tuple(c / norm for c in q)
-
-
 def _pose_error(T, C):
     """(q_err, e) from the 3x4 arrays [R | p] of X_WT and X_WC: q_err the quaternion of
     R_WT R_WC^T (takes C's orientation onto T's, in W, w >= 0) and e the pose error."""
-    q_err = _quaternion_of((T[:, :3] @ C[:, :3].T).tolist())
+    q_err = quaternion_of_matrix((T[:, :3] @ C[:, :3].T).tolist())
     e = np.empty(6)
-    e[:3] = _rotation_vector(q_err)
+    e[:3] = quaternion_rotation_vector(q_err)
     e[3:] = T[:, 3] - C[:, 3]
     return q_err, e
 
@@ -236,7 +188,7 @@ def _swing(q, axis):
     if norm < 1e-12:  # a half turn about an axis normal to ``axis``: no twist part
         return q
     k = -along / norm
-    return _quaternion_product((w / norm, k * ax, k * ay, k * az), q)
+    return quaternion_product((w / norm, k * ax, k * ay, k * az), q)
 
 
 def _rotational_deviation(q_err, angular_basis):
@@ -246,13 +198,13 @@ def _rotational_deviation(q_err, angular_basis):
     if k == 3:
         return np.zeros(3)
     if k == 1:
-        return _rotation_vector(_swing(q_err, angular_basis[:, 0].tolist()))
+        return quaternion_rotation_vector(_swing(q_err, angular_basis[:, 0].tolist()))
     # k == 2: V's single rotational direction is the plane's normal n; the error is the twist
     # about n (what remains after removing the swing, a rotation about an axis inside U).
     (a0, b0), (a1, b1), (a2, b2) = angular_basis.tolist()
     n = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
-    twist = _quaternion_product(q_err, _conjugate(_swing(q_err, n)))
-    return _rotation_vector(twist)
+    twist = quaternion_product(q_err, quaternion_conjugate(_swing(q_err, n)))
+    return quaternion_rotation_vector(twist)
 
 
 def deviation_error(fixture, X_WT, X_WC):

@@ -38,6 +38,7 @@ from pydrake.multibody.tree import (
 )
 from pydrake.solvers import Solve
 
+from vfdrake.core.spatial import rotation_vector
 from vfdrake.resources import MODELS_DIR
 
 PA10_SERVO_PERIOD = 1.0 / 1538.0
@@ -193,8 +194,7 @@ _IK_TOLERANCE = 1e-4  # position (m) and angle (rad) bound handed to InverseKine
 def _pose_error(plant, context, frame_C, X_WC_desired):
     """[e_r; e_p] in W with R_WC_desired = exp([e_r]x) R_WC (Drake order)."""
     X_WC = frame_C.CalcPoseInWorld(context)
-    angle_axis = (X_WC_desired.rotation() @ X_WC.rotation().inverse()).ToAngleAxis()
-    e_r = angle_axis.angle() * angle_axis.axis()
+    e_r = rotation_vector((X_WC_desired.rotation() @ X_WC.rotation().inverse()).matrix())
     return np.concatenate([e_r, X_WC_desired.translation() - X_WC.translation()])
 
 

@@ -16,6 +16,7 @@ import typing
 import numpy as np
 
 from vfdrake.core.checks import require_positive, require_vector
+from vfdrake.core.spatial import cross3, skew
 
 STANDARD_GRAVITY_W = np.array([0.0, 0.0, -9.81])  # m/s^2, as MultibodyPlant's default
 
@@ -54,16 +55,6 @@ def gravity_wrench_S(tool, R_SW, gravity_W=STANDARD_GRAVITY_W):
     return np.concatenate([cross3(tool.p_SScm, f), f])
 
 
-def cross3(a, b):
-    """Returns a x b for 3-vectors, written out (np.cross costs ~15 us on hot paths)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
-
-
-def _skew(v):
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
 def identify_tool(R_WS_list, wrenches_S, gravity_W=STANDARD_GRAVITY_W):
     """Estimates tool mass, centre of mass and sensor bias from static readings.
 
@@ -96,7 +87,7 @@ def identify_tool(R_WS_list, wrenches_S, gravity_W=STANDARD_GRAVITY_W):
     for R_WS in rotations:
         g_S = R_WS.T @ np.asarray(gravity_W, dtype=float)
         # unknowns x = [m p_SScm (3), m, bias_tau (3), bias_f (3)]
-        torque_rows = np.hstack([-_skew(g_S), np.zeros((3, 1)), np.eye(3), np.zeros((3, 3))])
+        torque_rows = np.hstack([-skew(g_S), np.zeros((3, 1)), np.eye(3), np.zeros((3, 3))])
         force_rows = np.hstack([np.zeros((3, 3)), g_S[:, None], np.zeros((3, 3)), np.eye(3)])
         rows.append(np.vstack([torque_rows, force_rows]))
     A = np.vstack(rows)

@@ -10,6 +10,8 @@ Spatial vectors in Drake order, rotational first: twist ``[w; v]``, wrench ``[ta
 import numpy as np
 from pydrake.math import RigidTransform
 
+from vfdrake.core.spatial import cross3
+
 MOTION_KINDS = ("hold", "linear", "pivot")
 
 
@@ -68,24 +70,6 @@ class VoluntaryMotion:
         p_PH = R_M @ (self._p_WH0 - self.point_W)
         w_WH = s_dot * self.axis_W
         return R_M @ self._R_WH0, self.point_W + p_PH, np.concatenate([w_WH, cross3(w_WH, p_PH)])
-
-
-def rotation_vector(R):
-    """The rotation vector (angle * axis, rad) of the 3x3 rotation matrix R, for angles
-    below pi (at pi the axis is ambiguous and this returns a zero vector's direction)."""
-    s = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    sin_angle = np.sqrt(s @ s)
-    if sin_angle < 1e-15:
-        return np.zeros(3)
-    angle = np.arctan2(sin_angle, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0))
-    return (angle / sin_angle) * s
-
-
-def cross3(a, b):
-    """a x b for 3-vectors, written out (np.cross is slow on hot paths)."""
-    return np.array([a[1] * b[2] - a[2] * b[1],
-                     a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
 
 
 class BandLimitedNoise:

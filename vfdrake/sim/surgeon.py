@@ -8,7 +8,8 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 
-from vfdrake.sim.hand_motion import BandLimitedNoise, cross3, rotation_vector
+from vfdrake.core.spatial import cross3, rotation_vector
+from vfdrake.sim.hand_motion import BandLimitedNoise
 from vfdrake.sim.scenario import HandConfig
 
 

@@ -8,7 +8,8 @@ from pydrake.systems.framework import LeafSystem
 from vfdrake.core.checks import require, require_positive
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
-from vfdrake.robots.tool_identification import ToolParams, cross3, gravity_wrench_S
+from vfdrake.core.spatial import cross3
+from vfdrake.robots.tool_identification import ToolParams, gravity_wrench_S
 
 
 @dataclasses.dataclass
