@@ -51,7 +51,7 @@ from vfdrake.robots.pa10 import (
     PA10_SERVO_PERIOD,
     AddPA10,
     MakePA10Plant,
-    PA10PlantConfig,
+    MakePA10PlantConfig,
     SolveStartConfiguration,
 )
 from vfdrake.sim.scenario import LoadScenario
@@ -61,7 +61,6 @@ from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 TRANSLATIONAL = REPO / "models" / "scenarios" / "translational.yaml"
-CONTROLLER_PERIOD = 0.005
 TARGETS = "targets: closed loop <= 1.5x bare, >= 20x real time; controller <= 100 us/tick; " \
           "reproduce <= 60 s"
 
@@ -87,7 +86,7 @@ def _start_pose(scenario):
 
 def _add_plant(builder, scenario):
     """The station's plant recipe (see vfdrake.sim.station), with the arm at the scenario's start."""
-    plant, _ = AddMultibodyPlant(PA10PlantConfig(), builder)
+    plant, _ = AddMultibodyPlant(MakePA10PlantConfig(), builder)
     model = AddPA10(plant)
     plant.Finalize()
     plant.SetDefaultPositions(SolveStartConfiguration(plant, model.C, _start_pose(scenario)[1]))
@@ -137,7 +136,7 @@ def make_bare(scenario, noop_events=()):
     plant = _add_plant(builder, scenario)
     servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo))
     hold = builder.AddSystem(ConstantVectorSource(np.zeros(plant.num_velocities())))
-    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("state"))
+    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
     builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
     builder.Connect(hold.get_output_port(), servo.GetInputPort("v_command"))
     reaction_forces = plant.get_reaction_forces_output_port()

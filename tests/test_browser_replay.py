@@ -16,9 +16,11 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from vfdrake.config.visualization import VisualizationParams
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10
-from vfdrake.visualization import scene as vis
+from vfdrake.visualization.diagrams import AddRunVisualization
+from vfdrake.visualization.replay import export_replay, start_replay_recording
 
 CHROMIUM = pathlib.Path("/usr/bin/chromium")
 # The machine's network is closed: without these Chromium waits on connections it cannot make.
@@ -48,7 +50,7 @@ def write_replay(path):
     plant.Finalize()
     meshcat = Meshcat()
     fixture = VirtualFixture(linear=[[0, 1, 0]])
-    _, scene = vis.AddRunVisualization(builder, scene_graph, plant, model.C, fixture, meshcat)
+    _, scene = AddRunVisualization(builder, scene_graph, plant, model.C, fixture, meshcat)
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -58,9 +60,9 @@ def write_replay(path):
     scene_context = scene.GetMyContextFromRoot(context)
     scene.GetInputPort("X_WT").FixValue(scene_context, PAPER_X_WT)
     scene.GetInputPort("wrench").FixValue(scene_context, WRENCH)
-    vis.start_replay_recording(meshcat)
+    start_replay_recording(meshcat)
     simulator.AdvanceTo(0.5)
-    return vis.export_replay(meshcat, path)
+    return export_replay(meshcat, path)
 
 
 @pytest.fixture(scope="module")
@@ -126,6 +128,6 @@ def test_the_recorded_animation_drives_the_arrows(page):
     preferred_z = page.evaluate(
         "name => window.viewer.scene_tree.find(['vfdrake', name, 'shaft']).object.scale.z",
         "force_preferred")
-    force_scale = vis.VisualizationParams().force_scale
+    force_scale = VisualizationParams().force_scale
     assert scale_z == pytest.approx(10.0 * force_scale)
     assert preferred_z == pytest.approx(8.0 * force_scale)  # f_y only: the fixture's line

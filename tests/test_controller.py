@@ -105,7 +105,7 @@ def test_the_controller_exposes_the_documented_ports():
 def test_bad_arguments_raise_clear_errors():
     plant, tcp = MakeTestArm(6)
     builder = DiagramBuilder()
-    with pytest.raises(ValueError, match="compensation: expected one of"):
+    with pytest.raises(ValueError, match=r"compensation: expected one of \('none', 'manual', 'autonomous', 'hybrid'\)"):
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "automatic")
     with pytest.raises(ValueError, match="plant: expected a finalized MultibodyPlant"):
         AddCooperativeController(builder, MultibodyPlant(0.0), tcp, ALONG_Y, "none")
@@ -114,20 +114,20 @@ def test_bad_arguments_raise_clear_errors():
         AddCooperativeController(builder, plant, other_tcp, ALONG_Y, "none")
     with pytest.raises(TypeError, match="fixture: expected a VirtualFixture"):
         AddCooperativeController(builder, plant, tcp, [[0, 1, 0]], "none")
-    with pytest.raises(TypeError, match="params: expected AdmittanceParams"):
+    with pytest.raises(TypeError, match="params: expected an AdmittanceParams"):
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", params={"k_V": 1})
-    with pytest.raises(ValueError, match="period: expected a number > 0"):
+    with pytest.raises(ValueError, match=r"period: expected a period in \[1e-05, 1\] s"):
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", period=0.0)
 
 
 def test_a_bad_yaml_loaded_config_is_rejected_naming_the_field():
-    """yaml_load_typed sets fields after __post_init__, so the controller checks again."""
+    """yaml_load_typed sets fields after construction, so the controller validates again."""
     plant, tcp = MakeTestArm(6)
     for data, message in [
-            ("{safety: {max_linear_speed: -1}}", "SafetyParams.max_linear_speed: expected"),
-            ("{safety: {planes: [{point: [0, 1]}]}}", "PlaneWall.point: expected a list of 3"),
-            ("{diff_ik: {velocity_limit_scale: 2}}", "velocity_limit_scale"),
-            ("{k_d: 3}", "AdmittanceParams.k_d: expected")]:
+            ("{safety: {max_linear_speed: -1}}", "params.safety.max_linear_speed: expected"),
+            ("{safety: {planes: [{point: [0, 1]}]}}", r"params.safety.planes\[0\].point: expected a list of 3"),
+            ("{diff_ik: {velocity_limit_scale: 2}}", "params.diff_ik.velocity_limit_scale: expected"),
+            ("{k_d: 3}", "params.k_d: expected")]:
         params = yaml_load_typed(schema=AdmittanceParams, data=data)
         with pytest.raises(ValueError, match=message):
             AddCooperativeController(DiagramBuilder(), plant, tcp, ALONG_Y, "none", params)

@@ -31,7 +31,7 @@ def solver(plant, **params):
 
 def tick(system, context, V, J, q, status=WrenchStatus.OK, rearm=None):
     """One controller tick of DifferentialIK; returns (v_command, fault) after it."""
-    system.GetInputPort("V_WC_desired").FixValue(context, V)
+    system.GetInputPort("V_WC_command").FixValue(context, V)
     system.GetInputPort("J_WC").FixValue(context, J.ravel())
     system.GetInputPort("robot_state").FixValue(context, np.concatenate((q, 0 * q)))
     system.GetInputPort("status").FixValue(context, [float(status)])

@@ -169,13 +169,13 @@ def test_deviation_error_correction_reaches_the_fixture(X_WT, X_WC):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(linear=[[0, 0, 0]]), r"linear\[0\]: a unit must be non-zero"),
-    (dict(angular=[[1, 0, 0], [0, np.nan, 1]]), r"angular\[1\]: expected finite"),
-    (dict(linear=[[1, 0, 0], [2, 0, 0]]), r"linear: units must be linearly independent"),
-    (dict(angular=[[1, 0]]), r"angular\[0\]: expected a 3-vector"),
-    (dict(linear=[[1, 0, 0]] * 4), r"linear: at most 3 units"),
-    (dict(frame="tool"), r"frame: expected one of"),
-    (dict(linear=[["a", 0, 0]]), r"linear: expected a sequence of 3-vectors"),
+    (dict(linear=[[0, 0, 0]]), r"VirtualFixture\.linear\[0\]: expected a finite non-zero 3-vector"),
+    (dict(angular=[[1, 0, 0], [0, np.nan, 1]]), r"angular\[1\]: expected a finite non-zero"),
+    (dict(linear=[[1, 0, 0], [2, 0, 0]]), r"linear: expected linearly independent units"),
+    (dict(angular=[[1, 0]]), r"angular\[0\]: expected a finite non-zero 3-vector"),
+    (dict(linear=[[1, 0, 0]] * 4), r"linear: expected at most 3 units"),
+    (dict(frame="tool"), r"VirtualFixture\.frame: expected one of"),
+    (dict(linear=[["a", 0, 0]]), r"linear: expected a list of 3-vectors"),
 ])
 def test_bad_fixture_raises_naming_the_unit(kwargs, message):
     with pytest.raises(ValueError, match=message):

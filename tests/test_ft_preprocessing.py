@@ -30,7 +30,8 @@ from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, TOOL_TIP_X_EC, MakePA10Plant
 from vfdrake.core.spatial import cross3
-from vfdrake.robots.tool_identification import ToolParams, gravity_wrench_S
+from vfdrake.config import ToolParams
+from vfdrake.robots.tool_identification import gravity_wrench_S
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.sensing.ft_preprocessing import (
     FTPreprocessor,

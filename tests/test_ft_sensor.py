@@ -18,6 +18,7 @@ from pydrake.multibody.tree import (
     WeldJoint,
 )
 
+from vfdrake.config import FTSensorParams
 from vfdrake.robots import mini45
 from vfdrake.systems.sensing.ft_sensor import FTSensor
 
@@ -58,7 +59,7 @@ class SensorBench:
     def __init__(self, **params):
         _, weld, _, _, _ = make_test_plant()
         self.weld_index = int(weld.index())
-        self.sensor = FTSensor(weld, mini45.FTSensorParams(**params))
+        self.sensor = FTSensor(weld, FTSensorParams(**params))
         self.context = self.sensor.CreateDefaultContext()
         self.push(np.zeros(6))
 
@@ -181,7 +182,7 @@ def test_bad_arguments_are_named():
     with pytest.raises(ValueError, match="calibration"):
         FTSensor(weld, calibration=np.eye(5))
     with pytest.raises(ValueError, match="seed"):
-        mini45.FTSensorParams(seed=-1)
+        FTSensorParams(seed=-1)
 
 
 def test_a_sample_depends_only_on_seed_and_index_across_noise_blocks():

@@ -234,10 +234,10 @@ def test_governor_joints_accelerate_within_the_cap_scale_into_limits_and_guard_n
 
 
 @pytest.mark.parametrize("text, message", [
-    ("controller: {safety: {planes: [{point: [0, 1]}]}}", "PlaneWall.point: expected a list"),
+    ("controller: {safety: {planes: [{point: [0, 1]}]}}", r"controller\.safety\.planes\[0\]\.point: expected a list"),
     ("controller: {safety: {max_linear_speed: fast}}", "max_linear_speed: expected a number"),
-    ("controller: {safety: {boxes: [{keep: around}]}}", "BoxWall.keep: expected 'inside'"),
-    ("controller: {safety: {wall_slow_zone: 0.001}}", "SafetyParams.wall_slow_zone"),
+    ("controller: {safety: {boxes: [{keep: around}]}}", r"controller\.safety\.boxes\[0\]\.keep: expected \'inside\'"),
+    ("controller: {safety: {wall_slow_zone: 0.001}}", "controller.safety.wall_slow_zone: expected"),
     ("name: [x\n  :: bad", "not valid YAML"),
 ])
 def test_scenario_safety_errors_are_one_line_and_name_the_field(text, message):

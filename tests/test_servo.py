@@ -32,7 +32,7 @@ def _simulate(v_command_source, duration, params=None, hold_gravity=True):
     plant = builder.AddSystem(MakePA10Plant()[0])
     servo = builder.AddSystem(JointVelocityServo(plant, params))
     source = builder.AddSystem(v_command_source)
-    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("state"))
+    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
     builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
     builder.Connect(source.get_output_port(0), servo.GetInputPort("v_command"))
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, PA10_SERVO_PERIOD)
@@ -83,16 +83,16 @@ def test_params_load_from_yaml():
 
 
 @pytest.mark.parametrize("field, value, message", [
-    ("dead_time_cycles", 3, "dead_time_cycles must be 0, 1 or 2"),
-    ("bandwidth_hz", 0.0, r"bandwidth_hz must be in \(0, 192\) Hz"),
-    ("bandwidth_hz", 300.0, r"bandwidth_hz must be in \(0, 192\) Hz"),
-    ("tracking_time_constant", 1e-4, "tracking_time_constant must be at least one period"),
-    ("period", -1.0, "period must be a positive number of seconds"),
-    ("nominal_positions", [0.0, float("nan")], "nominal_positions must be a list of finite"),
-    ("integral_leak_time_constant", 1e-4, "integral_leak_time_constant must be at least one"),
-    ("integral_leak_time_constant", float("nan"), "integral_leak_time_constant must be at"),
-    ("coulomb_friction_fraction", -0.01, r"coulomb_friction_fraction must be .* in \[0, 1\)"),
-    ("friction_velocity_scale", 0.0, "friction_velocity_scale must be a positive speed"),
+    ("dead_time_cycles", 3, r"dead_time_cycles: expected one of \(0, 1, 2\), got 3"),
+    ("bandwidth_hz", 0.0, r"bandwidth_hz: expected a number in \(0, 192\) Hz"),
+    ("bandwidth_hz", 300.0, r"bandwidth_hz: expected a number in \(0, 192\) Hz"),
+    ("tracking_time_constant", 1e-4, "tracking_time_constant: expected at least one period"),
+    ("period", -1.0, r"period: expected a period in \[1e-05, 1\] s, got -1.0"),
+    ("nominal_positions", [0.0, float("nan")], "nominal_positions: expected a list of 2 finite"),
+    ("integral_leak_time_constant", 1e-4, "integral_leak_time_constant: expected at least one"),
+    ("integral_leak_time_constant", float("nan"), "integral_leak_time_constant: expected at"),
+    ("coulomb_friction_fraction", -0.01, r"coulomb_friction_fraction: expected .* in \[0, 1\)"),
+    ("friction_velocity_scale", 0.0, "friction_velocity_scale: expected a finite number > 0"),
 ])
 def test_params_reject_bad_values(field, value, message):
     with pytest.raises(ValueError, match=message):
@@ -104,7 +104,7 @@ def test_bad_plant_or_pose_raise_clear_errors(plant):
         JointVelocityServo(plant, JointVelocityServoParams(nominal_positions=[0.0, 1.0]))
     with pytest.raises(ValueError, match="finalized MultibodyPlant"):
         JointVelocityServo("plant")
-    with pytest.raises(TypeError, match="params must be a JointVelocityServoParams"):
+    with pytest.raises(TypeError, match="JointVelocityServo.params: expected a JointVelocityServoParams"):
         JointVelocityServo(plant, {"bandwidth_hz": 30.0})
     with pytest.raises(ValueError, match="friction_velocity_scale must be at least"):
         JointVelocityServo(plant, JointVelocityServoParams(coulomb_friction_fraction=0.04,
@@ -117,7 +117,7 @@ def test_bad_plant_or_pose_raise_clear_errors(plant):
 def test_ports_and_gains_from_nominal_inertia(plant):
     servo = JointVelocityServo(plant)
     assert servo.GetInputPort("v_command").size() == N
-    assert servo.GetInputPort("state").size() == 2 * N
+    assert servo.GetInputPort("robot_state").size() == 2 * N
     assert servo.GetOutputPort("torque").size() == N
     np.testing.assert_array_equal(servo.torque_limits, [200, 200, 80, 15, 15, 10])
     context = plant.CreateDefaultContext()
@@ -136,7 +136,7 @@ def test_torque_is_pi_of_velocity_error_then_saturated(plant):
     context = servo.CreateDefaultContext()
     v_command = np.array([0.01, -0.02, 0.03, 10.0, -0.04, 0.05])
     servo.GetInputPort("v_command").FixValue(context, v_command)
-    servo.GetInputPort("state").FixValue(context, np.zeros(2 * N))
+    servo.GetInputPort("robot_state").FixValue(context, np.zeros(2 * N))
     torque = servo.GetOutputPort("torque").Eval(context)
     expected = np.clip(servo.kp * v_command, -servo.torque_limits, servo.torque_limits)
     np.testing.assert_allclose(torque, expected)
@@ -192,7 +192,7 @@ def _servo_alone(plant, params, v_command, v):
     simulator = Simulator(servo)
     context = simulator.get_mutable_context()
     servo.GetInputPort("v_command").FixValue(context, v_command)
-    servo.GetInputPort("state").FixValue(context, np.concatenate([np.zeros(N), v]))
+    servo.GetInputPort("robot_state").FixValue(context, np.concatenate([np.zeros(N), v]))
     return servo, simulator
 
 

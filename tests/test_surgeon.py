@@ -10,18 +10,19 @@ from pydrake.multibody.math import SpatialVelocity
 
 from vfdrake.core.spatial import rotation_vector
 from vfdrake.sim.hand_motion import BandLimitedNoise, VoluntaryMotion, back_and_forth
-from vfdrake.sim.scenario import HandConfig
+from vfdrake.config import HandParams, MotionParams
 from vfdrake.sim.surgeon import SimulatedSurgeon
 
-QUIET_HAND = HandConfig(tremor_force_rms=0.0, tremor_torque_rms=0.0, off_axis_force_rms=0.0,
+QUIET_HAND = HandParams(tremor_force_rms=0.0, tremor_torque_rms=0.0, off_axis_force_rms=0.0,
                         wrist_torque_rms=0.0, grasp_time=0.0)
 P_BG = np.array([0.0, 0.0, 0.07])
+HOLD = MotionParams("hold")
 
 
 def make_surgeon(X_WB, V_WB=None, motion=None, config=QUIET_HAND, seed=0):
     """A surgeon grasping body 1 (body 0 is the world) at P_BG, its inputs fixed."""
     X_WG0 = RigidTransform(X_WB.rotation(), X_WB @ P_BG)
-    motion = motion or VoluntaryMotion("hold", X_WG0)
+    motion = motion or VoluntaryMotion(HOLD, X_WG0)
     surgeon = SimulatedSurgeon(1, P_BG, motion, config, seed=seed)
     context = surgeon.CreateDefaultContext()
     surgeon.GetInputPort("body_poses").FixValue(context, [RigidTransform(), X_WB])
@@ -42,7 +43,7 @@ def settle(surgeon, context, steps=400):
 
 def test_spring_pulls_grasp_point_toward_hand_target():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
-    motion = VoluntaryMotion("hold", RigidTransform([0.51, -0.02, 0.57]))
+    motion = VoluntaryMotion(HOLD, RigidTransform([0.51, -0.02, 0.57]))
     surgeon, context = make_surgeon(X_WB, motion=motion)
     F = settle(surgeon, context)
     # Target minus grasp point: [0.01, -0.02, 0] m.
@@ -51,7 +52,7 @@ def test_spring_pulls_grasp_point_toward_hand_target():
 
 def test_hand_mass_lags_the_force_with_time_constant_mass_over_damping():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
-    motion = VoluntaryMotion("hold", RigidTransform([0.51, 0.0, 0.57]))
+    motion = VoluntaryMotion(HOLD, RigidTransform([0.51, 0.0, 0.57]))
     surgeon, context = make_surgeon(X_WB, motion=motion)
     steps = 12
     elapsed = steps * QUIET_HAND.period
@@ -63,7 +64,7 @@ def test_hand_mass_lags_the_force_with_time_constant_mass_over_damping():
 def test_wrist_spring_turns_the_handle_toward_the_target_orientation():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
     R_WH = RotationMatrix.MakeZRotation(0.1)
-    motion = VoluntaryMotion("hold", RigidTransform(R_WH, X_WB @ P_BG))
+    motion = VoluntaryMotion(HOLD, RigidTransform(R_WH, X_WB @ P_BG))
     surgeon, context = make_surgeon(X_WB, motion=motion)
     F = settle(surgeon, context)
     np.testing.assert_allclose(F, [0, 0, 0.1 * QUIET_HAND.rotational_stiffness, 0, 0, 0],
@@ -82,7 +83,7 @@ def test_damper_resists_the_grasp_point_velocity_including_rotation():
 
 def test_applied_spatial_force_matches_logged_wrench():
     X_WB = RigidTransform(RollPitchYaw(0.3, -0.2, 0.1), [0.5, 0.1, 0.4])
-    surgeon, context = make_surgeon(X_WB, config=HandConfig(grasp_time=0.0), seed=3)
+    surgeon, context = make_surgeon(X_WB, config=HandParams(grasp_time=0.0), seed=3)
     F = settle(surgeon, context, steps=50)
     (force,) = surgeon.GetOutputPort("applied_spatial_force").Eval(context)
     assert int(force.body_index) == 1
@@ -93,15 +94,15 @@ def test_applied_spatial_force_matches_logged_wrench():
 
 def test_no_wrench_before_the_grasp():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
-    motion = VoluntaryMotion("hold", RigidTransform([0.51, 0.0, 0.57]))
-    surgeon, context = make_surgeon(X_WB, motion=motion, config=HandConfig(grasp_time=0.5))
+    motion = VoluntaryMotion(HOLD, RigidTransform([0.51, 0.0, 0.57]))
+    surgeon, context = make_surgeon(X_WB, motion=motion, config=HandParams(grasp_time=0.5))
     np.testing.assert_array_equal(settle(surgeon, context, steps=100), 0.0)  # 0.4 s
     assert np.linalg.norm(settle(surgeon, context, steps=50)) > 1.0
 
 
 def test_same_seed_repeats_and_other_seed_differs():
     X_WB = RigidTransform([0.5, 0.0, 0.5])
-    runs = [settle(*make_surgeon(X_WB, config=HandConfig(grasp_time=0.0), seed=s), steps=100)
+    runs = [settle(*make_surgeon(X_WB, config=HandParams(grasp_time=0.0), seed=s), steps=100)
             for s in (7, 7, 8)]
     np.testing.assert_array_equal(runs[0], runs[1])
     assert not np.allclose(runs[0], runs[2])
@@ -127,7 +128,7 @@ def test_sum_of_noises_is_their_pointwise_sum():
 
 def test_linear_motion_goes_out_and_back_along_the_axis():
     X_WH0 = RigidTransform([0.6, 0.0, 0.5])
-    motion = VoluntaryMotion("linear", X_WH0, axis_W=[0, 2, 0], amplitude=0.1, period=4.0)
+    motion = VoluntaryMotion(MotionParams("linear", axis=[0, 2, 0], amplitude=0.1, period=4.0), X_WH0)
     R_half, p_half, V_half = motion.pose_and_twist(2.0)
     np.testing.assert_allclose(p_half, [0.6, 0.1, 0.5], atol=1e-12)
     np.testing.assert_allclose(R_half, np.eye(3))
@@ -138,8 +139,8 @@ def test_linear_motion_goes_out_and_back_along_the_axis():
 def test_pivot_keeps_the_pivot_point_fixed_and_twist_matches_pose_derivative():
     X_WH0 = RigidTransform(RollPitchYaw(0.0, np.pi / 4, 0.0), [0.7, 0.0, 0.4])
     point = np.array([0.6, 0.0, 0.3])
-    motion = VoluntaryMotion("pivot", X_WH0, axis_W=[0, 0, 1], point_W=point,
-                             amplitude=2 * np.pi, period=10.0)
+    motion = VoluntaryMotion(MotionParams("pivot", axis=[0, 0, 1], amplitude=2 * np.pi,
+                                          period=10.0), X_WH0, point_W=point)
     p_HP_H = X_WH0.inverse() @ point
     h = 1e-6
     for t in (1.0, 3.3, 5.0, 8.1):
@@ -155,20 +156,22 @@ def test_pivot_keeps_the_pivot_point_fixed_and_twist_matches_pose_derivative():
 
 
 @pytest.mark.parametrize("kwargs, field", [
-    (dict(stiffness=-1.0), "hand.stiffness"),
-    (dict(mass=0.0), "hand.mass"),
-    (dict(tremor_band_hz=[12.0, 8.0]), "hand.tremor_band_hz"),
+    (dict(stiffness=-1.0), r"HandParams\.stiffness: expected a finite number >= 0"),
+    (dict(mass=0.0), r"HandParams\.mass: expected a finite number > 0"),
+    (dict(tremor_band_hz=[12.0, 8.0]), r"HandParams\.tremor_band_hz: expected \[low, high\]"),
 ])
 def test_bad_hand_config_names_the_field(kwargs, field):
     with pytest.raises(ValueError, match=field):
-        dataclasses.replace(HandConfig(), **kwargs)
+        dataclasses.replace(HandParams(), **kwargs)
 
 
 def test_bad_constructor_arguments_are_clear_errors():
-    motion = VoluntaryMotion("hold", RigidTransform())
+    motion = VoluntaryMotion(HOLD, RigidTransform())
     with pytest.raises(ValueError, match="p_BG"):
         SimulatedSurgeon(1, [0.0, 0.1], motion)
-    with pytest.raises(TypeError, match="HandConfig"):
+    with pytest.raises(TypeError, match="HandParams"):
         SimulatedSurgeon(1, P_BG, motion, config={"stiffness": 1.0})
-    with pytest.raises(ValueError, match="motion kind"):
-        VoluntaryMotion("circle", RigidTransform())
+    with pytest.raises(ValueError, match=r"MotionParams\.kind: expected one of"):
+        VoluntaryMotion(MotionParams("circle"), RigidTransform())
+    with pytest.raises(TypeError, match=r"VoluntaryMotion\.motion: expected a MotionParams"):
+        VoluntaryMotion("hold", RigidTransform())

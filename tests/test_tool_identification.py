@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RollPitchYaw, RotationMatrix
 
+from vfdrake.config import FTSensorParams, validate
 from vfdrake.robots import mini45
 from vfdrake.robots.tool_identification import (
     STANDARD_GRAVITY_W,
@@ -78,17 +79,17 @@ def test_identify_tool_rejects_too_few_or_degenerate_orientations():
 def test_configs_load_from_yaml_and_name_bad_fields():
     tool = yaml_load_typed(schema=ToolParams, data="mass: 0.3\np_SScm: [0, 0.01, 0.05]\n")
     assert tool.mass == 0.3 and tool.p_SScm == [0.0, 0.01, 0.05]
-    sensor = yaml_load_typed(schema=mini45.FTSensorParams, data="seed: 7\n")
+    sensor = yaml_load_typed(schema=FTSensorParams, data="seed: 7\n")
     assert sensor.seed == 7
     with pytest.raises(ValueError, match="mass"):
         ToolParams(mass=-1.0)
     with pytest.raises(ValueError, match="p_SScm"):
         ToolParams(p_SScm=[0.0, 0.1])
     with pytest.raises(ValueError, match="noise_std"):
-        mini45.FTSensorParams(noise_std=[0.1] * 5)
-    loaded = yaml_load_typed(schema=mini45.FTSensorParams, data="sample_period: -1.0\n")
-    with pytest.raises(ValueError, match="sample_period"):
-        loaded.validate()
+        FTSensorParams(noise_std=[0.1] * 5)
+    loaded = yaml_load_typed(schema=FTSensorParams, data="sample_period: -1.0\n")
+    with pytest.raises(ValueError, match=r"FTSensorParams\.sample_period: expected a period"):
+        validate(loaded)
 
 
 def test_calibration_is_mini45_shaped_and_well_conditioned():

@@ -1,6 +1,8 @@
-"""vfdrake.visualization.scene and FixtureVisualizer: geometry, scene contents, replay export."""
+"""vfdrake.visualization: geometry, FixtureVisualizer's scene contents, diagrams, replay export."""
 
+import ast
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -13,10 +15,15 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+import vfdrake.visualization
+from vfdrake.config.visualization import VisualizationParams
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10, MakePA10Plant
-from vfdrake.visualization import scene as vis
+from vfdrake.visualization import geometry
+from vfdrake.visualization.diagrams import AddRunVisualization
+from vfdrake.visualization.drawing import ARROW_RGBA, DEVIATION_LEVELS
 from vfdrake.visualization.fixture_visualizer import FixtureVisualizer
+from vfdrake.visualization.replay import export_replay, start_replay_recording
 
 
 class FakeMeshcat:
@@ -54,19 +61,19 @@ def test_split_directions_sorts_and_normalises_columns():
     D = np.zeros((6, 3))
     D[2, 0] = 2.0  # angular about z
     D[3, 1] = -3.0  # linear along -x
-    angular, linear = vis.split_directions(D)
+    angular, linear = geometry.split_directions(D)
     np.testing.assert_allclose(angular, [[0, 0, 1]])
     np.testing.assert_allclose(linear, [[-1, 0, 0]])
 
 
 def test_split_directions_rejects_wrong_shape():
     with pytest.raises(ValueError, match="6 x n"):
-        vis.split_directions(np.zeros((3, 2)))
+        geometry.split_directions(np.zeros((3, 2)))
 
 
 @given(unit_vectors)
 def test_line_pose_points_z_along_the_line(d):
-    X = vis.linear_fixture_pose([np.array(d) / np.linalg.norm(d)], [0.1, 0.2, 0.3])
+    X = geometry.linear_fixture_pose([np.array(d) / np.linalg.norm(d)], [0.1, 0.2, 0.3])
     np.testing.assert_allclose(X.rotation().matrix()[:, 2], np.array(d) / np.linalg.norm(d),
                                atol=1e-12)
     np.testing.assert_allclose(X.translation(), [0.1, 0.2, 0.3])
@@ -77,20 +84,20 @@ def test_plane_pose_contains_both_units(a, b):
     a, b = np.array(a) / np.linalg.norm(a), np.array(b) / np.linalg.norm(b)
     if np.linalg.norm(np.cross(a, b)) < 1e-3:
         return
-    assert vis.linear_fixture_kind([a, b]) == "plane"
-    R = vis.linear_fixture_pose([a, b], np.zeros(3)).rotation().matrix()
+    assert geometry.linear_fixture_kind([a, b]) == "plane"
+    R = geometry.linear_fixture_pose([a, b], np.zeros(3)).rotation().matrix()
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     assert abs(R[:, 2] @ a) < 1e-9 and abs(R[:, 2] @ b) < 1e-9
 
 
 def test_no_linear_drawing_for_zero_or_three_units():
-    assert vis.linear_fixture_pose([], np.zeros(3)) is None
-    assert vis.linear_fixture_kind(list(np.eye(3))) is None
+    assert geometry.linear_fixture_pose([], np.zeros(3)) is None
+    assert geometry.linear_fixture_kind(list(np.eye(3))) is None
 
 
 def test_deviation_level_thresholds():
     def level(e_r, e_p):
-        return vis.deviation_level(np.r_[e_r, 0, 0, e_p, 0, 0], 0.001, math.radians(1))
+        return geometry.deviation_level(np.r_[e_r, 0, 0, e_p, 0, 0], 0.001, math.radians(1))
     assert level(0.0, 0.0009) == 0
     assert level(0.0, 0.004) == 1
     assert level(math.radians(6), 0.0) == 2
@@ -98,19 +105,33 @@ def test_deviation_level_thresholds():
 
 
 def test_arc_points_lie_on_the_circle():
-    points = vis.arc_points(0.05)
+    points = geometry.arc_points(0.05)
     np.testing.assert_allclose(np.linalg.norm(points[:2], axis=0), 0.05)
     np.testing.assert_allclose(points[2], 0.0)
 
 
 def test_params_load_from_yaml_and_validate():
-    params = yaml_load_typed(schema=vis.VisualizationParams,
+    params = yaml_load_typed(schema=VisualizationParams,
                              data="force_scale: 0.02\ntrail_max_points: 100\n")
     assert params.force_scale == 0.02 and params.trail_max_points == 100
     with pytest.raises(ValueError, match="publish_period"):
-        vis.VisualizationParams(publish_period=0.0)
+        VisualizationParams(publish_period=0.0)
     with pytest.raises(ValueError, match="trail_max_points"):
-        vis.VisualizationParams(trail_max_points=1)
+        VisualizationParams(trail_max_points=1)
+
+
+@pytest.mark.parametrize("field, value, form", [
+    ("publish_period", 0.0, "a finite number > 0"),
+    ("force_scale", float("inf"), "a finite number > 0"),
+    ("trail_spacing", -0.001, "a finite number >= 0"),
+    ("trail_max_points", 1, "an int >= 2"),
+    ("trail_max_points", 10.0, "an int >= 2"),
+])
+def test_params_messages_name_the_field_and_the_expected_form(field, value, form):
+    with pytest.raises(ValueError) as error:
+        VisualizationParams(**{field: value})
+    assert str(error.value) == f"VisualizationParams.{field}: expected {form}, got {value!r}"
+    VisualizationParams(trail_spacing=0.0)  # zero spacing keeps every point
 
 
 # ---------------------------------------------------------------- the system
@@ -156,7 +177,7 @@ def test_wrench_arrows_show_the_measured_and_preferred_parts(pa10):
     fixture = VirtualFixture(linear=[[1, 0, 0]])
     wrench = np.array([0.2, 0.0, 0.0, 3.0, 4.0, 0.0])
     meshcat, _, _ = _evaluated_scene(pa10, fixture, wrench)
-    scale = vis.VisualizationParams().force_scale
+    scale = VisualizationParams().force_scale
     length = meshcat.properties[("/vfdrake/force/shaft", "scale")][2]
     preferred = meshcat.properties[("/vfdrake/force_preferred/shaft", "scale")][2]
     assert length == pytest.approx(5.0 * scale)
@@ -176,7 +197,7 @@ def test_unconnected_or_non_finite_wrench_hides_the_arrows(pa10):
     fixture = VirtualFixture(linear=[[1, 0, 0]])
     for wrench in (None, np.full(6, np.nan)):
         meshcat, _, _ = _evaluated_scene(pa10, fixture, wrench)
-        for name in vis.ARROW_RGBA:
+        for name in ARROW_RGBA:
             assert meshcat.properties[(f"/vfdrake/{name}", "visible")] is False
 
 
@@ -190,7 +211,7 @@ def test_deviation_colour_follows_the_error(pa10):
     def shown(X_WT):
         meshcat, _, _ = _evaluated_scene(pa10, fixture, X_WT=X_WT)
         return [meshcat.properties[(f"/vfdrake/deviation/{level}", "visible")]
-                for level in vis.DEVIATION_LEVELS]
+                for level in DEVIATION_LEVELS]
 
     along_U = RigidTransform(X_WC.rotation(), X_WC.translation() + [0.05, 0, 0])
     across_U = RigidTransform(X_WC.rotation(), X_WC.translation() + [0, 0.003, 0])
@@ -235,6 +256,45 @@ def test_rejects_a_non_fixture(pa10):
         FixtureVisualizer(FakeMeshcat(), plant, model.C, np.eye(6))
 
 
+def test_rejects_params_changed_after_construction(pa10):
+    plant, model = pa10
+    params = VisualizationParams()
+    params.publish_period = -1.0
+    with pytest.raises(ValueError, match=r"^VisualizationParams\.publish_period: expected"):
+        FixtureVisualizer(FakeMeshcat(), plant, model.C, VirtualFixture(linear=[[1, 0, 0]]),
+                          params)
+
+
+def _imported_modules(path):
+    """Every module ``path`` imports, at the top or inside functions."""
+    names = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names += [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+    return names
+
+
+def test_visualization_imports_no_lower_layer_and_has_no_cycle():
+    package = pathlib.Path(vfdrake.visualization.__file__).parent
+    modules = {path.stem: _imported_modules(path) for path in package.glob("*.py")}
+    assert modules.pop("__init__") == []
+    for name, imports in modules.items():
+        lower = [m for m in imports if m.split(".")[:2] in (["vfdrake", "experiments"],
+                                                             ["vfdrake", "cli"],
+                                                             ["vfdrake", "testing"])]
+        assert not lower, f"vfdrake.visualization.{name} imports {lower}"
+    uses = {name: {m.split(".")[2] for m in imports
+                   if m.startswith("vfdrake.visualization.") and m.split(".")[2] in modules}
+            for name, imports in modules.items()}
+    done = set()
+    while len(done) < len(uses):  # peel off modules whose uses are all done
+        ready = {name for name in uses.keys() - done if uses[name] <= done}
+        assert ready, f"import cycle among {sorted(uses.keys() - done)}"
+        done |= ready
+
+
 # ---------------------------------------------------------------- diagram and replay
 
 
@@ -245,22 +305,22 @@ def test_export_replay_writes_a_self_contained_html(tmp_path):
     plant.Finalize()
     meshcat = Meshcat()
     fixture = VirtualFixture(linear=[[1, 0, 0]])
-    _, scene = vis.AddRunVisualization(builder, scene_graph, plant, model.C, fixture, meshcat)
+    _, scene = AddRunVisualization(builder, scene_graph, plant, model.C, fixture, meshcat)
     assert meshcat.HasPath("/vfdrake") is False  # nothing drawn before initialization
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     scene.GetInputPort("X_WT").FixValue(scene.GetMyContextFromRoot(context), PAPER_X_WT)
-    vis.start_replay_recording(meshcat)
+    start_replay_recording(meshcat)
     diagram.ExecuteInitializationEvents(context)
     diagram.ForcedPublish(context)
     assert meshcat.HasPath("/vfdrake/fixture/linear")
     assert meshcat.HasPath("/drake/visualizer/pa10_6c")
-    path = vis.export_replay(meshcat, tmp_path / "replays" / "trial.html")
+    path = export_replay(meshcat, tmp_path / "replays" / "trial.html")
     text = path.read_text(encoding="utf-8")
     assert text.lstrip().lower().startswith("<!doctype html")
     assert "new MeshCat.Viewer" in text and len(text) > 100_000
     with pytest.raises(ValueError, match=r"\.html"):
-        vis.export_replay(meshcat, tmp_path / "trial.txt")
+        export_replay(meshcat, tmp_path / "trial.txt")
 
 
 STATION_YAML = """
@@ -274,10 +334,11 @@ hand: {grasp_time: 0.02}
 
 
 def test_run_live_draws_the_station_and_prints_the_url(capsys):
+    from vfdrake.experiments.runner import run_live
     from vfdrake.sim.scenario import ParseScenario
 
     meshcat = Meshcat()
-    run = vis.run_live(ParseScenario(STATION_YAML), meshcat, duration=0.05)
+    run = run_live(ParseScenario(STATION_YAML), meshcat, duration=0.05)
     assert f"Meshcat: {meshcat.web_url()}" in capsys.readouterr().out
     assert run.times[-1] == pytest.approx(0.05)
     assert meshcat.HasPath("/drake/visualizer/pa10_6c/tool_handle")

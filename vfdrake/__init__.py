@@ -18,47 +18,64 @@ __version__ = "0.1.0"
 
 # public name -> module that defines it
 _EXPORTS = {
+    # core: pure maths
     "VirtualFixture": "vfdrake.core.fixtures",
     "projection_matrices": "vfdrake.core.fixtures",
     "pose_error": "vfdrake.core.fixtures",
     "deviation_error": "vfdrake.core.fixtures",
+    "ControllerFault": "vfdrake.core.safety",
+    "SafetyGovernor": "vfdrake.core.safety",
+    "CompensationMode": "vfdrake.core.admittance",
+    "WrenchStatus": "vfdrake.core.status",
+    # config
     "AdmittanceParams": "vfdrake.config",
     "DifferentialIKParams": "vfdrake.config",
     "SafetyParams": "vfdrake.config",
     "PlaneWall": "vfdrake.config",
     "BoxWall": "vfdrake.config",
-    "ControllerFault": "vfdrake.core.safety",
-    "SafetyGovernor": "vfdrake.core.safety",
-    "CompensationMode": "vfdrake.core.admittance",
-    "AddCooperativeController": "vfdrake.systems.controller.cooperative_controller",
+    "FTSensorParams": "vfdrake.config",
+    "FTPreprocessorParams": "vfdrake.config",
+    "ToolParams": "vfdrake.config",
+    "JointVelocityServoParams": "vfdrake.config",
+    "HandParams": "vfdrake.config",
+    "MotionParams": "vfdrake.config",
+    "FixtureParams": "vfdrake.config",
+    "VisualizationParams": "vfdrake.config",
+    "validate": "vfdrake.config",
+    # robots
     "AddPA10": "vfdrake.robots.pa10",
     "PA10Model": "vfdrake.robots.pa10",
     "MakePA10Plant": "vfdrake.robots.pa10",
+    "MakePA10PlantConfig": "vfdrake.robots.pa10",
     "PAPER_X_WT": "vfdrake.robots.pa10",
     "SolveStartConfiguration": "vfdrake.robots.pa10",
-    "MakePA10Station": "vfdrake.sim.station",
-    "simulate": "vfdrake.experiments.runner",
-    "TrialResult": "vfdrake.experiments.runner",
-    "ReproductionFailed": "vfdrake.experiments.runner",
-    "SweepConfig": "vfdrake.experiments.sweep",
-    "load_sweep": "vfdrake.experiments.sweep",
-    "run_sweep": "vfdrake.experiments.sweep",
-    "PA10Station": "vfdrake.sim.station",
+    "identify_tool": "vfdrake.robots.tool_identification",
+    # systems
+    "AddCooperativeController": "vfdrake.systems.controller.cooperative_controller",
+    "register_compensation": "vfdrake.systems.controller.compensations",
+    "compensation_names": "vfdrake.systems.controller.compensations",
+    "CompensatorBase": "vfdrake.systems.controller.compensator_base",
+    # sim
     "Scenario": "vfdrake.sim.scenario",
     "LoadScenario": "vfdrake.sim.scenario",
     "ParseScenario": "vfdrake.sim.scenario",
-    "FTSensorParams": "vfdrake.robots.mini45",
-    "FTPreprocessorParams": "vfdrake.systems.sensing.ft_preprocessing",
-    "ToolParams": "vfdrake.robots.tool_identification",
-    "identify_tool": "vfdrake.robots.tool_identification",
-    "VisualizationParams": "vfdrake.visualization.scene",
-    "AddRunVisualization": "vfdrake.visualization.scene",
-    "AddStationVisualization": "vfdrake.visualization.scene",
-    "export_replay": "vfdrake.visualization.scene",
-    "run_live": "vfdrake.visualization.scene",
+    "MakePA10Station": "vfdrake.sim.station",
+    "PA10Station": "vfdrake.sim.station",
+    # visualization
+    "AddRunVisualization": "vfdrake.visualization.diagrams",
+    "AddStationVisualization": "vfdrake.visualization.diagrams",
+    "export_replay": "vfdrake.visualization.replay",
+    # experiments
+    "simulate": "vfdrake.experiments.runner",
+    "TrialResult": "vfdrake.experiments.runner",
+    "run_live": "vfdrake.experiments.runner",
+    "ReproductionFailed": "vfdrake.experiments.reproduce",
+    "SweepConfig": "vfdrake.experiments.sweep",
+    "load_sweep": "vfdrake.experiments.sweep",
+    "run_sweep": "vfdrake.experiments.sweep",
 }
 
 __all__ = sorted(_EXPORTS)
 
 
-__getattr__, __dir__ = lazy_exports('vfdrake', _EXPORTS)
+__getattr__, __dir__ = lazy_exports("vfdrake", _EXPORTS)

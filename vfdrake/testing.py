@@ -10,13 +10,13 @@ from pydrake.multibody.tree import FixedOffsetFrame
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 
+from vfdrake.config import CONTROLLER_PERIOD
 from vfdrake.core.status import WrenchStatus
 from vfdrake.resources import MODELS_DIR
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 
 MODELS = MODELS_DIR / "test_arms"
 ROBOT_PERIOD = 0.001  # s; the controller's 5 ms divides it, so the integration is exact
-CONTROLLER_PERIOD = 0.005  # s, AddCooperativeController's default
 TOOL_LENGTH = 0.1  # m, TCP beyond the flange along its z axis
 # Regular start configurations (rad), away from singularities and limits.
 Q_START = {

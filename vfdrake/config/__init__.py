@@ -1,2 +1,49 @@
-from vfdrake.config.controller import *  # noqa: F401,F403  (temporary during the move)
-from vfdrake.config.controller import gain_vector  # noqa: F401
+"""Every config of vfdrake: dataclasses with ``Args:`` docstrings, loadable from YAML, checked by
+one walk (``validate(obj, path)``, see ``vfdrake.config.checked``).
+
+- ``controller``: AdmittanceParams, DifferentialIKParams, SafetyParams, PlaneWall, BoxWall.
+- ``sensing``: FTSensorParams (the mini45), FTPreprocessorParams, ToolParams.
+- ``drivers``: JointVelocityServoParams.
+- ``sim``: HandParams, MotionParams, FixtureParams (a scenario's actors).
+- ``visualization``: VisualizationParams.
+- ``timing``: CONTROLLER_PERIOD and SERVO_PERIOD, the paper's two clocks.
+- ``loading``: configs from YAML files, every key checked (imports pydrake; not re-exported).
+"""
+
+from vfdrake.config.checked import Checked, validate, validated
+from vfdrake.config.controller import (
+    MANUAL_COUPLINGS,
+    AdmittanceParams,
+    BoxWall,
+    DifferentialIKParams,
+    PlaneWall,
+    SafetyParams,
+)
+from vfdrake.config.drivers import JointVelocityServoParams
+from vfdrake.config.sensing import FTPreprocessorParams, FTSensorParams, ToolParams
+from vfdrake.config.sim import MOTION_KINDS, FixtureParams, HandParams, MotionParams
+from vfdrake.config.timing import CONTROLLER_PERIOD, SERVO_PERIOD
+from vfdrake.config.visualization import VisualizationParams
+
+__all__ = [
+    "CONTROLLER_PERIOD",
+    "MANUAL_COUPLINGS",
+    "MOTION_KINDS",
+    "SERVO_PERIOD",
+    "AdmittanceParams",
+    "BoxWall",
+    "Checked",
+    "DifferentialIKParams",
+    "FTPreprocessorParams",
+    "FTSensorParams",
+    "FixtureParams",
+    "HandParams",
+    "JointVelocityServoParams",
+    "MotionParams",
+    "PlaneWall",
+    "SafetyParams",
+    "ToolParams",
+    "VisualizationParams",
+    "validate",
+    "validated",
+]

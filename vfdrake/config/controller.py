@@ -7,31 +7,28 @@ Example::
 """
 
 import dataclasses
-import math
 import typing
 
 import numpy as np
 
-from vfdrake.core.checks import require, require_positive, require_vector
+from vfdrake.config.checked import Checked, field_path
+from vfdrake.core.checks import (
+    gain_vector,
+    require,
+    require_period,
+    require_positive,
+    require_vector,
+)
 
 # A gain is a scalar or 6 per-component values in Drake order [rx, ry, rz, x, y, z], TCP frame.
-Gain = typing.Union[typing.List[float], float]
+Gain = typing.Union[list[float], float]
 
 # AdmittanceParams.manual_coupling: eq. 15 on the whole 6-vector, or on each 3-D block.
 MANUAL_COUPLINGS = ("joint", "per_type")
 
 
-def gain_vector(value, field, low=0.0, high=math.inf):
-    """A gain (scalar or 6 values) as a 6-vector, ValueError naming ``field`` if out of form."""
-    array = np.asarray(value, dtype=float).reshape(-1)
-    ok = array.size in (1, 6) and np.all(np.isfinite(array)) and np.all(
-        (array >= low) & (array <= high))
-    require(ok, field, f"a number or a list of 6 numbers, each in [{low}, {high}]", value)
-    return np.broadcast_to(array, (6,)).copy()
-
-
 @dataclasses.dataclass
-class DifferentialIKParams:
+class DifferentialIKParams(Checked):
     """Twist-to-joint-velocity stage (DifferentialIK): damping and limits.
 
     Args:
@@ -50,18 +47,17 @@ class DifferentialIKParams:
     joint_limit_margin: float = 0.05
     velocity_limit_scale: float = 1.0
 
-    def __post_init__(self):
-        owner = "DifferentialIKParams"
-        require_positive(f"{owner}.singular_value_threshold", self.singular_value_threshold)
-        require_positive(f"{owner}.max_damping", self.max_damping, allow_zero=True)
-        require_positive(f"{owner}.joint_limit_margin", self.joint_limit_margin, allow_zero=True)
-        require_positive(f"{owner}.velocity_limit_scale", self.velocity_limit_scale)
-        require(self.velocity_limit_scale <= 1.0, f"{owner}.velocity_limit_scale",
-                 "a number in (0, 1]", self.velocity_limit_scale)
+    def check(self, path):
+        require_positive(f"{path}.singular_value_threshold", self.singular_value_threshold)
+        require_positive(f"{path}.max_damping", self.max_damping, allow_zero=True)
+        require_positive(f"{path}.joint_limit_margin", self.joint_limit_margin, allow_zero=True)
+        require_positive(f"{path}.velocity_limit_scale", self.velocity_limit_scale)
+        require(self.velocity_limit_scale <= 1.0, f"{path}.velocity_limit_scale",
+                "a number in (0, 1]", self.velocity_limit_scale)
 
 
 @dataclasses.dataclass
-class PlaneWall:
+class PlaneWall(Checked):
     """A plane in W that the TCP may not cross.
 
     Args:
@@ -73,15 +69,15 @@ class PlaneWall:
     point: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     normal: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, -1.0])
 
-    def __post_init__(self):
-        require_vector("PlaneWall.point", self.point, 3)
-        normal = require_vector("PlaneWall.normal", self.normal, 3)
-        require(np.linalg.norm(normal) > 1e-9, "PlaneWall.normal", "a non-zero 3-vector",
-                 self.normal)
+    def check(self, path):
+        require_vector(field_path(path, "point"), self.point, 3)
+        normal = require_vector(field_path(path, "normal"), self.normal, 3)
+        require(np.linalg.norm(normal) > 1e-9, field_path(path, "normal"), "a non-zero 3-vector",
+                self.normal)
 
 
 @dataclasses.dataclass
-class BoxWall:
+class BoxWall(Checked):
     """An axis-aligned box in W: the TCP stays inside it (a workspace) or outside it (an
     obstacle).
 
@@ -96,17 +92,17 @@ class BoxWall:
     upper: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
     keep: str = "inside"
 
-    def __post_init__(self):
-        lower = require_vector("BoxWall.lower", self.lower, 3)
-        upper = require_vector("BoxWall.upper", self.upper, 3)
-        require(np.all(upper > lower), "BoxWall.upper",
-                 f"each component above BoxWall.lower={self.lower!r}", self.upper)
-        require(self.keep in ("inside", "outside"), "BoxWall.keep", "'inside' or 'outside'",
-                 self.keep)
+    def check(self, path):
+        lower = require_vector(field_path(path, "lower"), self.lower, 3)
+        upper = require_vector(field_path(path, "upper"), self.upper, 3)
+        require(np.all(upper > lower), field_path(path, "upper"),
+                f"each component above lower={self.lower!r}", self.upper)
+        require(self.keep in ("inside", "outside"), field_path(path, "keep"), "'inside' or 'outside'",
+                self.keep)
 
 
 @dataclasses.dataclass
-class SafetyParams:
+class SafetyParams(Checked):
     """Limits, walls and fault thresholds of the cooperative controller (SI units).
 
     Args:
@@ -162,38 +158,33 @@ class SafetyParams:
     max_torque_rate: float = 250.0
     stale_cycles: int = 0
 
-    def __post_init__(self):
-        owner = "SafetyParams"
+    def check(self, path):
         for field in dataclasses.fields(self):
             if field.type is float:
-                require_positive(f"{owner}.{field.name}", getattr(self, field.name))
+                require_positive(f"{path}.{field.name}", getattr(self, field.name))
         require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 0,
-                 f"{owner}.stale_cycles", "an integer >= 0 (0 disables)", self.stale_cycles)
+                f"{path}.stale_cycles", "an integer >= 0 (0 disables)", self.stale_cycles)
         braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
-        require(self.wall_slow_zone >= braking_distance, f"{owner}.wall_slow_zone",
-                 f"at least max_linear_speed**2 / max_linear_acceleration = "
-                 f"{braking_distance:.4g} m", self.wall_slow_zone)
+        require(self.wall_slow_zone >= braking_distance, f"{path}.wall_slow_zone",
+                f"at least max_linear_speed**2 / max_linear_acceleration = "
+                f"{braking_distance:.4g} m", self.wall_slow_zone)
         for name, kind in (("planes", PlaneWall), ("boxes", BoxWall)):
             walls = getattr(self, name)
             require(isinstance(walls, list) and all(isinstance(w, kind) for w in walls),
-                     f"{owner}.{name}", f"a list of {kind.__name__}", walls)
-            for wall in walls:  # again: yaml_load_typed sets fields after __post_init__
-                wall.__post_init__()
+                    f"{path}.{name}", f"a list of {kind.__name__}", walls)
 
-    def check_period(self, period):
+    def check_period(self, period, path="SafetyParams"):
         """Raises ValueError unless the limits are consistent with the controller period (s)."""
-        require_positive("controller.period", period)
-        require(self.wall_slow_zone >= self.max_linear_speed * period,
-                 "SafetyParams.wall_slow_zone",
-                 f"at least max_linear_speed * period = {self.max_linear_speed * period:.4g} m",
-                 self.wall_slow_zone)
-        require(self.joint_limit_time_constant >= period,
-                 "SafetyParams.joint_limit_time_constant",
-                 f"at least the controller period {period} s", self.joint_limit_time_constant)
+        require_period("period", period)
+        require(self.wall_slow_zone >= self.max_linear_speed * period, f"{path}.wall_slow_zone",
+                f"at least max_linear_speed * period = {self.max_linear_speed * period:.4g} m",
+                self.wall_slow_zone)
+        require(self.joint_limit_time_constant >= period, f"{path}.joint_limit_time_constant",
+                f"at least the controller period {period} s", self.joint_limit_time_constant)
 
 
 @dataclasses.dataclass
-class AdmittanceParams:
+class AdmittanceParams(Checked):
     """Gains of the virtual-fixture admittance law ``V = A C_U (P_U + C_V P_V) gamma + k_V e_V``.
 
     All twists are at the TCP C in W, Drake order ``[w; v]``.
@@ -273,29 +264,24 @@ class AdmittanceParams:
     diff_ik: DifferentialIKParams = dataclasses.field(default_factory=DifferentialIKParams)
     safety: SafetyParams = dataclasses.field(default_factory=SafetyParams)
 
-    def __post_init__(self):
-        owner = "AdmittanceParams"
-        gain_vector(self.c_U, f"{owner}.c_U", high=1.0)
-        gain_vector(self.c_V, f"{owner}.c_V", high=1.0)
-        gain_vector(self.k_V, f"{owner}.k_V")
+    def check(self, path):
+        gain_vector(f"{path}.c_U", self.c_U, high=1.0)
+        gain_vector(f"{path}.c_V", self.c_V, high=1.0)
+        gain_vector(f"{path}.k_V", self.k_V)
         require(isinstance(self.k_d, (int, float)) and 0.0 <= self.k_d <= 1.0,
-                 f"{owner}.k_d", "a number in [0, 1]", self.k_d)
+                f"{path}.k_d", "a number in [0, 1]", self.k_d)
         for name in ("linear_admittance", "angular_admittance", "manual_error_length",
-                     "manual_error_angle", "hybrid_manual_above", "hybrid_autonomous_below"):
-            require_positive(f"{owner}.{name}", getattr(self, name))
-        require(self.manual_coupling in MANUAL_COUPLINGS, f"{owner}.manual_coupling",
-                 f"one of {MANUAL_COUPLINGS}", self.manual_coupling)
+                    "manual_error_angle", "hybrid_manual_above", "hybrid_autonomous_below"):
+            require_positive(f"{path}.{name}", getattr(self, name))
+        require(self.manual_coupling in MANUAL_COUPLINGS, f"{path}.manual_coupling",
+                f"one of {MANUAL_COUPLINGS}", self.manual_coupling)
         require(self.hybrid_autonomous_below < self.hybrid_manual_above,
-                 f"{owner}.hybrid_autonomous_below", "a number < hybrid_manual_above",
-                 self.hybrid_autonomous_below)
-        require(isinstance(self.diff_ik, DifferentialIKParams), f"{owner}.diff_ik",
-                 "a DifferentialIKParams", self.diff_ik)
-        require(isinstance(self.safety, SafetyParams), f"{owner}.safety", "a SafetyParams",
-                 self.safety)
-        # yaml_load_typed sets fields after __post_init__: users of a loaded config call
-        # __post_init__ again (AddCooperativeController does), which checks it all.
-        self.diff_ik.__post_init__()
-        self.safety.__post_init__()
+                f"{path}.hybrid_autonomous_below", "a number < hybrid_manual_above",
+                self.hybrid_autonomous_below)
+        require(isinstance(self.diff_ik, DifferentialIKParams), f"{path}.diff_ik",
+                "a DifferentialIKParams", self.diff_ik)
+        require(isinstance(self.safety, SafetyParams), f"{path}.safety", "a SafetyParams",
+                self.safety)
 
     def admittance(self):
         """A as a 6-vector (rotation first): rad/s per N*m, then m/s per N."""

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from vfdrake.config import AdmittanceParams, gain_vector
+from vfdrake.core.checks import gain_vector
 
 
 class CompensationMode(enum.IntEnum):
@@ -31,21 +31,19 @@ class AdmittanceLaw:
     """``V = A C_U (P_U + C_V P_V) gamma (+ k_V e_V)`` and its manual variant (eqs. 15-17).
 
     Args:
-        params: AdmittanceParams. Per-component gains are diagonal in the TCP frame (eq. 7)
+        params: a checked vfdrake.config.AdmittanceParams. Per-component gains are diagonal in the TCP frame (eq. 7)
             and are rotated into W with R_WC every call; gains equal within the rotational
             and within the translational block need no R_WC.
     """
 
     def __init__(self, params):
-        if not isinstance(params, AdmittanceParams):
-            raise TypeError(f"params: expected AdmittanceParams, got {type(params).__name__}")
         self.params = params
         self._A = params.admittance()
         self._weights = params.error_weights()
         self._weighted_A = self._weights * self._A
-        self._c_U = self._tcp_gain(gain_vector(params.c_U, "c_U", high=1.0))
-        self._c_V = self._tcp_gain(gain_vector(params.c_V, "c_V", high=1.0))
-        self._k_V = self._tcp_gain(gain_vector(params.k_V, "k_V"))
+        self._c_U = self._tcp_gain(gain_vector("c_U", params.c_U, high=1.0))
+        self._c_V = self._tcp_gain(gain_vector("c_V", params.c_V, high=1.0))
+        self._k_V = self._tcp_gain(gain_vector("k_V", params.k_V))
         self._per_type = params.manual_coupling == "per_type"
         self.needs_tcp_rotation = any(g[1] for g in (self._c_U, self._c_V, self._k_V))
 

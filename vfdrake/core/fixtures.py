@@ -10,8 +10,13 @@ import math
 
 import numpy as np
 
+from vfdrake.core.checks import require, require_choice
 from vfdrake.core.spatial import (
-    quaternion_conjugate, quaternion_of_matrix, quaternion_product, quaternion_rotation_vector)
+    quaternion_conjugate,
+    quaternion_of_matrix,
+    quaternion_product,
+    quaternion_rotation_vector,
+)
 
 FIXTURE_FRAMES = ("world", "target", "tcp")
 
@@ -19,30 +24,24 @@ FIXTURE_FRAMES = ("world", "target", "tcp")
 _INDEPENDENCE_TOLERANCE = 1e-6
 
 
-def _validated_units(kind, units):
-    """``units`` normalised, as a tuple of 3-tuples of floats, or ValueError naming the bad one."""
+def validated_units(field, units):
+    """``units`` normalised, as a tuple of 3-tuples of floats; ValueError naming ``field`` (and
+    the bad unit's index) unless they are at most 3 finite, non-zero, independent 3-vectors."""
     try:
         vectors = [np.asarray(unit, dtype=float) for unit in units]
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"VirtualFixture.{kind}: expected a sequence of 3-vectors ({error})")
-    if len(vectors) > 3:
-        raise ValueError(f"VirtualFixture.{kind}: at most 3 units, got {len(vectors)}")
+    except (TypeError, ValueError):
+        vectors = None
+    require(vectors is not None, field, "a list of 3-vectors", units)
+    require(len(vectors) <= 3, field, "at most 3 units", units)
     for i, vector in enumerate(vectors):
-        name = f"VirtualFixture.{kind}[{i}]"
-        if vector.shape != (3,):
-            raise ValueError(f"{name}: expected a 3-vector (units are a list of 3-vectors), "
-                             f"got shape {vector.shape}")
-        if not np.all(np.isfinite(vector)):
-            raise ValueError(f"{name}: expected finite components, got {vector}")
-        if np.linalg.norm(vector) < 1e-12:
-            raise ValueError(f"{name}: a unit must be non-zero, got {vector}")
+        require(vector.shape == (3,) and bool(np.all(np.isfinite(vector)))
+                and np.linalg.norm(vector) >= 1e-12, f"{field}[{i}]",
+                "a finite non-zero 3-vector", units[i])
     normalised = tuple(tuple((v / np.linalg.norm(v)).tolist()) for v in vectors)
     if normalised:
         singular_values = np.linalg.svd(np.column_stack(normalised), compute_uv=False)
-        if singular_values[-1] < _INDEPENDENCE_TOLERANCE:
-            raise ValueError(
-                f"VirtualFixture.{kind}: units must be linearly independent, got "
-                f"{[v.tolist() for v in vectors]}")
+        require(singular_values[-1] >= _INDEPENDENCE_TOLERANCE, field,
+                "linearly independent units", [v.tolist() for v in vectors])
     return normalised
 
 
@@ -83,11 +82,9 @@ class VirtualFixture:
     frame: str
 
     def __init__(self, linear=(), angular=(), frame="world"):
-        if frame not in FIXTURE_FRAMES:
-            raise ValueError(
-                f"VirtualFixture.frame: expected one of {FIXTURE_FRAMES}, got {frame!r}")
-        object.__setattr__(self, "linear", _validated_units("linear", linear))
-        object.__setattr__(self, "angular", _validated_units("angular", angular))
+        require_choice("VirtualFixture.frame", frame, FIXTURE_FRAMES)
+        object.__setattr__(self, "linear", validated_units("VirtualFixture.linear", linear))
+        object.__setattr__(self, "angular", validated_units("VirtualFixture.angular", angular))
         object.__setattr__(self, "frame", frame)
         # Orthonormal bases of the units' spans in the fixture frame, for the errors.
         object.__setattr__(self, "_linear_basis", _orthonormal_basis(self.linear))

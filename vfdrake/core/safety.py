@@ -32,7 +32,6 @@ import math
 
 import numpy as np
 
-from vfdrake.config import SafetyParams
 from vfdrake.core.status import WrenchStatus
 
 
@@ -306,9 +305,6 @@ class SafetyGovernor:
     _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _JOINTS = 0, 1, 7, 13, 19, 20, 21
 
     def __init__(self, params, period, q_lower, q_upper, v_max):
-        if not isinstance(params, SafetyParams):
-            raise TypeError(f"safety: expected SafetyParams, got {type(params).__name__}")
-        params.__post_init__()  # (yaml_load_typed sets fields after __post_init__)
         params.check_period(period)
         self.params, self.period = params, period
         self._q_lower, self._q_upper = _floats(q_lower), _floats(q_upper)

@@ -7,8 +7,6 @@ import math
 
 import numpy as np
 
-from vfdrake.config import DifferentialIKParams
-
 
 class JointVelocitySolver:
     """``v`` with ``J v ~= V``, limited so the arm never runs into its limits.
@@ -33,8 +31,6 @@ class JointVelocitySolver:
     """
 
     def __init__(self, q_lower, q_upper, v_limit, params, period):
-        if not isinstance(params, DifferentialIKParams):
-            raise TypeError(f"params: expected DifferentialIKParams, got {type(params).__name__}")
         speed_limits = params.velocity_limit_scale * np.asarray(v_limit, dtype=float)
         # Per joint (lower, upper, speed limit) as floats: with n <= ~7 joints, a Python loop
         # over floats costs less than a chain of small numpy calls.

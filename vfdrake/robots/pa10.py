@@ -5,7 +5,7 @@ parent directory, as in the README's editable install). Its joints S1 S2 E1 E2 W
 about positive axes (z, y, y, z, y, z); at q = 0 the arm points straight up and the flange
 face is 1.317 m above the base. See the URDF's header for the source of every parameter.
 
-Plant recipe (``PA10PlantConfig``, used by ``MakePA10Plant`` and the station; the servo is
+Plant recipe (``MakePA10PlantConfig``, used by ``MakePA10Plant`` and the station; the servo is
 ``vfdrake.systems.JointVelocityServo``): a discrete MultibodyPlant with time step
 ``PA10_SERVO_PERIOD`` = 1/1538 s and Drake's SAP solver (``"lagged"``). The model has no
 collision geometry, so the choice only decides how joint damping and limits are handled and
@@ -38,10 +38,11 @@ from pydrake.multibody.tree import (
 )
 from pydrake.solvers import Solve
 
+from vfdrake.config import SERVO_PERIOD
 from vfdrake.core.spatial import rotation_vector
 from vfdrake.resources import MODELS_DIR
 
-PA10_SERVO_PERIOD = 1.0 / 1538.0
+PA10_SERVO_PERIOD = SERVO_PERIOD
 """Period of the PA10 servo driver's velocity loop, and the plant's time step (s) (paper, §5)."""
 
 PA10_URDF_PATH = MODELS_DIR / "pa10" / "pa10_6c.urdf"
@@ -124,7 +125,7 @@ def AddPA10(plant, X_EC=None):
     return PA10Model(instance=instance, E=E, S=S, C=C, sensor_weld=sensor_weld)
 
 
-def PA10PlantConfig(time_step=PA10_SERVO_PERIOD):
+def MakePA10PlantConfig(time_step=PA10_SERVO_PERIOD):
     """The PA10 plant's MultibodyPlantConfig (see the module docstring): discrete at
     ``time_step`` s with SAP; pass it to ``AddMultibodyPlant``."""
     return MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="lagged")
@@ -138,7 +139,7 @@ def MakePA10Plant(X_EC=None, time_step=PA10_SERVO_PERIOD):
         X_EC: pose of C in E, as in ``AddPA10``.
         time_step: the plant's discrete period (s), 1/1538 by default.
     """
-    config = PA10PlantConfig(time_step)
+    config = MakePA10PlantConfig(time_step)
     plant = MultibodyPlant(config.time_step)
     ApplyMultibodyPlantConfig(config, plant)
     model = AddPA10(plant, X_EC)

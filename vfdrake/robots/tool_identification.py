@@ -10,37 +10,12 @@ linear in (m p_SScm, m, bias): 6 equations per orientation, 10 unknowns. Three o
 whose gravity directions in S span 3-D make it well posed.
 """
 
-import dataclasses
-import typing
-
 import numpy as np
 
-from vfdrake.core.checks import require_positive, require_vector
+from vfdrake.config import ToolParams
 from vfdrake.core.spatial import cross3, skew
 
 STANDARD_GRAVITY_W = np.array([0.0, 0.0, -9.81])  # m/s^2, as MultibodyPlant's default
-
-
-@dataclasses.dataclass
-class ToolParams:
-    """The tool (handle) carried by the F/T sensor.
-
-    Args:
-        mass: tool mass beyond the sensor's measuring face, kg (default: the PA10 model's
-            handle, 0.45 kg, est).
-        p_SScm: the tool's centre of mass in S, m (default 70 mm along z of S, est).
-    """
-
-    mass: float = 0.45
-    p_SScm: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.07])
-
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self):
-        """Raises ValueError naming the bad field (also call after YAML loading)."""
-        require_positive("ToolParams.mass", self.mass, allow_zero=True)
-        require_vector("ToolParams.p_SScm", self.p_SScm, 3)
 
 
 def gravity_wrench_S(tool, R_SW, gravity_W=STANDARD_GRAVITY_W):

@@ -10,9 +10,8 @@ Spatial vectors in Drake order, rotational first: twist ``[w; v]``, wrench ``[ta
 import numpy as np
 from pydrake.math import RigidTransform
 
+from vfdrake.config import MotionParams, validated
 from vfdrake.core.spatial import cross3
-
-MOTION_KINDS = ("hold", "linear", "pivot")
 
 
 def back_and_forth(t, amplitude, period):
@@ -31,26 +30,25 @@ def back_and_forth(t, amplitude, period):
 class VoluntaryMotion:
     """The hand target's rigid motion X_WH(t) = M(t) * X_WH0 about a fixed axis in W.
 
-    ``kind`` is "hold" (no motion), "linear" (translation by s(t) along ``axis_W``) or
-    "pivot" (rotation by s(t) about the line through ``point_W`` along ``axis_W``), with s(t)
-    the back-and-forth profile of ``amplitude`` (m, or rad for a pivot) and ``period`` (s).
+    ``motion.kind`` is "hold" (no motion), "linear" (translation by s(t) along
+    ``motion.axis``) or "pivot" (rotation by s(t) about the line through ``point_W`` along
+    ``motion.axis``), with s(t) the back-and-forth profile of ``motion.amplitude`` (m, or rad
+    for a pivot) and ``motion.period`` (s).
+
+    Args:
+        motion: MotionParams (axis in W).
+        X_WH0: the hand target's pose at t = 0 (RigidTransform).
+        point_W: a point of the pivot's axis, in W (m); unused by the other kinds.
     """
 
-    def __init__(self, kind, X_WH0, axis_W=(0.0, 0.0, 1.0), point_W=(0.0, 0.0, 0.0),
-                 amplitude=0.0, period=1.0):
-        if kind not in MOTION_KINDS:
-            raise ValueError(f"motion kind must be one of {MOTION_KINDS}, got {kind!r}")
-        axis_W = np.asarray(axis_W, dtype=float)
-        norm = np.linalg.norm(axis_W)
-        if axis_W.shape != (3,) or not norm > 0.0:
-            raise ValueError(f"motion axis must be a non-zero 3-vector, got {axis_W!r}")
-        if not period > 0.0:
-            raise ValueError(f"motion period must be > 0 s, got {period!r}")
-        self.kind = kind
-        self.axis_W = axis_W / norm
+    def __init__(self, motion: MotionParams, X_WH0: RigidTransform, point_W=(0.0, 0.0, 0.0)):
+        validated(motion, MotionParams, "VoluntaryMotion.motion")
+        self.kind = motion.kind
+        axis_W = np.asarray(motion.axis, dtype=float)
+        self.axis_W = axis_W / np.linalg.norm(axis_W)
         self.point_W = np.asarray(point_W, dtype=float).reshape(3)
-        self.amplitude = float(amplitude)
-        self.period = float(period)
+        self.amplitude = float(motion.amplitude)
+        self.period = float(motion.period)
         self._R_WH0 = RigidTransform(X_WH0).rotation().matrix()
         self._p_WH0 = RigidTransform(X_WH0).translation()
         x, y, z = self.axis_W

@@ -14,14 +14,13 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate
 from vfdrake.robots.pa10 import (
     TOOL_TIP_X_EC,
     AddPA10,
-    PA10PlantConfig,
+    MakePA10PlantConfig,
     SolveStartConfiguration,
 )
-from vfdrake.robots.tool_identification import ToolParams
 from vfdrake.sim.hand_motion import VoluntaryMotion
 from vfdrake.sim.scenario import Scenario
 from vfdrake.sim.surgeon import SimulatedSurgeon
@@ -30,9 +29,6 @@ from vfdrake.systems.controller.cooperative_controller import AddCooperativeCont
 from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 from vfdrake.systems.sensing.ft_preprocessing import FTPreprocessor
 from vfdrake.systems.sensing.ft_sensor import FTSensor
-
-CONTROLLER_PERIOD = 0.005
-"""The admittance controller's tick (s): the paper's 200 Hz."""
 
 STATION_OUTPUTS = ("robot_state", "e", "e_V", "V_WC_command", "v_command", "wrench", "status",
                    "fault", "F_H_W")
@@ -65,11 +61,11 @@ class PA10Station(Diagram):
     def __init__(self, scenario):
         super().__init__()
         if not isinstance(scenario, Scenario):
-            raise TypeError(f"scenario must be a vfdrake.sim.scenario.Scenario, "
-                            f"got {type(scenario).__name__}")
+            raise TypeError(f"scenario: expected a vfdrake.Scenario, got {type(scenario).__name__}")
+        validate(scenario, "")
         self.scenario = scenario
         builder = DiagramBuilder()
-        plant, scene_graph = AddMultibodyPlant(PA10PlantConfig(), builder)
+        plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
         model = AddPA10(plant, TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else None)
         plant.Finalize()
         X_WT = scenario.X_WT.GetDeterministicValue()
@@ -81,7 +77,7 @@ class PA10Station(Diagram):
         self._kinematics_context = plant.CreateDefaultContext()
 
         self.servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo))
-        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("state"))
+        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("robot_state"))
         builder.Connect(self.servo.GetOutputPort("torque"), plant.get_actuation_input_port())
 
         sensor = builder.AddNamedSystem("ft_sensor", FTSensor(
@@ -101,11 +97,9 @@ class PA10Station(Diagram):
         builder.Connect(surgeon.GetOutputPort("applied_spatial_force"),
                         plant.get_applied_spatial_force_input_port())
 
-        fixture = VirtualFixture(linear=scenario.fixture.linear, angular=scenario.fixture.angular,
-                                 frame=scenario.fixture.frame)
         controller = AddCooperativeController(
-            builder, plant, model.C, fixture, scenario.compensation, scenario.controller,
-            period=CONTROLLER_PERIOD)
+            builder, plant, model.C, scenario.fixture.to_fixture(), scenario.compensation,
+            scenario.controller, period=CONTROLLER_PERIOD)
         builder.Connect(preprocessor.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(preprocessor.GetOutputPort("status"), controller.GetInputPort("status"))
         builder.Connect(target.GetOutputPort("X_WT"), controller.GetInputPort("X_WT"))
@@ -131,10 +125,7 @@ class PA10Station(Diagram):
         context = plant.CreateDefaultContext()
         X_WB = handle.EvalPoseInWorld(context)
         X_WG0 = RigidTransform(X_WB.rotation(), X_WB @ p_BG)
-        motion = scenario.motion
-        voluntary = VoluntaryMotion(motion.kind, X_WG0, axis_W=motion.axis,
-                                    point_W=self.X_WC0.translation(), amplitude=motion.amplitude,
-                                    period=motion.period)
+        voluntary = VoluntaryMotion(scenario.motion, X_WG0, point_W=self.X_WC0.translation())
         return SimulatedSurgeon(handle.index(), p_BG, voluntary, scenario.hand, seed=scenario.seed)
 
     def X_WC(self, q):

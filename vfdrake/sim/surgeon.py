@@ -8,9 +8,9 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 
+from vfdrake.config import HandParams, validated
 from vfdrake.core.spatial import cross3, rotation_vector
 from vfdrake.sim.hand_motion import BandLimitedNoise
-from vfdrake.sim.scenario import HandConfig
 
 
 class SimulatedSurgeon(LeafSystem):
@@ -31,12 +31,15 @@ class SimulatedSurgeon(LeafSystem):
     The wrench is held between updates. Before ``config.grasp_time`` the hand does not
     touch the handle (zero wrench); its motion's time and the noise start at the grasp.
 
-    @system{SimulatedSurgeon,
-      @input_port{body_poses}
-      @input_port{body_spatial_velocities},
-      @output_port{applied_spatial_force}
-      @output_port{F_H_W}
-    }
+    .. pydrake_system::
+
+        name: SimulatedSurgeon
+        input_ports:
+        - body_poses
+        - body_spatial_velocities
+        output_ports:
+        - applied_spatial_force
+        - F_H_W
 
     Input ports:
         body_poses: abstract std::vector<RigidTransform>, X_WB of every body of the plant
@@ -58,13 +61,12 @@ class SimulatedSurgeon(LeafSystem):
             p_BG: grasp point G in B (3,), m.
             motion: VoluntaryMotion of the hand target H (its X_WH0 is the target's pose
                 at t = 0, normally the grasp frame's pose X_WG at the start).
-            config: HandConfig (defaults if None).
+            config: HandParams (defaults if None).
             seed: seeds the tremor and imprecision signals.
         """
         super().__init__()
-        self._config = HandConfig() if config is None else config
-        if not isinstance(self._config, HandConfig):
-            raise TypeError(f"config must be a HandConfig, got {type(config).__name__}")
+        self._config = validated(HandParams() if config is None else config, HandParams,
+                                 "SimulatedSurgeon.config")
         p_BG = np.asarray(p_BG, dtype=float)
         if p_BG.shape != (3,):
             raise ValueError(f"p_BG must be a 3-vector in m, got shape {p_BG.shape}")

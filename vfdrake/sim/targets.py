@@ -14,7 +14,11 @@ class TargetSource(LeafSystem):
     (rad/s, in W, about its own origin). With a zero twist (the default, as in the paper's
     experiments) the output is computed once and cached.
 
-    @system{TargetSource, , @output_port{X_WT}}
+    .. pydrake_system::
+
+        name: TargetSource
+        output_ports:
+        - X_WT
 
     Output ports:
         X_WT: abstract RigidTransform, the target's pose in W (m).

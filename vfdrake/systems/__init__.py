@@ -8,16 +8,20 @@ from vfdrake._lazy import lazy_exports
 
 # public name -> module that defines it
 _EXPORTS = {
-    "JointVelocityServo": "vfdrake.systems.drivers.joint_velocity_servo",
-    "JointVelocityServoParams": "vfdrake.systems.drivers.joint_velocity_servo",
+    # controller/: the cooperative controller's blocks
     "VFProjector": "vfdrake.systems.controller.vf_projector",
+    "CompensatorBase": "vfdrake.systems.controller.compensator_base",
     "ManualCompensator": "vfdrake.systems.controller.manual_compensator",
     "AutonomousCompensator": "vfdrake.systems.controller.autonomous_compensator",
     "HybridCompensator": "vfdrake.systems.controller.hybrid_compensator",
     "DifferentialIK": "vfdrake.systems.controller.diff_ik",
     "TcpPose": "vfdrake.systems.controller.tcp_pose",
+    # sensing/: the F/T chain
     "FTSensor": "vfdrake.systems.sensing.ft_sensor",
     "FTPreprocessor": "vfdrake.systems.sensing.ft_preprocessing",
+    # drivers/: joint velocity control
+    "JointVelocityServo": "vfdrake.systems.drivers.joint_velocity_servo",
+    # the trial's actors and drawing, kept here for code written against the flat layout
     "SimulatedSurgeon": "vfdrake.sim.surgeon",
     "TargetSource": "vfdrake.sim.targets",
     "FixtureVisualizer": "vfdrake.visualization.fixture_visualizer",
@@ -26,4 +30,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-__getattr__, __dir__ = lazy_exports('vfdrake.systems', _EXPORTS)
+__getattr__, __dir__ = lazy_exports("vfdrake.systems", _EXPORTS)

@@ -6,18 +6,18 @@ from vfdrake.systems.controller.compensator_base import CompensatorBase
 class AutonomousCompensator(CompensatorBase):
     """``V_WC = A C_U (P_U + C_V P_V) gamma + k_V e_V`` (eq. 18); k_V = 0 is eq. 6 ("none").
 
-    @system
-    name: AutonomousCompensator
-    input_ports:
-    - wrench
-    - P_U
-    - P_V
-    - e_V
-    - X_WC
-    output_ports:
-    - V_WC_command
-    - V_WC_correction
-    @endsystem
+    .. pydrake_system::
+
+        name: AutonomousCompensator
+        input_ports:
+        - wrench
+        - P_U
+        - P_V
+        - e_V
+        - X_WC (optional)
+        output_ports:
+        - V_WC_command
+        - V_WC_correction
 
     Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
     row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component

@@ -6,6 +6,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from vfdrake.config import AdmittanceParams
+from vfdrake.config.checked import validated
 from vfdrake.core.admittance import AdmittanceLaw
 
 NO_CORRECTION = np.zeros(6)
@@ -35,7 +36,8 @@ class CompensatorBase(LeafSystem):
 
     def __init__(self, params=None):
         super().__init__()
-        self._law = AdmittanceLaw(AdmittanceParams() if params is None else params)
+        self._law = AdmittanceLaw(validated(AdmittanceParams() if params is None else params,
+                                            AdmittanceParams, f"{type(self).__name__}.params"))
         self._wrench = self.DeclareVectorInputPort("wrench", 6)
         self._P_U = self.DeclareVectorInputPort("P_U", 36)
         self._P_V = self.DeclareVectorInputPort("P_V", 36)

@@ -1,25 +1,19 @@
 """AddCooperativeController: the 200 Hz virtual-fixture admittance controller as one Diagram."""
 
-import dataclasses
-
-import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import DiagramBuilder
 
-from vfdrake.config import AdmittanceParams
+from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, validated
+from vfdrake.core.checks import require_period
 from vfdrake.core.fixtures import VirtualFixture
-from vfdrake.systems.controller.autonomous_compensator import AutonomousCompensator
+from vfdrake.systems.controller.compensations import make_compensator
 from vfdrake.systems.controller.diff_ik import DifferentialIK
-from vfdrake.systems.controller.hybrid_compensator import HybridCompensator
-from vfdrake.systems.controller.manual_compensator import ManualCompensator
 from vfdrake.systems.controller.tcp_pose import TcpPose
 from vfdrake.systems.controller.vf_projector import VFProjector
 
-COMPENSATIONS = ("none", "manual", "autonomous", "hybrid")
 
-
-def _validate(plant, tcp_frame, fixture, compensation, params, period):
+def _validate(plant, tcp_frame, fixture, params, period):
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
         raise ValueError("plant: expected a finalized MultibodyPlant (the controller's model)")
     if plant.num_positions() != plant.num_velocities() or plant.num_velocities() < 6:
@@ -32,27 +26,14 @@ def _validate(plant, tcp_frame, fixture, compensation, params, period):
         raise ValueError("tcp_frame: expected a Frame of `plant` (the TCP C)")
     if not isinstance(fixture, VirtualFixture):
         raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
-    if compensation not in COMPENSATIONS:
-        raise ValueError(f"compensation: expected one of {COMPENSATIONS}, got {compensation!r}")
-    if not isinstance(params, AdmittanceParams):
-        raise TypeError(f"params: expected AdmittanceParams or None, got {type(params).__name__}")
-    params.__post_init__()  # a config from yaml_load_typed was not checked when loaded
-    if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
-        raise ValueError(f"period: expected a number > 0 s, got {period!r}")
+    validated(params, AdmittanceParams, "params")  # also a config changed after construction
+    require_period("period", period)
 
 
-def _make_compensator(compensation, params, period):
-    if compensation == "none":
-        return AutonomousCompensator(dataclasses.replace(params, k_V=0.0))
-    if compensation == "manual":
-        return ManualCompensator(params)
-    if compensation == "autonomous":
-        return AutonomousCompensator(params)
-    return HybridCompensator(params, period)
-
-
-def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, params=None,
-                             period=0.005, name="controller"):
+def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp_frame: Frame,
+                             fixture: VirtualFixture, compensation,
+                             params: AdmittanceParams | None = None,
+                             period: float = CONTROLLER_PERIOD, name: str = "controller"):
     """Adds the cooperative virtual-fixture controller (paper Fig. 3) to ``builder``.
 
     TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
@@ -89,8 +70,10 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
             context).
         tcp_frame: the plant's Frame of the TCP C.
         fixture: a VirtualFixture.
-        compensation: "none" (eq. 6), "manual" (eqs. 15-17), "autonomous" (eq. 18) or
-            "hybrid" (sec. 6).
+        compensation: a registered law's name: "none" (eq. 6), "manual" (eqs. 15-17),
+            "autonomous" (eq. 18), "hybrid" (sec. 6) or one added with
+            ``vfdrake.register_compensation``; or a CompensatorBase instance (a user's law,
+            which keeps its own parameters; ``params`` then configures the rest).
         params: AdmittanceParams (None: the defaults); "none" ignores k_V.
         period: s, the controller tick (0.005: the paper's 200 Hz).
         name: the name of the added Diagram.
@@ -99,12 +82,14 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
         The controller Diagram, already added to ``builder``.
     """
     params = AdmittanceParams() if params is None else params
-    _validate(plant, tcp_frame, fixture, compensation, params, period)
+    _validate(plant, tcp_frame, fixture, params, period)
+    compensator = make_compensator(compensation, params, period)
     inner = DiagramBuilder()
     tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame))
     projector = inner.AddNamedSystem("vf_projector", VFProjector(fixture))
     compensator = inner.AddNamedSystem(
-        f"{compensation}_compensator", _make_compensator(compensation, params, period))
+        f"{compensation}_compensator" if isinstance(compensation, str) else "compensator",
+        compensator)
     diff_ik = inner.AddNamedSystem(
         "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety))
 
@@ -114,7 +99,7 @@ def AddCooperativeController(builder, plant, tcp_frame, fixture, compensation, p
     for port in ("P_U", "P_V", "e_V"):
         inner.Connect(projector.GetOutputPort(port), compensator.GetInputPort(port))
     inner.Connect(compensator.GetOutputPort("V_WC_command"),
-                  diff_ik.GetInputPort("V_WC_desired"))
+                  diff_ik.GetInputPort("V_WC_command"))
     inner.Connect(compensator.GetOutputPort("V_WC_correction"),
                   diff_ik.GetInputPort("V_WC_correction"))
     inner.Connect(tcp.GetOutputPort("J_WC"), diff_ik.GetInputPort("J_WC"))

@@ -7,7 +7,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from vfdrake.config import DifferentialIKParams, SafetyParams
+from vfdrake.config import CONTROLLER_PERIOD, DifferentialIKParams, SafetyParams, validated
+from vfdrake.core.checks import require_period
 from vfdrake.core.safety import ControllerFault, SafetyGovernor
 from vfdrake.core.status import WrenchStatus
 from vfdrake.core.velocity_solver import JointVelocitySolver
@@ -21,32 +22,32 @@ class DifferentialIK(LeafSystem):
     """Commanded TCP twist to joint velocities, once per controller tick, with the safety
     rules of vfdrake.core.safety (caps, walls, limits) and a latched stop on any fault.
 
-    @system
-    name: DifferentialIK
-    input_ports:
-    - V_WC_desired
-    - J_WC
-    - robot_state
-    - status
-    - rearm
-    - V_WC_correction
-    - X_WC
-    - wrench
-    - e
-    output_ports:
-    - v_command
-    - fault
-    - V_WC_limited
-    @endsystem
+    .. pydrake_system::
+
+        name: DifferentialIK
+        input_ports:
+        - V_WC_command
+        - J_WC
+        - robot_state
+        - status (optional)
+        - rearm (optional)
+        - V_WC_correction (optional)
+        - X_WC (optional)
+        - wrench (optional)
+        - e (optional)
+        output_ports:
+        - v_command
+        - fault
+        - V_WC_limited
 
     Ports (twists and wrenches at C in W, Drake order, rotation first):
-      - ``V_WC_desired`` (6): twist of C in W, [w (rad/s); v (m/s)].
+      - ``V_WC_command`` (6): the compensator's twist of C in W, [w (rad/s); v (m/s)].
       - ``J_WC`` (6 nv): Jacobian of C in W, 6 x nv row-major (from TcpPose).
       - ``robot_state`` (nq + nv): the model plant's [q; v]; q for the joint limits.
       - ``status`` (1): WrenchStatus code of the measured wrench; unconnected means OK.
       - ``rearm`` (1): > 0.5 at a tick while status is OK clears a latched fault; may stay
         unconnected.
-      - ``V_WC_correction`` (6): the part of V_WC_desired that is the autonomous correction
+      - ``V_WC_correction`` (6): the part of V_WC_command that is the autonomous correction
         k_V e_V [rad/s; m/s], capped separately; unconnected means none.
       - ``X_WC`` (abstract RigidTransform): TCP pose in W, m; needed only with walls.
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W, checked for NaN,
@@ -77,16 +78,18 @@ class DifferentialIK(LeafSystem):
         safety: SafetyParams (None: the defaults).
     """
 
-    def __init__(self, plant, params=None, period=0.005, safety=None):
+    def __init__(self, plant, params: DifferentialIKParams | None = None,
+                 period: float = CONTROLLER_PERIOD, safety: SafetyParams | None = None):
         super().__init__()
-        params = DifferentialIKParams() if params is None else params
-        safety = SafetyParams() if safety is None else safety
+        params = validated(DifferentialIKParams() if params is None else params,
+                           DifferentialIKParams, "DifferentialIK.params")
+        safety = validated(SafetyParams() if safety is None else safety, SafetyParams,
+                           "DifferentialIK.safety")
         nv = plant.num_velocities()
         if plant.num_positions() != nv:
             raise ValueError(f"DifferentialIK.plant: expected nq == nv (revolute or prismatic "
                              f"joints only), got nq={plant.num_positions()}, nv={nv}")
-        if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
-            raise ValueError(f"DifferentialIK.period: expected a number > 0 s, got {period!r}")
+        require_period("DifferentialIK.period", period)
         self._nq = nv
         q_lower, q_upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
         v_limit = params.velocity_limit_scale * plant.GetVelocityUpperLimits()
@@ -95,7 +98,7 @@ class DifferentialIK(LeafSystem):
         margin = params.joint_limit_margin  # slow down to rest where the solver would freeze
         self._governor = SafetyGovernor(safety, period, q_lower + margin, q_upper - margin,
                                         v_limit)
-        self._V = self.DeclareVectorInputPort("V_WC_desired", 6)
+        self._V = self.DeclareVectorInputPort("V_WC_command", 6)
         self._J = self.DeclareVectorInputPort("J_WC", 6 * nv)
         self._state = self.DeclareVectorInputPort("robot_state", self._nq + nv)
         self._status = self.DeclareVectorInputPort("status", 1)

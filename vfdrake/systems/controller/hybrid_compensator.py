@@ -2,7 +2,9 @@
 
 import numpy as np
 
+from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams
 from vfdrake.core.admittance import MANUAL
+from vfdrake.core.checks import require_period
 from vfdrake.systems.controller.compensator_base import NO_CORRECTION, CompensatorBase
 
 
@@ -17,19 +19,19 @@ class HybridCompensator(CompensatorBase):
     manual. The mode is discrete state, stored at each controller tick; between ticks the
     output already applies the switch to the current error, so output and stored mode agree.
 
-    @system
-    name: HybridCompensator
-    input_ports:
-    - wrench
-    - P_U
-    - P_V
-    - e_V
-    - X_WC
-    output_ports:
-    - V_WC_command
-    - V_WC_correction
-    - mode
-    @endsystem
+    .. pydrake_system::
+
+        name: HybridCompensator
+        input_ports:
+        - wrench
+        - P_U
+        - P_V
+        - e_V
+        - X_WC (optional)
+        output_ports:
+        - V_WC_command
+        - V_WC_correction
+        - mode
 
     Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
     row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component
@@ -42,10 +44,10 @@ class HybridCompensator(CompensatorBase):
         period: s, the controller tick at which the mode is stored (0.005: 200 Hz).
     """
 
-    def __init__(self, params=None, period=0.005):
+    def __init__(self, params: AdmittanceParams | None = None,
+                 period: float = CONTROLLER_PERIOD):
         super().__init__(params)
-        if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
-            raise ValueError(f"HybridCompensator.period: expected a number > 0 s, got {period!r}")
+        require_period("HybridCompensator.period", period)
         self._mode = self.DeclareDiscreteState(np.array([float(MANUAL)]))
         self.DeclareStateOutputPort("mode", self._mode)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._store_mode)

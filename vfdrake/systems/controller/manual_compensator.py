@@ -14,18 +14,18 @@ class ManualCompensator(CompensatorBase):
     block ("per_type": forces correct position, moments orientation, as the paper's text
     describes). With k_d = 0 and c_V = 0 either equals eq. 6.
 
-    @system
-    name: ManualCompensator
-    input_ports:
-    - wrench
-    - P_U
-    - P_V
-    - e_V
-    - X_WC
-    output_ports:
-    - V_WC_command
-    - V_WC_correction
-    @endsystem
+    .. pydrake_system::
+
+        name: ManualCompensator
+        input_ports:
+        - wrench
+        - P_U
+        - P_V
+        - e_V
+        - X_WC (optional)
+        output_ports:
+        - V_WC_command
+        - V_WC_correction
 
     Ports as CompensatorBase: ``wrench`` (6, N*m; N, at C in W), ``P_U``/``P_V`` (36,
     row-major), ``e_V`` (6, rad; m, in W), ``X_WC`` (abstract, only for per-component

@@ -12,14 +12,14 @@ _NAN_POSE = RigidTransform(np.full((3, 4), np.nan))
 class TcpPose(LeafSystem):
     """The TCP pose and its spatial-velocity Jacobian from the robot state.
 
-    @system
-    name: TcpPose
-    input_ports:
-    - robot_state
-    output_ports:
-    - X_WC
-    - J_WC
-    @endsystem
+    .. pydrake_system::
+
+        name: TcpPose
+        input_ports:
+        - robot_state
+        output_ports:
+        - X_WC
+        - J_WC
 
     Ports:
       - ``robot_state`` (nq + nv): the model plant's [q (rad or m); v (rad/s or m/s)].

@@ -11,17 +11,17 @@ from vfdrake.core.fixtures import VirtualFixture, projection_and_errors
 class VFProjector(LeafSystem):
     """Projections onto the fixture's subspaces U and V, and the errors of C from T (eqs. 2-14).
 
-    @system
-    name: VFProjector
-    input_ports:
-    - X_WT
-    - X_WC
-    output_ports:
-    - P_U
-    - P_V
-    - e
-    - e_V
-    @endsystem
+    .. pydrake_system::
+
+        name: VFProjector
+        input_ports:
+        - X_WT
+        - X_WC
+        output_ports:
+        - P_U
+        - P_V
+        - e
+        - e_V
 
     Ports (all in W, Drake order, rotation first):
       - ``X_WT`` (abstract RigidTransform): target pose T in W, m.

@@ -1,7 +1,5 @@
 """The PA10 servo driver's joint velocity loop (1538 Hz), as one Diagram of Drake C++ blocks."""
 
-import dataclasses
-import math
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -15,93 +13,28 @@ from pydrake.systems.primitives import (
     Saturation,
 )
 
-from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PA10_SERVO_PERIOD
+from vfdrake.config import JointVelocityServoParams, validated
+from vfdrake.robots.pa10 import PA10_NOMINAL_Q
 
 # -3 dB bandwidth of T(s) = (a s + b) / (s^2 + a s + b) with b = a^2 / 4, in units of a
 # (the root of k^4 - 1.5 k^2 - 1/16 = 0; see JointVelocityServo).
 _BANDWIDTH_PER_A = np.sqrt((1.5 + np.sqrt(2.5)) / 2)
 
 
-@dataclasses.dataclass
-class JointVelocityServoParams:
-    """Parameters of the joint velocity servo (the PA10 driver's inner loop).
-
-    Args:
-        bandwidth_hz: closed-loop -3 dB bandwidth of each joint's velocity loop at the
-            nominal pose, without dead time (Hz); 30 is the estimate of the parameter sheet
-            (est).
-        dead_time_cycles: delay of the torque output, in servo periods: 0, 1 or 2 (the real
-            driver has 1-2, est).
-        tracking_time_constant: back-calculation anti-windup time constant T_t (s), at least
-            one period: while a torque saturates, the integral relaxes toward the limit with
-            this time constant.
-        integral_leak_time_constant: time constant T_l (s) with which the integral forgets,
-            at least one period; .inf (the default) is a pure PI, whose integral holds
-            position. A finite T_l models a velocity-mode driver that keeps no position
-            memory: under a constant load torque tau the joint settles to a velocity error
-            e = tau / (K_p + K_i T_l) instead of zero (sheet: no figure; choose it).
-        coulomb_friction_fraction: Coulomb friction of each joint as a fraction of its
-            effort limit (sheet: 3-5 %, est); 0 (the default) is none. It is a physical
-            torque added after the driver's saturation and dead time.
-        friction_velocity_scale: joint speed (rad/s) at which the friction reaches its
-            Coulomb value; below it the friction is linear in speed, f_c v / v_s (a numerical
-            regularisation, est). Each joint needs h f_c / v_s <= its nominal inertia, i.e.
-            the linear part must not out-damp one servo period.
-        period: servo period (s); the PA10 driver runs at 1538 Hz.
-        nominal_positions: pose q (rad) at which the mass matrix is taken to set the gains;
-            empty means PA10_NOMINAL_Q (the paper's start pose, rounded).
-    """
-
-    bandwidth_hz: float = 30.0
-    dead_time_cycles: int = 1
-    tracking_time_constant: float = 0.005
-    integral_leak_time_constant: float = math.inf
-    coulomb_friction_fraction: float = 0.0
-    friction_velocity_scale: float = 0.05
-    period: float = PA10_SERVO_PERIOD
-    nominal_positions: list[float] = dataclasses.field(default_factory=list)
-
-    def __post_init__(self):
-        if not self.period > 0:
-            raise ValueError(f"period must be a positive number of seconds, got {self.period!r}")
-        nyquist = 0.5 / self.period
-        if not 0 < self.bandwidth_hz < 0.25 * nyquist:
-            raise ValueError(f"bandwidth_hz must be in (0, {0.25 * nyquist:.0f}) Hz (a quarter of "
-                             f"the Nyquist frequency), got {self.bandwidth_hz!r}")
-        if self.dead_time_cycles not in (0, 1, 2):
-            raise ValueError(f"dead_time_cycles must be 0, 1 or 2, got {self.dead_time_cycles!r}")
-        if not self.tracking_time_constant >= self.period:
-            raise ValueError("tracking_time_constant must be at least one period "
-                             f"({self.period:.3g} s), got {self.tracking_time_constant!r}")
-        if not self.integral_leak_time_constant >= self.period:
-            raise ValueError("integral_leak_time_constant must be at least one period "
-                             f"({self.period:.3g} s) or .inf, got "
-                             f"{self.integral_leak_time_constant!r}")
-        if not 0.0 <= self.coulomb_friction_fraction < 1.0:
-            raise ValueError("coulomb_friction_fraction must be a fraction of the effort limit "
-                             f"in [0, 1), got {self.coulomb_friction_fraction!r}")
-        if not 0.0 < self.friction_velocity_scale < math.inf:
-            raise ValueError("friction_velocity_scale must be a positive speed (rad/s), got "
-                             f"{self.friction_velocity_scale!r}")
-        if not np.all(np.isfinite(np.asarray(self.nominal_positions, dtype=float))):
-            raise ValueError("nominal_positions must be a list of finite joint positions (rad), "
-                             f"got {self.nominal_positions!r}")
-
-
 class JointVelocityServo(Diagram):
     """Per-joint PI velocity loop with torque limits and anti-windup, one block for the plant.
 
-    @system
-    name: JointVelocityServo
-    input_ports:
-    - v_command
-    - state
-    output_ports:
-    - torque
-    @endsystem
+    .. pydrake_system::
+
+        name: JointVelocityServo
+        input_ports:
+        - v_command
+        - robot_state
+        output_ports:
+        - torque
 
     - ``v_command`` (n): commanded joint velocities v_c (rad/s), joint order of the plant's v.
-    - ``state`` (2n): the plant's state [q; v] (rad, rad/s), from its state output port.
+    - ``robot_state`` (2n): the plant's state [q; v] (rad, rad/s), from its state output port.
     - ``torque`` (n): joint torques (N·m) for the plant's actuation input: the driver's
       torque, within the effort limits and delayed by ``dead_time_cycles`` periods, plus the
       joint friction (if any).
@@ -133,12 +66,10 @@ class JointVelocityServo(Diagram):
         coulomb_friction: Coulomb friction torques f_c (N·m), shape (n,).
     """
 
-    def __init__(self, plant, params=None):
+    def __init__(self, plant: MultibodyPlant, params: JointVelocityServoParams | None = None):
         super().__init__()
-        params = JointVelocityServoParams() if params is None else params
-        if not isinstance(params, JointVelocityServoParams):
-            raise TypeError("params must be a JointVelocityServoParams, got "
-                            f"{type(params).__name__}")
+        params = validated(JointVelocityServoParams() if params is None else params,
+                           JointVelocityServoParams, "JointVelocityServo.params")
         n = _check_plant(plant)
         self.kp, self.ki = _gains(plant, params)
         self.torque_limits = plant.GetEffortUpperLimits()
@@ -178,7 +109,7 @@ class JointVelocityServo(Diagram):
         if np.any(self.coulomb_friction > 0):
             torque = self._add_friction(builder, inputs, torque, n, params)
         builder.ExportInput(inputs.get_input_port(0), "v_command")
-        builder.ExportInput(inputs.get_input_port(1), "state")
+        builder.ExportInput(inputs.get_input_port(1), "robot_state")
         builder.ExportOutput(torque, "torque")
         builder.BuildInto(self)
         return integrator, delay

@@ -1,73 +1,14 @@
 """The F/T preprocessing chain of the paper's section 2, as one 200 Hz block."""
 
-import dataclasses
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from vfdrake.core.checks import require, require_positive
+from vfdrake.config import FTPreprocessorParams, ToolParams, validated
+from vfdrake.core.spatial import cross3
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
-from vfdrake.core.spatial import cross3
-from vfdrake.robots.tool_identification import ToolParams, gravity_wrench_S
-
-
-@dataclasses.dataclass
-class FTPreprocessorParams:
-    """Configuration of ``FTPreprocessor``. All thresholds (est) unless stated.
-
-    "Not held" (for drift compensation): the hand-wrench estimate at S (after bias and tool
-    gravity, filtered) stays below ``drift_force_threshold`` and ``drift_torque_threshold``
-    and every joint speed below ``drift_velocity_threshold`` for ``drift_hold_time``. While
-    not held the bias follows the residual with time constant ``drift_time_constant``. A
-    steady push smaller than the thresholds with the robot still is indistinguishable from
-    drift and is slowly absorbed: keep the thresholds near the deadband.
-
-    Args:
-        period: controller period, s (paper: 200 Hz).
-        bias_time: start-up time over which the bias is averaged, nobody touching the handle,
-            s; the output is zero meanwhile.
-        filter_cutoff: first-order low-pass cutoff, Hz (voluntary motion < 5 Hz, sheet).
-        deadband_force: force deadband on |f|, N (continuous: |f| shrinks by this much).
-        deadband_torque: torque deadband on |tau|, N*m (continuous, as the force).
-        drift_force_threshold: |f| below which the handle may be "not held", N.
-        drift_torque_threshold: |tau| below which the handle may be "not held", N*m.
-        drift_velocity_threshold: max |v_i| of the robot below which it counts as still,
-            rad/s (or m/s for prismatic joints).
-        drift_hold_time: how long the conditions must hold before the bias tracks, s.
-        drift_time_constant: bias-tracking time constant while not held, s; 0 disables
-            drift compensation.
-        stale_cycles: consecutive ticks with no new sensor sample that set STALE (the first
-            tick, at t = 0, never has one; 2 means 10 ms at 200 Hz).
-    """
-
-    period: float = 0.005
-    bias_time: float = 0.25
-    filter_cutoff: float = 10.0
-    deadband_force: float = 0.3
-    deadband_torque: float = 0.02
-    drift_force_threshold: float = 0.5
-    drift_torque_threshold: float = 0.03
-    drift_velocity_threshold: float = 0.005
-    drift_hold_time: float = 1.0
-    drift_time_constant: float = 5.0
-    stale_cycles: int = 2
-
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self):
-        """Raises ValueError naming the first bad field (also call after YAML loading)."""
-        owner = "FTPreprocessorParams"
-        for name in ("period", "filter_cutoff"):
-            require_positive(f"{owner}.{name}", getattr(self, name))
-        for name in ("bias_time", "deadband_force", "deadband_torque", "drift_force_threshold",
-                     "drift_torque_threshold", "drift_velocity_threshold", "drift_hold_time",
-                     "drift_time_constant"):
-            require_positive(f"{owner}.{name}", getattr(self, name), allow_zero=True)
-        require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 1,
-                f"{owner}.stale_cycles", "an integer >= 1", self.stale_cycles)
-
+from vfdrake.robots.tool_identification import gravity_wrench_S
 
 # Layout of the memory state group.
 _LAST_SAMPLES = slice(0, 9)
@@ -102,15 +43,15 @@ class FTPreprocessor(LeafSystem):
     filter and bias are frozen. Outputs are discrete state: they change at ticks and hold
     the values of the last tick (one period of delay for a block ticking at the same time).
 
-    @system
-    name: FTPreprocessor
-    input_ports:
-    - ft_samples
-    - robot_state
-    output_ports:
-    - wrench
-    - status
-    @endsystem
+    .. pydrake_system::
+
+        name: FTPreprocessor
+        input_ports:
+        - ft_samples
+        - robot_state
+        output_ports:
+        - wrench
+        - status
 
     Ports:
         ft_samples (9): FTSensor's cumulative counters [voltage sum (6, V), samples,
@@ -134,10 +75,10 @@ class FTPreprocessor(LeafSystem):
         super().__init__()
         if not plant.is_finalized():
             raise ValueError("plant must be a finalized MultibodyPlant")
-        self._params = params if params is not None else FTPreprocessorParams()
-        self._params.validate()
-        self._tool = tool if tool is not None else ToolParams()
-        self._tool.validate()
+        self._params = validated(FTPreprocessorParams() if params is None else params,
+                                 FTPreprocessorParams, "FTPreprocessor.params")
+        self._tool = validated(ToolParams() if tool is None else tool, ToolParams,
+                               "FTPreprocessor.tool")
         self._calibration = mini45.CALIBRATION if calibration is None else np.asarray(
             calibration, dtype=float)
         if self._calibration.shape != (6, 6):

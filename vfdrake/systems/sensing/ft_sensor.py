@@ -5,6 +5,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
+from vfdrake.config import FTSensorParams, validated
 from vfdrake.robots import mini45
 
 # Samples per block of pre-drawn offsets (bias + drift + noise); block b's white noise and
@@ -35,14 +36,14 @@ class FTSensor(LeafSystem):
     One Python event per sample (default 1538 Hz). The outputs are discrete state, so a
     downstream block can average all samples since its last tick without its own fast event.
 
-    @system
-    name: FTSensor
-    input_ports:
-    - reaction_forces
-    output_ports:
-    - voltages
-    - ft_samples
-    @endsystem
+    .. pydrake_system::
+
+        name: FTSensor
+        input_ports:
+        - reaction_forces
+        output_ports:
+        - voltages
+        - ft_samples
 
     Ports:
         reaction_forces (abstract, list of SpatialForce, one per joint, N*m and N): the
@@ -65,8 +66,8 @@ class FTSensor(LeafSystem):
         super().__init__()
         if not (hasattr(sensor_weld, "type_name") and sensor_weld.type_name() == "weld"):
             raise TypeError(f"sensor_weld must be a pydrake WeldJoint, got {sensor_weld!r}")
-        params = params if params is not None else mini45.FTSensorParams()
-        params.validate()
+        params = validated(FTSensorParams() if params is None else params, FTSensorParams,
+                           "FTSensor.params")
         calibration = mini45.CALIBRATION if calibration is None else np.asarray(calibration)
         if calibration.shape != (6, 6) or not np.all(np.isfinite(calibration)):
             raise ValueError("calibration must be a finite 6x6 array (wrench = C @ volts)")
