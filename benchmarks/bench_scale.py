@@ -46,6 +46,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine
 
 import vfdrake
+from vfdrake.config import CONTROLLER_PERIOD
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.robots.pa10 import (
     PA10_SERVO_PERIOD,
@@ -85,7 +86,7 @@ def _start_pose(scenario):
 
 
 def _add_plant(builder, scenario):
-    """The station's plant recipe (see vfdrake.sim.station), with the arm at the scenario's start."""
+    """The station's plant recipe (vfdrake.sim.station), the arm at the scenario's start."""
     plant, _ = AddMultibodyPlant(MakePA10PlantConfig(), builder)
     model = AddPA10(plant)
     plant.Finalize()

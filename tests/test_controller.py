@@ -105,7 +105,8 @@ def test_the_controller_exposes_the_documented_ports():
 def test_bad_arguments_raise_clear_errors():
     plant, tcp = MakeTestArm(6)
     builder = DiagramBuilder()
-    with pytest.raises(ValueError, match=r"compensation: expected one of \('none', 'manual', 'autonomous', 'hybrid'\)"):
+    names = r"\('none', 'manual', 'autonomous', 'hybrid'"
+    with pytest.raises(ValueError, match=rf"compensation: expected one of {names}"):
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "automatic")
     with pytest.raises(ValueError, match="plant: expected a finalized MultibodyPlant"):
         AddCooperativeController(builder, MultibodyPlant(0.0), tcp, ALONG_Y, "none")
@@ -125,8 +126,10 @@ def test_a_bad_yaml_loaded_config_is_rejected_naming_the_field():
     plant, tcp = MakeTestArm(6)
     for data, message in [
             ("{safety: {max_linear_speed: -1}}", "params.safety.max_linear_speed: expected"),
-            ("{safety: {planes: [{point: [0, 1]}]}}", r"params.safety.planes\[0\].point: expected a list of 3"),
-            ("{diff_ik: {velocity_limit_scale: 2}}", "params.diff_ik.velocity_limit_scale: expected"),
+            ("{safety: {planes: [{point: [0, 1]}]}}",
+             r"params.safety.planes\[0\].point: expected a list of 3"),
+            ("{diff_ik: {velocity_limit_scale: 2}}",
+             "params.diff_ik.velocity_limit_scale: expected"),
             ("{k_d: 3}", "params.k_d: expected")]:
         params = yaml_load_typed(schema=AdmittanceParams, data=data)
         with pytest.raises(ValueError, match=message):

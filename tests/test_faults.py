@@ -19,7 +19,7 @@ from vfdrake.core.safety import ControllerFault
 from vfdrake.core.status import WrenchStatus
 from vfdrake.sim.scenario import ParseScenario
 from vfdrake.sim.station import MakePA10Station
-from vfdrake.testing import CONTROLLER_PERIOD, ControllerLoop
+from vfdrake.testing import ALONG_Y_SCENARIO, CONTROLLER_PERIOD, ControllerLoop
 
 PERIOD = CONTROLLER_PERIOD
 PUSH = np.array([0, 0, 0, 0, 10.0, 0])  # 10 N along the fixture's y
@@ -208,10 +208,8 @@ def test_autonomous_compensation_never_increases_the_deviation(fixture, offset, 
 
 # --- The same on the simulated station: PA10 plant, servo, F/T chain, surgeon (1538 Hz) ---
 
-STATION_BASE = """
+STATION_BASE = ALONG_Y_SCENARIO + """
 name: safety
-X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy { deg: [-90.0, 0.0, -90.0] }}
-fixture: {linear: [[0.0, 1.0, 0.0]]}
 hand: {grasp_time: 0.3, off_axis_force_rms: 0.0, wrist_torque_rms: 0.0}
 """
 PUSHING = "motion: {kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.08, period: 3.0}\n"

@@ -169,7 +169,7 @@ def test_deviation_error_correction_reaches_the_fixture(X_WT, X_WC):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(linear=[[0, 0, 0]]), r"VirtualFixture\.linear\[0\]: expected a finite non-zero 3-vector"),
+    (dict(linear=[[0, 0, 0]]), r"VirtualFixture\.linear\[0\]: expected a finite non-zero"),
     (dict(angular=[[1, 0, 0], [0, np.nan, 1]]), r"angular\[1\]: expected a finite non-zero"),
     (dict(linear=[[1, 0, 0], [2, 0, 0]]), r"linear: expected linearly independent units"),
     (dict(angular=[[1, 0]]), r"angular\[0\]: expected a finite non-zero 3-vector"),

@@ -25,12 +25,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from test_ft_sensor import make_test_plant
 
+from vfdrake.config import ToolParams
 from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.core.spatial import cross3
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, TOOL_TIP_X_EC, MakePA10Plant
-from vfdrake.core.spatial import cross3
-from vfdrake.config import ToolParams
 from vfdrake.robots.tool_identification import gravity_wrench_S
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.sensing.ft_preprocessing import (

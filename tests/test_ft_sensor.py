@@ -2,7 +2,8 @@
 
 Bounds asserted: without noise, C @ voltages equals the tool-on-sensor wrench within the
 ADC's quantisation (|C| * LSB / 2 per axis, < 0.02 N, < 0.5 mN*m); white-noise sigma within
-10 % of the configured figure over 4096 samples; drift within quantisation of rate * t (t = sample index x period).
+10 % of the configured figure over 4096 samples; drift within quantisation of rate * t
+(t = sample index x period).
 """
 
 import numpy as np

@@ -159,7 +159,8 @@ def test_start_pose_solver_reaches_paper_pose(pa10):
     X_WC = model.C.CalcPoseInWorld(context)
     assert np.linalg.norm(X_WC.translation() - PAPER_X_WT.translation()) < 1e-6
     assert (X_WC.rotation().inverse() @ PAPER_X_WT.rotation()).ToAngleAxis().angle() < 1e-6
-    assert np.all(q >= plant.GetPositionLowerLimits()) and np.all(q <= plant.GetPositionUpperLimits())
+    assert np.all(q >= plant.GetPositionLowerLimits())
+    assert np.all(q <= plant.GetPositionUpperLimits())
 
 
 @pytest.mark.parametrize("X_WC", [RigidTransform([2.0, 0, 0.5]), RigidTransform([0.2, 0, -0.3])])

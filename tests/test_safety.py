@@ -234,9 +234,11 @@ def test_governor_joints_accelerate_within_the_cap_scale_into_limits_and_guard_n
 
 
 @pytest.mark.parametrize("text, message", [
-    ("controller: {safety: {planes: [{point: [0, 1]}]}}", r"controller\.safety\.planes\[0\]\.point: expected a list"),
+    ("controller: {safety: {planes: [{point: [0, 1]}]}}",
+     r"controller\.safety\.planes\[0\]\.point: expected a list"),
     ("controller: {safety: {max_linear_speed: fast}}", "max_linear_speed: expected a number"),
-    ("controller: {safety: {boxes: [{keep: around}]}}", r"controller\.safety\.boxes\[0\]\.keep: expected \'inside\'"),
+    ("controller: {safety: {boxes: [{keep: around}]}}",
+     r"controller\.safety\.boxes\[0\]\.keep: expected 'inside'"),
     ("controller: {safety: {wall_slow_zone: 0.001}}", "controller.safety.wall_slow_zone: expected"),
     ("name: [x\n  :: bad", "not valid YAML"),
 ])

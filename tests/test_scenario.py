@@ -5,7 +5,7 @@ import pickle
 import numpy as np
 import pytest
 
-from vfdrake.experiments.runner import SCENARIO_DIR
+from vfdrake.experiments.protocols import SCENARIO_DIR
 from vfdrake.sim.scenario import LoadScenario, ParseScenario, Scenario
 
 
@@ -73,3 +73,28 @@ def test_scenario_pickles_through_yaml():
     assert copy.controller == scenario.controller and copy.motion == scenario.motion
     assert copy.X_WT.GetDeterministicValue().IsExactlyEqualTo(
         scenario.X_WT.GetDeterministicValue())
+
+
+@pytest.mark.parametrize("content, message", [
+    (None, "is a directory; expected a YAML file"),
+    (b"\xff\xfe\x00binary", "not a UTF-8 text file"),
+    (b"", "expected a mapping of Scenario fields .*, got an empty file"),
+    (b"- a list\n", "expected a mapping of Scenario fields .*, got a list"),
+])
+def test_unreadable_or_empty_files_are_one_line_errors_naming_the_file(tmp_path, content, message):
+    path = tmp_path / "scenario.yaml"
+    if content is None:
+        path.mkdir()
+    else:
+        path.write_bytes(content)
+    with pytest.raises(ValueError, match=f"^{path}: {message}") as error:
+        LoadScenario(path)
+    assert "\n" not in str(error.value)
+
+
+def test_a_changed_scenario_is_checked_again_where_it_is_used():
+    from vfdrake.config import validate
+    scenario = ParseScenario("{}")
+    scenario.hand.mass = -1.0  # configs are mutable; consumers validate what they get
+    with pytest.raises(ValueError, match=r"^hand\.mass: expected a finite number > 0, got -1.0$"):
+        validate(scenario, "")

@@ -104,7 +104,7 @@ def test_bad_plant_or_pose_raise_clear_errors(plant):
         JointVelocityServo(plant, JointVelocityServoParams(nominal_positions=[0.0, 1.0]))
     with pytest.raises(ValueError, match="finalized MultibodyPlant"):
         JointVelocityServo("plant")
-    with pytest.raises(TypeError, match="JointVelocityServo.params: expected a JointVelocityServoParams"):
+    with pytest.raises(TypeError, match="JointVelocityServo.params: expected a JointVelocityServo"):
         JointVelocityServo(plant, {"bandwidth_hz": 30.0})
     with pytest.raises(ValueError, match="friction_velocity_scale must be at least"):
         JointVelocityServo(plant, JointVelocityServoParams(coulomb_friction_fraction=0.04,

@@ -6,13 +6,12 @@ from pydrake.systems.analysis import Simulator
 
 from vfdrake.sim.scenario import ParseScenario
 from vfdrake.sim.station import STATION_OUTPUTS, MakePA10Station
+from vfdrake.testing import ALONG_Y_SCENARIO
 
-PUSH_ALONG_Y = """
+PUSH_ALONG_Y = ALONG_Y_SCENARIO + """
 name: push
 duration: 1.5
-X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy { deg: [-90.0, 0.0, -90.0] }}
 compensation: none
-fixture: {linear: [[0.0, 1.0, 0.0]]}
 motion: {kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.05, period: 2.0}
 hand: {grasp_time: 0.3, off_axis_force_rms: 0.0, wrist_torque_rms: 0.0}
 """

@@ -4,13 +4,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 
+from vfdrake.config import HandParams, MotionParams
 from vfdrake.core.spatial import rotation_vector
 from vfdrake.sim.hand_motion import BandLimitedNoise, VoluntaryMotion, back_and_forth
-from vfdrake.config import HandParams, MotionParams
 from vfdrake.sim.surgeon import SimulatedSurgeon
 
 QUIET_HAND = HandParams(tremor_force_rms=0.0, tremor_torque_rms=0.0, off_axis_force_rms=0.0,
@@ -128,7 +127,8 @@ def test_sum_of_noises_is_their_pointwise_sum():
 
 def test_linear_motion_goes_out_and_back_along_the_axis():
     X_WH0 = RigidTransform([0.6, 0.0, 0.5])
-    motion = VoluntaryMotion(MotionParams("linear", axis=[0, 2, 0], amplitude=0.1, period=4.0), X_WH0)
+    linear = MotionParams("linear", axis=[0, 2, 0], amplitude=0.1, period=4.0)
+    motion = VoluntaryMotion(linear, X_WH0)
     R_half, p_half, V_half = motion.pose_and_twist(2.0)
     np.testing.assert_allclose(p_half, [0.6, 0.1, 0.5], atol=1e-12)
     np.testing.assert_allclose(R_half, np.eye(3))

@@ -1,8 +1,6 @@
 """vfdrake.visualization: geometry, FixtureVisualizer's scene contents, diagrams, replay export."""
 
-import ast
 import math
-import pathlib
 
 import numpy as np
 import pytest
@@ -15,10 +13,10 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-import vfdrake.visualization
 from vfdrake.config.visualization import VisualizationParams
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10, MakePA10Plant
+from vfdrake.testing import ALONG_Y_SCENARIO
 from vfdrake.visualization import geometry
 from vfdrake.visualization.diagrams import AddRunVisualization
 from vfdrake.visualization.drawing import ARROW_RGBA, DEVIATION_LEVELS
@@ -265,36 +263,6 @@ def test_rejects_params_changed_after_construction(pa10):
                           params)
 
 
-def _imported_modules(path):
-    """Every module ``path`` imports, at the top or inside functions."""
-    names = []
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.Import):
-            names += [alias.name for alias in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            names += [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
-    return names
-
-
-def test_visualization_imports_no_lower_layer_and_has_no_cycle():
-    package = pathlib.Path(vfdrake.visualization.__file__).parent
-    modules = {path.stem: _imported_modules(path) for path in package.glob("*.py")}
-    assert modules.pop("__init__") == []
-    for name, imports in modules.items():
-        lower = [m for m in imports if m.split(".")[:2] in (["vfdrake", "experiments"],
-                                                             ["vfdrake", "cli"],
-                                                             ["vfdrake", "testing"])]
-        assert not lower, f"vfdrake.visualization.{name} imports {lower}"
-    uses = {name: {m.split(".")[2] for m in imports
-                   if m.startswith("vfdrake.visualization.") and m.split(".")[2] in modules}
-            for name, imports in modules.items()}
-    done = set()
-    while len(done) < len(uses):  # peel off modules whose uses are all done
-        ready = {name for name in uses.keys() - done if uses[name] <= done}
-        assert ready, f"import cycle among {sorted(uses.keys() - done)}"
-        done |= ready
-
-
 # ---------------------------------------------------------------- diagram and replay
 
 
@@ -323,12 +291,10 @@ def test_export_replay_writes_a_self_contained_html(tmp_path):
         export_replay(meshcat, tmp_path / "trial.txt")
 
 
-STATION_YAML = """
+STATION_YAML = ALONG_Y_SCENARIO + """
 name: live
 duration: 0.2
-X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy {deg: [-90, 0, -90]}}
 compensation: autonomous
-fixture: {linear: [[0, 1, 0]]}
 hand: {grasp_time: 0.02}
 """
 

@@ -1,4 +1,4 @@
-"""Test rig for the controller: an ideal kinematic robot, the test arms under models/test_arms/, and
+"""Test rigs: an ideal kinematic robot, the test arms under models/test_arms/, and
 the closed loop of both with AddCooperativeController."""
 
 
@@ -115,3 +115,11 @@ class ControllerLoop:
 
     def q(self):
         return self.context.get_discrete_state(0).get_value().copy()
+
+
+ALONG_Y_SCENARIO = """\
+X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy { deg: [-90.0, 0.0, -90.0] }}
+fixture: {linear: [[0.0, 1.0, 0.0]]}
+"""
+"""The YAML lines a short test scenario shares: the paper's target T (sec. 5.1) and the
+translational fixture along world y; a test adds its own keys (name, duration, motion, ...)."""

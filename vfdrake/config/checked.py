@@ -66,7 +66,8 @@ def validated(obj, kind: type, path: str):
     """``obj`` checked as a config of class ``kind`` (what a consumer calls on a config it
     was given); TypeError naming ``path`` if it is another type, ValueError as ``validate``."""
     if not isinstance(obj, kind):
-        raise TypeError(f"{path}: expected {_article(kind.__name__)} {kind.__name__}, got {type(obj).__name__}")
+        name = kind.__name__
+        raise TypeError(f"{path}: expected {_article(name)} {name}, got {type(obj).__name__}")
     return validate(obj, path)
 
 

@@ -15,6 +15,7 @@ from vfdrake.config.checked import Checked, field_path
 from vfdrake.core.checks import (
     gain_vector,
     require,
+    require_choice,
     require_period,
     require_positive,
     require_vector,
@@ -97,8 +98,7 @@ class BoxWall(Checked):
         upper = require_vector(field_path(path, "upper"), self.upper, 3)
         require(np.all(upper > lower), field_path(path, "upper"),
                 f"each component above lower={self.lower!r}", self.upper)
-        require(self.keep in ("inside", "outside"), field_path(path, "keep"), "'inside' or 'outside'",
-                self.keep)
+        require_choice(field_path(path, "keep"), self.keep, ("inside", "outside"))
 
 
 @dataclasses.dataclass

@@ -31,7 +31,8 @@ class AdmittanceLaw:
     """``V = A C_U (P_U + C_V P_V) gamma (+ k_V e_V)`` and its manual variant (eqs. 15-17).
 
     Args:
-        params: a checked vfdrake.config.AdmittanceParams. Per-component gains are diagonal in the TCP frame (eq. 7)
+        params: a checked vfdrake.config.AdmittanceParams. Per-component gains are diagonal in
+            the TCP frame (eq. 7)
             and are rotated into W with R_WC every call; gains equal within the rotational
             and within the translational block need no R_WC.
     """

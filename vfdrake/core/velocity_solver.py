@@ -1,6 +1,7 @@
 """Twist to joint velocities: damped least squares with joint position and velocity limits.
 
-Pure numpy; DifferentialIK (vfdrake.systems.controller.diff_ik) wraps it as the controller's last stage.
+Pure numpy; DifferentialIK (vfdrake.systems.controller.diff_ik) wraps it as the controller's
+last stage.
 """
 
 import math

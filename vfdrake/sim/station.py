@@ -61,7 +61,8 @@ class PA10Station(Diagram):
     def __init__(self, scenario):
         super().__init__()
         if not isinstance(scenario, Scenario):
-            raise TypeError(f"scenario: expected a vfdrake.Scenario, got {type(scenario).__name__}")
+            raise TypeError(
+                f"scenario: expected a vfdrake.Scenario, got {type(scenario).__name__}")
         validate(scenario, "")
         self.scenario = scenario
         builder = DiagramBuilder()

@@ -29,9 +29,10 @@ class FTSensor(LeafSystem):
     with C the calibration matrix, ``bias0`` a seeded offset, ``t`` the sample's time
     (sample index x period, from the first sample at one period), ``white`` and ``slow``
     (AR(1)) seeded noise. All of it is a pure function of (seed, sample index), drawn in
-    blocks ahead of use, so equal seeds give equal runs. A sample is *saturated* when ``|w_S|`` exceeds the calibration range on any
-    axis or a gauge is at the ADC's rail; *non-finite* when the reaction force is NaN/inf
-    (its voltages are then NaN and it is left out of the sum).
+    blocks ahead of use, so equal seeds give equal runs. A sample is *saturated* when ``|w_S|``
+    exceeds the calibration range on any axis or a gauge is at the ADC's rail; *non-finite*
+    when the reaction force is NaN/inf (its voltages are then NaN and it is left out of the
+    sum).
 
     One Python event per sample (default 1538 Hz). The outputs are discrete state, so a
     downstream block can average all samples since its last tick without its own fast event.
