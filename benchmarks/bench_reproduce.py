@@ -22,12 +22,12 @@ import time
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 
-# Runs the CLI with vfdrake.experiments.runner reading its scenarios from argv[1].
+# Runs the CLI with vfdrake.experiments.protocols reading its scenarios from argv[1].
 _CLI_WITH_SCENARIO_DIR = """
 import pathlib, sys
 from vfdrake import cli
-from vfdrake.experiments import runner as experiments
-experiments.SCENARIO_DIR = pathlib.Path(sys.argv[1])
+from vfdrake.experiments import protocols
+protocols.SCENARIO_DIR = pathlib.Path(sys.argv[1])
 sys.exit(cli.main(sys.argv[2:]))
 """
 
@@ -79,7 +79,8 @@ def main():
             print(f"vfdrake {label:<18} {seconds:6.1f} s wall, {cpu_seconds:6.1f} s CPU "
                   f"(budget {budget:.0f} s wall, "
                   f"{args.workers} workers, {rate}, load average {load_before:.2f} before / "
-                  f"{os.getloadavg()[0]:.2f} after): {'OK' if seconds < budget else 'OVER BUDGET'}")
+                  f"{os.getloadavg()[0]:.2f} after): "
+                  f"{'OK' if seconds < budget else 'OVER BUDGET'}")
 
 
 if __name__ == "__main__":

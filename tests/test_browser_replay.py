@@ -32,6 +32,7 @@ ROBOT_LINKS = ("base_link", "link1", "link2", "link3", "link4", "link5", "link6"
                "tool_handle")
 
 pytestmark = [
+    pytest.mark.slow,
     pytest.mark.browser,
     pytest.mark.skipif(not CHROMIUM.exists(),
                        reason="needs Debian's chromium at /usr/bin/chromium "

@@ -13,15 +13,17 @@ import json
 import numpy as np
 import pytest
 
-from vfdrake.experiments import runner as experiments
-from vfdrake.experiments.runner import MANUAL_JOINT
+from vfdrake.experiments.protocols import MANUAL_JOINT, QUICK_KD_VALUES, protocol_scenarios
+from vfdrake.experiments.reproduce import reproduce
+
+pytestmark = pytest.mark.slow  # simulates the PA10 station
 
 
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce")
-    results = experiments.reproduce(out, quick=True, workers=2, replay=False,
-                                    progress=lambda done, total, label: None)
+    results = reproduce(out, quick=True, workers=2, replay=False,
+                        progress=lambda done, total, label: None)
     return out, results
 
 
@@ -34,14 +36,14 @@ def orientation(results, group, compensation):
 
 
 def test_outputs_follow_the_results_schema(reproduction):
-    out, results = reproduction
+    out, _ = reproduction
     on_disk = json.loads((out / "results.json").read_text())
     for group in ("translational", "rotational"):
         assert set(on_disk[group]) == {"none", "manual", "autonomous", MANUAL_JOINT}
         for row in on_disk[group].values():
             assert {"mean_position_error_mm", "mean_orientation_error_deg"} <= set(row)
             assert np.isfinite(row["mean_position_error_mm"])
-    assert [row["k_d"] for row in on_disk["kd_sweep"]] == list(experiments.QUICK_KD_VALUES)
+    assert [row["k_d"] for row in on_disk["kd_sweep"]] == list(QUICK_KD_VALUES)
     assert on_disk["meta"]["simulated_seconds"] > 0 and on_disk["meta"]["quick"] is True
     tables = (out / "tables.md").read_text()
     assert "| none |" in tables
@@ -53,7 +55,7 @@ def test_outputs_follow_the_results_schema(reproduction):
 
 
 def test_manual_trials_use_the_per_type_reading_and_the_extra_row_the_joint_one():
-    for group, label, scenario in experiments.protocol_scenarios(quick=True):
+    for group, label, scenario in protocol_scenarios(quick=True):
         expected = "joint" if label == MANUAL_JOINT else "per_type"
         assert scenario.controller.manual_coupling == expected, scenario.name
         if label == MANUAL_JOINT:

@@ -256,6 +256,7 @@ class StationRun:
 @DRIVERS
 @pytest.mark.parametrize("counter, code", [(7, WrenchStatus.SATURATED),
                                            (8, WrenchStatus.NON_FINITE)])
+@pytest.mark.slow
 def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, code, driver):
     """The F/T chain flags the bad sample at its next 200 Hz tick; the controller stops at
     its first tick after that (5 ms later: both are discrete state updated at the same
@@ -280,6 +281,7 @@ def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, 
     assert np.linalg.norm(run.p_WC() - p_stopped) < 1.5e-3
 
 
+@pytest.mark.slow
 def test_station_far_target_with_autonomous_compensation_never_exceeds_the_caps():
     """A target 10 cm off the TCP along V (the paper's Discussion): the correction's speed
     stays within its cap and ramps up at its acceleration cap; the arm follows."""
@@ -302,6 +304,7 @@ def test_station_far_target_with_autonomous_compensation_never_exceeds_the_caps(
     assert 0.02 < 0.10 - (run.p_WC()[2] - 0.548) < 0.04  # crept 2-4 cm toward the target
 
 
+@pytest.mark.slow
 @DRIVERS
 def test_station_tcp_never_crosses_a_wall_while_the_surgeon_pushes_into_it(driver):
     wall = "controller: {safety: {planes: [{point: [0, 0.01, 0], normal: [0, 1, 0]}]}}\n"

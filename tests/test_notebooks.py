@@ -22,6 +22,7 @@ def test_notebooks_exist_and_are_stored_without_outputs():
         assert any("parameters" in cell.metadata.get("tags", []) for cell in code), path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_notebook_runs_headless(path, tmp_path):
     notebook = nbformat.read(path, as_version=4)

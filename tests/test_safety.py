@@ -48,7 +48,7 @@ def test_params_validation_names_the_field(kwargs, field):
     (lambda: PlaneWall(point=[0, 0]), "PlaneWall.point: expected a list of 3"),
     (lambda: PlaneWall(normal=[0, 0, 0]), "PlaneWall.normal: expected a non-zero"),
     (lambda: BoxWall(lower=[0, 0, 1], upper=[1, 1, 1]), "BoxWall.upper: expected each"),
-    (lambda: BoxWall(keep="around"), "BoxWall.keep: expected 'inside' or 'outside'"),
+    (lambda: BoxWall(keep="around"), "BoxWall.keep: expected one of \\('inside', 'outside'\\)"),
     (lambda: BoxWall(lower=["a", 0, 0]), "BoxWall.lower: expected a list of 3"),
 ])
 def test_wall_validation_names_the_field(make, message):
@@ -238,7 +238,7 @@ def test_governor_joints_accelerate_within_the_cap_scale_into_limits_and_guard_n
      r"controller\.safety\.planes\[0\]\.point: expected a list"),
     ("controller: {safety: {max_linear_speed: fast}}", "max_linear_speed: expected a number"),
     ("controller: {safety: {boxes: [{keep: around}]}}",
-     r"controller\.safety\.boxes\[0\]\.keep: expected 'inside'"),
+     r"controller\.safety\.boxes\[0\]\.keep: expected one of \('inside'"),
     ("controller: {safety: {wall_slow_zone: 0.001}}", "controller.safety.wall_slow_zone: expected"),
     ("name: [x\n  :: bad", "not valid YAML"),
 ])

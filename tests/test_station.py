@@ -17,6 +17,9 @@ hand: {grasp_time: 0.3, off_axis_force_rms: 0.0, wrist_torque_rms: 0.0}
 """
 
 
+pytestmark = pytest.mark.slow  # simulates the PA10 station
+
+
 @pytest.fixture(scope="module")
 def pushed():
     """The station after 1.5 s of a hand pushing along +y (fixture along y, c_V = 0)."""

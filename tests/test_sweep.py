@@ -1,11 +1,11 @@
-"""Tests of vfdrake.experiments.sweep: variants, overrides, the executors (local processes and a Dask
-LocalCluster give equal results for equal seeds), failure reporting, outputs and the command.
+"""Tests of vfdrake.experiments.sweep: variants, overrides, the executors (this process, local
+processes and a Dask LocalCluster give equal results for equal seeds), failure reporting,
+outputs and the ``vfdrake sweep`` command's exit codes.
 
 The trial here is a small picklable stand-in (``toy_trial`` on ``ToyScenario``), so that the
 sweep machinery is tested apart from the cost of a simulation.
 """
 
-import argparse
 import concurrent.futures
 import dataclasses
 import json
@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from vfdrake.experiments import sweep
+from vfdrake.cli import main
+from vfdrake.experiments import executors, protocols, report, sweep
 
 TOY_TRIAL = f"{__name__}:toy_trial"
 TOY_LOADER = f"{__name__}:load_toy"
@@ -59,13 +60,20 @@ def toy_trial(scenario):
             "settling_time_s": float("inf") if k_d == 0.0 else 1.0 / k_d}
 
 
-def write_sweep(tmp_path, grid, seeds=(0, 1), extra=""):
+def interrupting_trial(scenario):
+    """``toy_trial`` until k_d reaches 0.5, where the user presses Ctrl-C."""
+    if scenario.controller.k_d >= 0.5:
+        raise KeyboardInterrupt
+    return toy_trial(scenario)
+
+
+def write_sweep(tmp_path, grid, seeds=(0, 1), extra="", trial=TOY_TRIAL):
     (tmp_path / "base.yaml").write_text("noise_std: 0.01\ncontroller:\n  k_V: 4.0\n")
     grid_yaml = "".join(f"  {k}: {list(v)}\n" for k, v in grid.items())
     path = tmp_path / "sweep.yaml"
     path.write_text(
         f"scenario: base.yaml\nfixed: {{noise_std*: 2.0}}\nseeds: {list(seeds)}\n"
-        f"trial: {TOY_TRIAL}\n"
+        f"trial: {trial}\n"
         f"scenario_loader: {TOY_LOADER}\ngrid:\n{grid_yaml}{extra}")
     return path
 
@@ -188,14 +196,15 @@ def test_a_lost_worker_fails_its_variant_only(tmp_path):
     assert math.isnan(rows[1]["wall_s"]) and "mean_position_error_mm" in rows[2]
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_local_executors_results(tmp_path):
     distributed = pytest.importorskip("distributed")
     with concurrent.futures.ProcessPoolExecutor(max_workers=2) as executor:
         _, local_rows, _ = run_toy_sweep(tmp_path, executor)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
-        with sweep.make_executor(dask_address=cluster.scheduler_address) as executor:
-            _, dask_rows, _ = run_toy_sweep(tmp_path, executor)
+    with (distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                   dashboard_address=None) as cluster,
+          executors.make_executor(dask_address=cluster.scheduler_address) as executor):
+        _, dask_rows, _ = run_toy_sweep(tmp_path, executor)
     assert metrics_of(dask_rows) == metrics_of(local_rows)
     assert sum(row["status"] == "ok" for row in dask_rows) == 8
 
@@ -210,7 +219,8 @@ def test_write_results_writes_table_json_and_one_plot_per_grid_field(tmp_path):
     assert all(p.stat().st_size > 0 for p in paths)
     saved = json.loads((tmp_path / "out" / "results.json").read_text())
     assert len(saved["rows"]) == 12 and len(saved["failed"]) == 4
-    assert saved["rows"][0]["controller.k_d"] == 0.0 and saved["rows"][0]["settling_time_s"] is None
+    assert saved["rows"][0]["controller.k_d"] == 0.0
+    assert saved["rows"][0]["settling_time_s"] is None
     table = (tmp_path / "out" / "results.md").read_text()
     assert table.splitlines()[0] == (
         "| controller.k_d | noise_std | seed | mean_position_error_mm | max_noise "
@@ -233,8 +243,10 @@ def test_options_sweep_string_fields_alongside_the_grid(tmp_path):
     assert errors[0] == errors[2] > errors[1] > errors[3]
     fixed_noise = toy_trial(sweep.with_overrides(ToyScenario(), {"noise_std": 0.02}))
     assert rows[0]["max_noise"] == fixed_noise["max_noise"]  # base 0.01 scaled by `fixed`
-    paths = sweep.plot_sweep(config, rows, tmp_path)
-    assert [p.name for p in paths] == ["sweep_controller_k_d.png"]
+    assert sweep.figure_axes(config) == {  # the numeric fields only
+        "controller.k_d": ("controller.k_d", "sweep_controller_k_d.png")}
+    assert sweep.figure_axes(sweep.SweepConfig(scenario="x.yaml", grid={"bias*": [1.0]})) == {
+        "bias*": ("bias (scale factor)", "sweep_bias_scale.png")}
     with pytest.raises(ValueError, match="expected fields not already in grid"):
         sweep.SweepConfig(scenario="x.yaml", grid={"k": [1.0]}, options={"k": ["a"]})
 
@@ -244,49 +256,74 @@ def test_metrics_field_selects_and_orders_the_table_columns(tmp_path):
         tmp_path, {"controller.k_d": [0.5]}, extra="metrics: [max_noise]\n"))
     with concurrent.futures.ThreadPoolExecutor(max_workers=1) as executor:
         rows = sweep.run_sweep(config, executor)
-    assert sweep.markdown_table(config, rows).splitlines()[0] == (
+    assert report.sweep_table(rows, sweep.table_columns(config, rows)).splitlines()[0] == (
         "| controller.k_d | seed | max_noise | status |")
 
 
-def parse(argv):
-    parser = argparse.ArgumentParser(prog="vfdrake")
-    sweep.add_sweep_command(parser.add_subparsers(dest="command"))
-    return parser.parse_args(argv)
+def test_in_process_executor_gives_the_process_pools_results(tmp_path):
+    with executors.make_executor(workers=2) as executor:
+        _, pool_rows, _ = run_toy_sweep(tmp_path, executor)
+    with executors.make_executor(workers=1) as executor:
+        assert isinstance(executor, executors.InProcessExecutor)
+        _, rows, lines = run_toy_sweep(tmp_path, executor)
+    assert metrics_of(rows) == metrics_of(pool_rows) and len(lines) == len(rows)
 
 
-def test_sweep_command_writes_outputs_and_exit_code_says_whether_all_succeeded(
-        tmp_path, capsys):
+def test_sweep_command_exits_0_when_all_succeed_and_1_when_some_fail(tmp_path, capsys):
     path = write_sweep(tmp_path, {"controller.k_d": [0.2, 0.8]}, seeds=(0,))
-    args = parse(["sweep", str(path), "--out", str(tmp_path / "ok"), "--workers", "2"])
-    assert args.func is sweep.run_sweep_command
-    assert args.func(args) == 0
+    assert main(["sweep", str(path), "--out", str(tmp_path / "ok"), "--workers", "2"]) == 0
     assert (tmp_path / "ok" / "results.md").is_file()
     assert "| 0.8 | 0 |" in capsys.readouterr().out
 
     path = write_sweep(tmp_path, {"controller.k_d": [0.2, 1.2]}, seeds=(0,))
-    args = parse(["sweep", str(path), "--out", str(tmp_path / "some_failed")])
-    assert sweep.run_sweep_command(args) == 1
-    assert "diverged at k_d=1.2" in capsys.readouterr().err
+    assert main(["sweep", str(path), "--out", str(tmp_path / "some_failed")]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    # (progress lines come in the order the workers finish)
+    assert any("diverged at k_d=1.2" in line for line in err[:-1])
+    assert err[-1].startswith("vfdrake sweep: error: 1 of 2 variants failed (first: "
+                              "controller.k_d=1.2 seed=0: RuntimeError: diverged at k_d=1.2)")
+    saved = json.loads((tmp_path / "some_failed" / "results.json").read_text())
+    assert [row["status"] for row in saved["rows"]] == ["ok", "failed"]
 
 
-def test_sweep_command_reports_configuration_errors(tmp_path, capsys):
-    path = write_sweep(tmp_path, {"controller.k_d": [0.5]})
-    args = parse(["sweep", str(path), "--dask", "tcp://127.0.0.1:1", "--workers", "2"])
-    assert sweep.run_sweep_command(args) == 2
-    assert "--workers: applies to local processes only" in capsys.readouterr().err
-    args = parse(["sweep", str(path), "--workers", "0"])
-    assert sweep.run_sweep_command(args) == 2
-    args = parse(["sweep", str(tmp_path / "missing.yaml")])
-    assert sweep.run_sweep_command(args) == 2
-    assert "does not exist" in capsys.readouterr().err
+@pytest.mark.parametrize("sweep_file, field, options, message", [
+    ("sweep.yaml", "controller.k_d", ["--dask", "tcp://127.0.0.1:1", "--workers", "2"],
+     "--workers: applies to local processes only"),
+    ("sweep.yaml", "controller.k_d", ["--workers", "0"],
+     "--workers: expected an integer >= 1, got 0"),
+    ("sweep.yaml", "controller.kd", [], "ToyGains has no field 'kd'"),
+    ("missing.yaml", "controller.k_d", [], "does not exist"),
+])
+def test_sweep_command_exits_2_on_bad_input_with_one_line(tmp_path, capsys, sweep_file, field,
+                                                          options, message):
+    write_sweep(tmp_path, {field: [0.5]})
+    out = tmp_path / "out"
+    assert main(["sweep", str(tmp_path / sweep_file), "--out", str(out), *options]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("vfdrake sweep: error: ") and message in err and err.count("\n") == 1
+    assert not out.exists()
 
 
+def test_an_interrupted_sweep_exits_130_and_keeps_the_finished_variants(tmp_path, capsys):
+    path = write_sweep(tmp_path, {"controller.k_d": [0.2, 0.8, 0.9]}, seeds=(0,),
+                       trial=f"{__name__}:interrupting_trial")
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "1"]) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        f"vfdrake sweep: interrupted; the variants that finished are in {out / 'results.json'}")
+    saved = json.loads((out / "results.json").read_text())
+    assert [row["status"] for row in saved["rows"]] == ["ok", "not_finished", "not_finished"]
+    assert saved["rows"][0]["mean_position_error_mm"] > 0
+
+
+@pytest.mark.slow
 def test_the_real_trial_runs_through_the_sweep_in_worker_processes(tmp_path):
     """vfdrake.experiments.runner.run_trial on the translational scenario, cut to 1 s (the hand
     grasps at 0.5 s): the default trial and loader plug in, and a worker's metrics equal
     an in-process run's."""
-    experiments = pytest.importorskip("vfdrake.experiments.runner")
-    scenario_file = experiments.SCENARIO_DIR / "translational.yaml"
+    from vfdrake.experiments.runner import run_trial
+
+    scenario_file = protocols.SCENARIO_DIR / "translational.yaml"
     path = tmp_path / "real.yaml"
     path.write_text(f"scenario: {scenario_file}\nfixed: {{duration: 1.0}}\nseeds: [3]\n"
                     "options: {compensation: [none, autonomous]}\n"
@@ -297,6 +334,6 @@ def test_the_real_trial_runs_through_the_sweep_in_worker_processes(tmp_path):
     assert [row["status"] for row in rows] == ["ok", "ok"], [row["error"] for row in rows]
     scenario = sweep.with_overrides(sweep.import_reference(config.scenario_loader)(
         scenario_file), {"duration": 1.0, "seed": 3, "compensation": "autonomous"})
-    expected = experiments.run_trial(scenario)
+    expected = run_trial(scenario)
     assert {k: rows[1][k] for k in expected} == expected
     assert rows[1]["mean_position_error_mm"] != rows[0]["mean_position_error_mm"]

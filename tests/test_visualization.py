@@ -299,6 +299,7 @@ hand: {grasp_time: 0.02}
 """
 
 
+@pytest.mark.slow
 def test_run_live_draws_the_station_and_prints_the_url(capsys):
     from vfdrake.experiments.runner import run_live
     from vfdrake.sim.scenario import ParseScenario
@@ -311,6 +312,7 @@ def test_run_live_draws_the_station_and_prints_the_url(capsys):
     assert meshcat.HasPath("/vfdrake/fixture/linear")
 
 
+@pytest.mark.slow
 def test_simulate_draws_in_meshcat_logs_and_writes_a_replay(tmp_path):
     from vfdrake.experiments.runner import simulate
     from vfdrake.sim.scenario import ParseScenario

@@ -4,27 +4,30 @@ A sweep (``SweepConfig``, from YAML) is a base scenario plus overrides: ``fixed`
 in every variant, and every combination of the ``grid`` (numeric fields, e.g.
 ``controller.k_d``, or ``sensor.noise_std*`` to scale a per-axis list) and ``options``
 (string fields, e.g. ``compensation``) values, each run once per seed. Each variant is one
-call ``run_trial(scenario) -> dict of metrics``, executed in local worker processes by
-default, or on a Dask cluster (``dask.distributed``'s ``Client.get_executor()``). A variant
+call ``run_trial(scenario) -> dict of metrics`` on an executor of
+``vfdrake.experiments.executors`` (local worker processes or a Dask cluster). A variant
 that fails is reported in the table with its error and the others are kept. Results go to
-``results.json``, ``results.md`` and one plot per grid field (each metric against that
-field, mean over seeds, min/max as error bars).
+``results.json``, ``results.md`` (``vfdrake.experiments.report``) and one plot per grid
+field (``vfdrake.experiments.figures``: each metric against that field, mean over seeds,
+min/max as error bars).
 
 The trial and the scenario loader are named ``"module:function"`` so that workers import
 them themselves; nothing but the scenario dataclass and the metrics crosses process
 boundaries.
 """
 
-import concurrent.futures
+import contextlib
 import dataclasses
 import importlib
 import itertools
 import json
 import math
 import pathlib
-import sys
 import time
 import traceback
+
+from vfdrake.experiments import figures, report
+from vfdrake.experiments.executors import as_finished
 
 DEFAULT_TRIAL = "vfdrake.experiments.runner:run_trial"
 DEFAULT_SCENARIO_LOADER = "vfdrake.sim.scenario:LoadScenario"
@@ -136,7 +139,8 @@ def import_reference(reference, what="reference"):
     try:
         return getattr(module, attribute)
     except AttributeError:
-        raise ValueError(f"{what}: module {module_name!r} has no attribute {attribute!r}") from None
+        raise ValueError(
+            f"{what}: module {module_name!r} has no attribute {attribute!r}") from None
 
 
 def _split_reference(reference, what):
@@ -194,7 +198,7 @@ def _coerce(current, value, field_path):
         return value
     if isinstance(current, bool) or not isinstance(current, (int, float)) or isinstance(
             value, str):
-        raise ValueError(
+        raise ValueError(  # noqa: TRY004 (a YAML value that does not fit: bad input)
             f"sweep override {field_path!r}: expected a numeric field for a number or a "
             f"string field for a string, found {type(current).__name__} for {value!r}")
     if isinstance(current, int):
@@ -238,39 +242,66 @@ def run_variant(trial, scenario):
             "wall_s": time.perf_counter() - start, "cpu_s": time.process_time() - cpu_start}
 
 
-def run_sweep(config, executor, progress=None):
+
+class SweepInterrupted(KeyboardInterrupt):
+    """``run_sweep`` was interrupted; ``rows`` holds every variant's row, those that did not
+    finish with status ``"not_finished"``."""
+
+    def __init__(self, rows):
+        super().__init__("sweep interrupted")
+        self.rows = rows
+
+
+def run_sweep(config: SweepConfig, executor, progress=None) -> list[dict]:
     """Runs every variant of ``config`` on ``executor`` and returns the table rows.
 
     Args:
         config: the ``SweepConfig``.
-        executor: a ``concurrent.futures.Executor`` (local processes, Dask, threads).
+        executor: a ``concurrent.futures.Executor`` (``vfdrake.experiments.executors.
+            make_executor``: this process, local processes, Dask; or threads).
         progress: optional callable taking one line of text per finished variant.
 
     Returns:
         A list of dicts in variant order, each with ``variant``, ``seed``, the swept
-        fields, ``status``, ``error``, ``wall_s``, ``cpu_s`` and the metrics. A variant
+        fields, ``status``, ``error``, ``wall_s``, ``cpu_s`` (s) and the metrics. A variant
         whose worker died (the future itself failed) is reported as failed like one whose
         trial raised.
+
+    Raises:
+        ValueError: the base scenario or an override is invalid (before any variant runs).
+        SweepInterrupted: on an interrupt, with the rows of the variants finished so far.
     """
     base = with_overrides(import_reference(
         config.scenario_loader, "SweepConfig.scenario_loader")(config.scenario), config.fixed)
     variants = make_variants(config, base)
-    futures = {executor.submit(run_variant, config.trial, v.scenario): i
-               for i, v in enumerate(variants)}
-    outcomes = [None] * len(variants)
-    for done, future in enumerate(concurrent.futures.as_completed(futures), start=1):
-        index = futures[future]
-        try:
-            outcomes[index] = future.result()
-        except Exception as e:  # noqa: BLE001 (worker lost: report, keep the others)
-            outcomes[index] = {"status": "failed", "metrics": {},
-                               "error": f"{type(e).__name__}: {e}", "wall_s": math.nan,
-                               "cpu_s": math.nan}
-        if progress is not None:
-            outcome = outcomes[index]
-            progress(f"[{done}/{len(variants)}] {variants[index].name}: {outcome['status']}"
-                     f"{' ' + outcome['error'] if outcome['error'] else ''}")
+    outcomes = [_unfinished() for _ in variants]
+    arguments = [(config.trial, variant.scenario) for variant in variants]
+    try:
+        with contextlib.closing(as_finished(executor, run_variant, arguments)) as finished:
+            for done, (index, future) in enumerate(finished, start=1):
+                outcomes[index] = _outcome(future)
+                if progress is not None:
+                    outcome = outcomes[index]
+                    progress(f"[{done}/{len(variants)}] {variants[index].name}: "
+                             f"{outcome['status']}"
+                             f"{' ' + outcome['error'] if outcome['error'] else ''}")
+    except KeyboardInterrupt:
+        raise SweepInterrupted([_row(v, o) for v, o in zip(variants, outcomes)]) from None
     return [_row(v, o) for v, o in zip(variants, outcomes)]
+
+
+def _outcome(future):
+    """``run_variant``'s dict from its finished future; a failed one if the worker was lost."""
+    try:
+        return future.result()
+    except Exception as e:  # noqa: BLE001 (worker lost: report, keep the others)
+        return {"status": "failed", "metrics": {}, "error": f"{type(e).__name__}: {e}",
+                "wall_s": math.nan, "cpu_s": math.nan}
+
+
+def _unfinished():
+    return {"status": "not_finished", "metrics": {}, "error": "interrupted",
+            "wall_s": math.nan, "cpu_s": math.nan}
 
 
 def _row(variant, outcome):
@@ -279,7 +310,7 @@ def _row(variant, outcome):
             "wall_s": outcome["wall_s"], "cpu_s": outcome["cpu_s"], **outcome["metrics"]}
 
 
-def metric_names(config, rows):
+def metric_names(config: SweepConfig, rows: list[dict]) -> list[str]:
     """The metrics to show: ``config.metrics``, or every metric found in ``rows``."""
     if config.metrics:
         return list(config.metrics)
@@ -290,81 +321,27 @@ def metric_names(config, rows):
     return names
 
 
-def markdown_table(config, rows):
-    """Returns the rows as a Markdown table (grid fields, seed, metrics, status), followed
-    by the list of failed variants with their errors."""
-    columns = [*config.swept_fields(), "seed", *metric_names(config, rows), "status"]
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    for row in rows:
-        lines.append("| " + " | ".join(_cell(row.get(c, "")) for c in columns) + " |")
-    failed = [row for row in rows if row["status"] != "ok"]
-    if failed:
-        lines += ["", f"{len(failed)} of {len(rows)} variants failed:"]
-        lines += [f"- {row['variant']}: {row['error']}" for row in failed]
-    return "\n".join(lines) + "\n"
+def table_columns(config: SweepConfig, rows: list[dict]) -> list[str]:
+    """The columns of the sweep's Markdown table: swept fields, seed, metrics, status."""
+    return [*config.swept_fields(), "seed", *metric_names(config, rows), "status"]
 
 
-def _cell(value):
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    return str(value)
-
-
-def plot_sweep(config, rows, out_dir):
-    """Writes ``sweep_<field>.png`` for each numeric (``grid``) field: each metric against
-    that field, one line per combination of the other swept fields, mean over seeds,
-    min/max bars (non-finite values left out). Returns the paths written."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    metrics = metric_names(config, rows)
-    ok_rows = [row for row in rows if row["status"] == "ok"]
-    paths = []
+def figure_axes(config: SweepConfig) -> dict[str, tuple[str, str]]:
+    """Grid field path -> (x-axis label, PNG file name) of the sweep's figures; a scaled
+    field (``sensor.noise_std*``) is labelled a scale factor."""
+    axes = {}
     for field_path in config.grid:
-        others = [p for p in config.swept_fields() if p != field_path]
-        fig, axes = plt.subplots(1, max(len(metrics), 1), squeeze=False,
-                                 figsize=(4.5 * max(len(metrics), 1), 3.5))
-        for ax, metric in zip(axes[0], metrics):
-            for key in sorted({tuple(row[p] for p in others) for row in ok_rows}):
-                group = [row for row in ok_rows if tuple(row[p] for p in others) == key]
-                xs, means, lows, highs = _seed_statistics(group, field_path, metric)
-                label = ", ".join(f"{p}={v}" for p, v in zip(others, key)) or None
-                ax.errorbar(xs, means, yerr=[lows, highs], marker="o", capsize=3, label=label)
-            ax.set_xlabel(field_path.removesuffix(SCALE_SUFFIX) + (
-                " (scale factor)" if field_path.endswith(SCALE_SUFFIX) else ""))
-            ax.set_ylabel(metric)
-            ax.grid(True, alpha=0.3)
-            if others:
-                ax.legend(fontsize="small")
-        fig.tight_layout()
-        stem = field_path.removesuffix(SCALE_SUFFIX).replace(".", "_")
-        suffix = "_scale" if field_path.endswith(SCALE_SUFFIX) else ""
-        path = pathlib.Path(out_dir) / f"sweep_{stem}{suffix}.png"
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+        name = field_path.removesuffix(SCALE_SUFFIX)
+        scale = field_path.endswith(SCALE_SUFFIX)
+        axes[field_path] = (name + (" (scale factor)" if scale else ""),
+                            f"sweep_{name.replace('.', '_')}{'_scale' if scale else ''}.png")
+    return axes
 
 
-def _seed_statistics(rows, field_path, metric):
-    finite = [row for row in rows if math.isfinite(row.get(metric, math.nan))]
-    xs = sorted({row[field_path] for row in finite})
-    means, lows, highs = [], [], []
-    for x in xs:
-        values = [row[metric] for row in finite if row[field_path] == x]
-        mean = sum(values) / len(values)
-        means.append(mean)
-        lows.append(mean - min(values))
-        highs.append(max(values) - mean)
-    return xs, means, lows, highs
-
-
-def write_results(config, rows, out_dir):
+def write_results(config: SweepConfig, rows: list[dict], out_dir) -> list[pathlib.Path]:
     """Writes ``results.json`` (the config and every row; non-finite numbers as null, so
-    that it is strict JSON), ``results.md`` and the plots into ``out_dir``; returns the
-    paths written."""
+    that it is strict JSON), ``results.md`` and the plots into ``out_dir`` (created);
+    returns the paths written."""
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     json_path, md_path = out / "results.json", out / "results.md"
@@ -373,81 +350,11 @@ def write_results(config, rows, out_dir):
     json_path.write_text(json.dumps(
         {"config": dataclasses.asdict(config), "rows": strict_rows, "failed": failed},
         indent=2, allow_nan=False))
-    md_path.write_text(markdown_table(config, rows))
-    return [json_path, md_path, *plot_sweep(config, rows, out)]
+    md_path.write_text(report.sweep_table(rows, table_columns(config, rows)))
+    plots = figures.write_sweep_figures(out, rows, metric_names(config, rows),
+                                        list(config.swept_fields()), figure_axes(config))
+    return [json_path, md_path, *plots]
 
 
 def _finite_or_none(value):
     return None if isinstance(value, float) and not math.isfinite(value) else value
-
-
-class _DaskExecutor:
-    """A Dask client's executor that closes the client when the executor is shut down."""
-
-    def __init__(self, address):
-        try:
-            from distributed import Client
-        except ImportError:
-            raise ValueError(
-                "--dask: dask.distributed is not installed; pip install 'dask[distributed]'"
-            ) from None
-        self._client = Client(address)
-        self._executor = self._client.get_executor()
-
-    def submit(self, fn, *args, **kwargs):
-        return self._executor.submit(fn, *args, **kwargs)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self._executor.shutdown()
-        self._client.close()
-
-
-def make_executor(dask_address=None, workers=None):
-    """Returns the executor for a sweep, to use in a ``with`` block: a Dask cluster's when
-    ``dask_address`` is given (``"tcp://host:8786"``), else local processes (``workers``
-    of them; ``None``: one per CPU)."""
-    if dask_address:
-        if workers is not None:
-            raise ValueError("--workers: applies to local processes only; "
-                             "a Dask cluster's size is set where the cluster is started")
-        return _DaskExecutor(dask_address)
-    if workers is not None and workers < 1:
-        raise ValueError(f"--workers: expected a positive integer, got {workers}")
-    return concurrent.futures.ProcessPoolExecutor(max_workers=workers)
-
-
-def add_sweep_command(subparsers):
-    """Adds ``sweep SWEEP.yaml [--dask ADDRESS] [--out DIR] [--workers N]`` to the
-    ``vfdrake`` command's subparsers; the parsed args carry ``func=run_sweep_command``."""
-    parser = subparsers.add_parser(
-        "sweep", help="run scenario variants (seeds, gains, noise) in parallel",
-        description="Runs every variant of a sweep YAML file on local processes or a Dask "
-                    "cluster; writes results.json, results.md and plots.")
-    parser.add_argument("sweep_file", metavar="SWEEP.yaml", help="the sweep configuration")
-    parser.add_argument("--dask", metavar="ADDRESS", default=None,
-                        help="address of a dask.distributed scheduler (default: local processes)")
-    parser.add_argument("--out", metavar="DIR", default="sweep_results",
-                        help="output directory (default: %(default)s)")
-    parser.add_argument("--workers", metavar="N", type=int, default=None,
-                        help="number of local worker processes (default: one per CPU)")
-    parser.set_defaults(func=run_sweep_command)
-    return parser
-
-
-def run_sweep_command(args):
-    """Runs the ``vfdrake sweep`` command; returns 0 when every variant succeeded, 1 when
-    some failed (their rows are kept and reported), 2 on a configuration error."""
-    try:
-        config = load_sweep(args.sweep_file)
-        with make_executor(args.dask, args.workers) as executor:
-            rows = run_sweep(config, executor, progress=lambda line: print(line, file=sys.stderr))
-    except ValueError as e:
-        print(f"vfdrake sweep: {e}", file=sys.stderr)
-        return 2
-    paths = write_results(config, rows, args.out)
-    print(markdown_table(config, rows))
-    print("wrote " + ", ".join(str(p) for p in paths))
-    return 1 if any(row["status"] != "ok" for row in rows) else 0

@@ -1,8 +1,13 @@
-"""Figures like the paper's Figs. 5-8, 10 and 11 (matplotlib, Agg backend, PNG files)."""
+"""Results as figures (matplotlib, Agg backend, PNG files): the reproduction's, like the
+paper's Figs. 5-8, 10 and 11 (``write_reproduction_figures``), and a sweep's metrics against
+each swept number (``write_sweep_figures``)."""
+
+import math
+import pathlib
 
 import numpy as np
 
-from vfdrake.experiments.runner import MANUAL_JOINT, ROW_LABELS
+from vfdrake.experiments.protocols import MANUAL_JOINT, ROW_LABELS
 
 COLORS = {"none": "tab:red", "manual": "tab:blue", "autonomous": "tab:green",
           MANUAL_JOINT: "tab:purple"}
@@ -22,13 +27,14 @@ def _pyplot():
     return plt
 
 
-def write_figures(out_dir, trials):
+def write_reproduction_figures(out_dir: pathlib.Path, trials: dict) -> list[pathlib.Path]:
     """Writes fig5 ... fig11 PNGs into ``out_dir``.
 
     Args:
         out_dir: pathlib.Path of an existing directory.
-        trials: dict (group, label) -> experiments.TrialResult; group "kd_sweep" (label k_d),
-            "translational" or "rotational" (label the compensation).
+        trials: dict (group, label) -> vfdrake.experiments.runner.TrialResult; group
+            "kd_sweep" (label k_d), "translational" or "rotational" (label a
+            ``vfdrake.experiments.protocols.TABLE_ROWS`` entry).
 
     Returns:
         list of the written paths.
@@ -120,3 +126,65 @@ def _tip_path(plt, trials):
     axis.legend(fontsize="small")
     figure.tight_layout()
     return figure
+
+
+def write_sweep_figures(out_dir: pathlib.Path, rows: list[dict], metrics: list[str],
+                        swept_fields: list[str], axes: dict) -> list[pathlib.Path]:
+    """Writes one PNG per numeric swept field: each metric against that field, one line per
+    combination of the other swept fields, mean over seeds, min/max bars (failed variants
+    and non-finite values left out).
+
+    Args:
+        out_dir: an existing directory.
+        rows: the sweep's rows (``vfdrake.experiments.sweep.run_sweep``).
+        metrics: the metric names to plot, one panel each.
+        swept_fields: every swept field path (the rows' keys of the swept values).
+        axes: field path -> (x-axis label, file name) of each figure to write.
+
+    Returns:
+        list of the written paths.
+    """
+    plt = _pyplot()
+    ok_rows = [row for row in rows if row["status"] == "ok"]
+    paths = []
+    for field_path, (xlabel, name) in axes.items():
+        others = [p for p in swept_fields if p != field_path]
+        figure = _sweep_figure(plt, ok_rows, field_path, others, metrics, xlabel)
+        path = pathlib.Path(out_dir) / name
+        figure.savefig(path, dpi=100)
+        plt.close(figure)
+        paths.append(path)
+    return paths
+
+
+def _sweep_figure(plt, rows, field_path, others, metrics, xlabel):
+    panels = max(len(metrics), 1)
+    figure, axes = plt.subplots(1, panels, squeeze=False, figsize=(4.5 * panels, 3.5))
+    for axis, metric in zip(axes[0], metrics):
+        for key in sorted({tuple(row[p] for p in others) for row in rows}):
+            group = [row for row in rows if tuple(row[p] for p in others) == key]
+            xs, means, lows, highs = _seed_statistics(group, field_path, metric)
+            label = ", ".join(f"{p}={v}" for p, v in zip(others, key)) or None
+            axis.errorbar(xs, means, yerr=[lows, highs], marker="o", capsize=3, label=label)
+        axis.set_xlabel(xlabel)
+        axis.set_ylabel(metric)
+        axis.grid(True, alpha=0.3)
+        if others:
+            axis.legend(fontsize="small")
+    figure.tight_layout()
+    return figure
+
+
+def _seed_statistics(rows, field_path, metric):
+    """Per value of ``field_path``: (values, means, mean - min, max - mean) of ``metric``
+    over the rows (the seeds), non-finite values left out."""
+    finite = [row for row in rows if math.isfinite(row.get(metric, math.nan))]
+    xs = sorted({row[field_path] for row in finite})
+    means, lows, highs = [], [], []
+    for x in xs:
+        values = [row[metric] for row in finite if row[field_path] == x]
+        mean = sum(values) / len(values)
+        means.append(mean)
+        lows.append(mean - min(values))
+        highs.append(max(values) - mean)
+    return xs, means, lows, highs
