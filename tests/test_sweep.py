@@ -128,8 +128,8 @@ def test_load_sweep_resolves_the_scenario_next_to_the_sweep_file(tmp_path):
 
 
 @pytest.mark.parametrize("extra, message", [
-    ("typo: 1\n", "unknown"),
-    ("metrics: []\nseeds: []\n", "SweepConfig.seeds"),
+    ("typo: 1\n", r"sweep\.yaml: typo: unknown key"),
+    ("metrics: []\nseeds: []\n", r"sweep\.yaml: seeds: expected a non-empty list of integers"),
 ])
 def test_load_sweep_rejects_bad_files(tmp_path, extra, message):
     path = write_sweep(tmp_path, {"controller.k_d": [0.5]})

@@ -26,6 +26,9 @@ import pathlib
 import time
 import traceback
 
+from vfdrake.config.checked import Checked
+from vfdrake.config.checked import field_path as join_path
+from vfdrake.core.checks import require
 from vfdrake.experiments import figures, report
 from vfdrake.experiments.executors import as_finished
 
@@ -36,7 +39,7 @@ SCALE_SUFFIX = "*"
 
 
 @dataclasses.dataclass
-class SweepConfig:
+class SweepConfig(Checked):
     """A set of scenario variants and how to run them.
 
     Args:
@@ -70,19 +73,17 @@ class SweepConfig:
     trial: str = DEFAULT_TRIAL
     scenario_loader: str = DEFAULT_SCENARIO_LOADER
 
-    def __post_init__(self):
-        if not self.seeds:
-            raise ValueError("SweepConfig.seeds: expected a non-empty list of integers")
+    def check(self, path):
+        require(bool(self.seeds) and all(isinstance(seed, int) for seed in self.seeds),
+                join_path(path, "seeds"), "a non-empty list of integers", self.seeds)
         for name, kind in (("grid", "numbers"), ("options", "strings")):
-            for field_path, values in getattr(self, name).items():
-                if not values:
-                    raise ValueError(f"SweepConfig.{name}[{field_path!r}]: expected a "
-                                     f"non-empty list of {kind}")
-        if set(self.grid) & set(self.options):
-            raise ValueError("SweepConfig.options: expected fields not already in grid, got "
-                             f"{sorted(set(self.grid) & set(self.options))}")
+            for swept, values in getattr(self, name).items():
+                require(bool(values), f"{join_path(path, name)}[{swept!r}]",
+                        f"a non-empty list of {kind}", values)
+        both = sorted(set(self.grid) & set(self.options))
+        require(not both, join_path(path, "options"), "fields not already in grid", both)
         for name in ("trial", "scenario_loader"):
-            _split_reference(getattr(self, name), f"SweepConfig.{name}")
+            _split_reference(getattr(self, name), join_path(path, name))
 
     def swept_fields(self):
         """Dotted path -> values of every swept field: ``grid`` then ``options``."""
@@ -106,26 +107,19 @@ class Variant:
     scenario: object
 
 
-def load_sweep(filename):
-    """Loads and validates a ``SweepConfig`` from a YAML file; a relative ``scenario``
-    path is resolved against the file's directory."""
-    path = pathlib.Path(filename)
-    if not path.is_file():
-        raise ValueError(f"sweep file: {str(path)!r} does not exist; expected a YAML file")
-    from pydrake.common.yaml import (
-        yaml_load_typed,  # here: `vfdrake --help` skips pydrake
-    )
+def load_sweep(filename) -> SweepConfig:
+    """Loads and validates a ``SweepConfig`` from a YAML file (every key checked, as a
+    scenario's: ``vfdrake.config.loading``); a relative ``scenario`` path is resolved against
+    the file's directory."""
+    from vfdrake.config.loading import load_config_file  # here: `vfdrake --help` skips pydrake
 
-    try:
-        config = yaml_load_typed(schema=SweepConfig, filename=str(path))
-    except RuntimeError as e:
-        raise ValueError(f"sweep file {str(path)!r}: {e}") from None
+    path = pathlib.Path(filename)
+    config = load_config_file(SweepConfig, path)
     if not config.scenario:
         raise ValueError(f"{path}: scenario: expected the path of a scenario YAML file")
     scenario_path = pathlib.Path(config.scenario)
     if not scenario_path.is_absolute():
         scenario_path = path.parent / scenario_path
-    # yaml_load_typed sets fields after construction: replace() runs __post_init__ on them.
     return dataclasses.replace(config, scenario=str(scenario_path))
 
 
