@@ -236,7 +236,8 @@ def test_params_load_from_yaml_with_scalar_or_per_component_gains():
     (dict(c_V=[0, 1]), r"AdmittanceParams.c_V: expected a number or a list of 6"),
     (dict(k_d=-0.1), r"AdmittanceParams.k_d: expected a number in \[0, 1\]"),
     (dict(k_V=float("nan")), r"AdmittanceParams.k_V"),
-    (dict(linear_admittance=0.0), r"AdmittanceParams.linear_admittance: expected a finite"),
+    (dict(linear_admittance=0.0),
+     r"AdmittanceParams.linear_admittance: expected a number in \[1e-06, 1\] m/\(N\*s\)"),
     (dict(hybrid_autonomous_below=2.0), r"hybrid_autonomous_below: expected a number <"),
     (dict(manual_coupling="block"), r"AdmittanceParams.manual_coupling: expected one of"),
 ])

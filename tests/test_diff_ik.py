@@ -152,7 +152,10 @@ def test_bad_status_stops_and_latches_until_rearmed():
     assert not np.any(v) and fault == WrenchStatus.STALE
     v, fault = tick(system, context, V, J, q, status=WrenchStatus.SATURATED, rearm=1.0)
     assert not np.any(v) and fault == WrenchStatus.STALE  # no re-arm while unhealthy
-    v, fault = tick(system, context, V, J, q, rearm=1.0)
+    v, fault = tick(system, context, V, J, q, rearm=1.0)  # held: the edge was spent
+    assert not np.any(v) and fault == WrenchStatus.STALE
+    tick(system, context, V, J, q, rearm=0.0)
+    v, fault = tick(system, context, V, J, q, rearm=1.0)  # a new rising edge, status OK
     assert np.any(v) and fault == WrenchStatus.OK
 
 

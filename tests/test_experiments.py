@@ -45,6 +45,14 @@ def test_outputs_follow_the_results_schema(reproduction):
             assert np.isfinite(row["mean_position_error_mm"])
     assert [row["k_d"] for row in on_disk["kd_sweep"]] == list(QUICK_KD_VALUES)
     assert on_disk["meta"]["simulated_seconds"] > 0 and on_disk["meta"]["quick"] is True
+    rows = [*on_disk["kd_sweep"], *on_disk["translational"].values(),
+            *on_disk["rotational"].values()]
+    assert all((row["fault_code"], row["fault_name"], row["fault_time_s"]) == (0, "OK", None)
+               for row in rows)  # no trial of the paper's protocols latches a fault
+    meta = on_disk["meta"]
+    assert meta["complete"] is True and meta["latched"] == {} and meta["failed"] == {}
+    assert meta["not_finished"] == [] and meta["not_started"] == []
+    assert not [p.name for p in out.iterdir() if p.name.endswith(".partial")]
     tables = (out / "tables.md").read_text()
     assert "| none |" in tables
     assert tables.count("| manual, eq. 15 as one 6-D direction |") == 2

@@ -6,18 +6,22 @@ The second half repeats the main ones on the simulated station (PA10 plant, serv
 chain, surgeon).
 """
 
+import logging
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pydrake.common.yaml import yaml_dump_typed
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
 from vfdrake.config import AdmittanceParams, PlaneWall, SafetyParams
+from vfdrake.config.faults import SensorFaultParams
 from vfdrake.core.fixtures import VirtualFixture
-from vfdrake.core.safety import ControllerFault
+from vfdrake.core.safety import FAULT_REASONS, ControllerFault
 from vfdrake.core.status import WrenchStatus
-from vfdrake.sim.scenario import ParseScenario
+from vfdrake.sim.scenario import ParseScenario, Scenario
 from vfdrake.sim.station import MakePA10Station
 from vfdrake.testing import ALONG_Y_SCENARIO, CONTROLLER_PERIOD, ControllerLoop
 
@@ -108,6 +112,119 @@ def test_frozen_wrench_is_stale_after_the_configured_cycles():
     rig.to_next_tick()  # the 4th repeat
     np.testing.assert_array_equal(rig.output("v_command"), 0.0)
     assert rig.output("fault")[0] == ControllerFault.STALE
+
+
+# --- Re-arm is edge-triggered: holding it high never disables a check ---
+
+def test_a_wrench_jump_latches_while_rearm_is_held_high():
+    rig = moving_rig()
+    rig.set("rearm", [1.0])  # held from now on
+    rig.run_for(0.1)
+    assert rig.output("fault")[0] == ControllerFault.OK
+    rig.set("wrench", np.r_[0, 0, 0, 0, 100.0, 0])  # 10 -> 100 N in one tick
+    rig.to_next_tick()
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == ControllerFault.IMPLAUSIBLE_JUMP
+    rig.set("wrench", PUSH)  # good inputs, rearm still held: stays latched
+    rig.run_for(0.2)
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == ControllerFault.IMPLAUSIBLE_JUMP
+
+
+def test_a_frozen_wrench_becomes_stale_while_rearm_is_held_high():
+    rig = FaultRig(params=AdmittanceParams(safety=SafetyParams(stale_cycles=3)))
+    rig.set("rearm", [1.0])
+    for tick in range(40):  # a live sensor
+        rig.set("wrench", PUSH + 0.01 * np.sin(tick))
+        rig.to_next_tick()
+    assert rig.output("fault")[0] == ControllerFault.OK
+    for _ in range(3):  # frozen: OK for stale_cycles repeats
+        rig.to_next_tick()
+        assert rig.output("fault")[0] == ControllerFault.OK
+    rig.to_next_tick()
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == ControllerFault.STALE
+
+
+def latch_by_status(rig, code=WrenchStatus.SATURATED):
+    rig.set("status", [float(code)])
+    rig.to_next_tick()
+    assert rig.output("fault")[0] == code
+    rig.set("status", [float(WrenchStatus.OK)])
+    rig.to_next_tick()
+
+
+def test_a_rising_edge_rearms_exactly_once():
+    rig = moving_rig()
+    latch_by_status(rig)
+    rig.set("rearm", [1.0])  # the rising edge
+    rig.run_for(0.1)
+    assert rig.output("fault")[0] == ControllerFault.OK
+    assert np.abs(rig.output("v_command")).max() > 1e-4
+    latch_by_status(rig, WrenchStatus.STALE)  # a new fault, rearm still held high
+    rig.run_for(0.3)
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == ControllerFault.STALE
+    rig.set("rearm", [0.0])
+    rig.to_next_tick()
+    assert rig.output("fault")[0] == ControllerFault.STALE  # a falling edge does nothing
+    rig.set("rearm", [1.0])
+    rig.to_next_tick()
+    assert rig.output("fault")[0] == ControllerFault.OK
+
+
+def test_rearm_while_the_status_is_not_ok_does_nothing():
+    rig = moving_rig()
+    rig.set("status", [float(WrenchStatus.STALE)])
+    rig.to_next_tick()
+    rig.set("rearm", [1.0])  # pressed while the F/T chain is unhealthy
+    rig.run_for(0.1)
+    assert rig.output("fault")[0] == ControllerFault.STALE
+    rig.set("status", [float(WrenchStatus.OK)])  # healthy again, rearm still held
+    rig.run_for(0.1)
+    np.testing.assert_array_equal(rig.output("v_command"), 0.0)
+    assert rig.output("fault")[0] == ControllerFault.STALE
+    rig.set("rearm", [0.0])  # release and press again
+    rig.to_next_tick()
+    rig.set("rearm", [1.0])
+    rig.to_next_tick()
+    assert rig.output("fault")[0] == ControllerFault.OK
+
+
+def test_a_rising_edge_while_armed_changes_nothing():
+    rig, same = moving_rig(), moving_rig()
+    rig.set("rearm", [1.0])
+    rig.run_for(0.1)
+    same.run_for(0.1)
+    np.testing.assert_array_equal(rig.output("v_command"), same.output("v_command"))
+
+
+# --- One log line per latch, through Drake's logger ---
+
+def drake_records(caplog):
+    return [record for record in caplog.records if record.name == "drake"]
+
+
+def test_a_latch_is_logged_once_with_code_name_reason_and_time(caplog):
+    caplog.set_level(logging.INFO, logger="drake")
+    rig = moving_rig()  # armed for 0.2 s: nothing logged
+    assert drake_records(caplog) == []
+    rig.set("status", [float(WrenchStatus.SATURATED)])  # from t = 0.2023
+    rig.run_for(0.3)  # latched at the tick at 0.205, then held for 60 ticks
+    records = drake_records(caplog)
+    assert len(records) == 1 and records[0].levelno == logging.WARNING
+    assert records[0].getMessage() == (
+        "controller::diff_ik: fault latched at t = 0.205 s: SATURATED (1): "
+        + FAULT_REASONS[ControllerFault.SATURATED])
+    rig.set("status", [float(WrenchStatus.OK)])
+    rig.set("rearm", [1.0])
+    rig.run_for(0.1)  # re-armed: nothing more
+    assert len(drake_records(caplog)) == 1
+    rig.set("X_WT", RigidTransform(np.array([0.3, np.nan, 0.5])))  # a second latch
+    rig.run_for(0.1)
+    records = drake_records(caplog)
+    assert len(records) == 2
+    assert "NON_FINITE_TARGET (5)" in records[1].getMessage()
 
 
 def test_non_finite_target_stops_within_one_tick_and_latches():
@@ -243,33 +360,48 @@ class StationRun:
     def p_WC(self):
         return self.station.X_WC(self.output("robot_state")[:6]).translation()
 
-    def count_bad_sensor_sample(self, counter):
-        """Makes the mini45 report one bad sample: FTSensor's ft_samples counters are
-        [volt sums (6), samples, saturated samples, non-finite samples]."""
-        sensor = self.station.GetSubsystemByName("ft_sensor")
-        state = sensor.GetMyMutableContextFromRoot(self.context).get_mutable_discrete_state(1)
-        samples = state.get_value().copy()
-        samples[counter] += 1
-        state.SetFromVector(samples)
+
+# A scheduled sensor fault per kind (through the scenario's ``faults:``), the WrenchStatus the
+# F/T chain reports at its tick at ``flagged`` (s), and the fault the controller latches at its
+# next tick. A spike the chain does not flag: the controller's own jump check catches it.
+STATION_FAULTS = pytest.mark.parametrize("fault, status, flagged, code", [
+    ("{kind: saturation, start: 0.8023, duration: 0.001}", WrenchStatus.SATURATED, 0.805,
+     ControllerFault.SATURATED),
+    ("{kind: nan, start: 0.8023, duration: 0.001}", WrenchStatus.NON_FINITE, 0.805,
+     ControllerFault.NON_FINITE),
+    # no samples from 0.8023: the ticks at 0.810 and 0.815 are the stale_cycles = 2
+    ("{kind: freeze, start: 0.8023, duration: 0.02}", WrenchStatus.STALE, 0.815,
+     ControllerFault.STALE),
+    # +200 N along z of S for 5 of the 8 samples before 0.805: +34 N through the 10 Hz filter
+    ("{kind: spike, start: 0.8023, duration: 0.0027, wrench: [0, 0, 0, 0, 0, 200.0]}",
+     WrenchStatus.OK, 0.805, ControllerFault.IMPLAUSIBLE_JUMP),
+], ids=["saturation", "nan", "freeze", "spike"])
 
 
 @DRIVERS
-@pytest.mark.parametrize("counter, code", [(7, WrenchStatus.SATURATED),
-                                           (8, WrenchStatus.NON_FINITE)])
+@STATION_FAULTS
 @pytest.mark.slow
-def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, code, driver):
-    """The F/T chain flags the bad sample at its next 200 Hz tick; the controller stops at
-    its first tick after that (5 ms later: both are discrete state updated at the same
-    instants) and stays stopped while the surgeon keeps pushing."""
-    run = StationRun(PUSHING + "compensation: autonomous\n" + driver)
+def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(
+        fault, status, flagged, code, driver, caplog):
+    """A mini45 fault on the scenario's schedule: the F/T chain flags it at its next 200 Hz
+    tick; the controller stops at its first tick after that (5 ms later: both are discrete
+    state updated at the same instants), logs it once and stays stopped while the surgeon
+    keeps pushing."""
+    caplog.set_level(logging.INFO, logger="drake")
+    run = StationRun(PUSHING + "compensation: autonomous\n" + driver + f"faults: [{fault}]\n")
     run.advance_to(0.8023)  # pushed along the fixture, between two ticks
     assert np.abs(run.output("v_command")).max() > 0.01
-    run.count_bad_sensor_sample(counter)
-    run.advance_to(0.8051)  # the F/T chain's tick at 0.805
-    assert run.output("status")[0] == code
-    run.advance_to(0.8101)  # the controller's tick at 0.810
+    run.advance_to(max(0.8023, flagged - PERIOD + 1e-4))  # the chain's tick before
+    assert run.output("status")[0] == WrenchStatus.OK
+    assert run.output("fault")[0] == ControllerFault.OK
+    run.advance_to(flagged + 1e-4)  # the F/T chain's tick
+    assert run.output("status")[0] == status
+    run.advance_to(flagged + PERIOD + 1e-4)  # the controller's next tick
     np.testing.assert_array_equal(run.output("v_command"), 0.0)
     assert run.output("fault")[0] == code
+    messages = [r.getMessage() for r in caplog.records if r.name == "drake"]
+    assert messages == [f"controller::diff_ik: fault latched at t = {flagged + PERIOD:.3f} s: "
+                        f"{code.name} ({int(code)}): {FAULT_REASONS[code]}"]
     run.advance_to(1.0)  # the servo has brought the arm to rest
     p_stopped = run.p_WC()
     run.advance_to(1.8)  # the hand pushes on (up to ~20 N), the status is OK again
@@ -279,6 +411,33 @@ def test_station_sensor_fault_stops_at_the_next_tick_and_stays_stopped(counter, 
     # Held by the velocity servo at zero command; it yields ~0.7 mm (pure PI) to ~1.1 mm
     # (leaky driver) under the growing push: the loop's integral is its only stiffness.
     assert np.linalg.norm(run.p_WC() - p_stopped) < 1.5e-3
+
+
+def test_scenario_faults_round_trip_through_yaml():
+    scenario = ParseScenario(STATION_BASE + """
+faults:
+- {kind: freeze, start: 1.0, duration: 0.05}
+- {kind: spike, start: 2.5, duration: 0.01, wrench: [0.1, 0, 0, 0, 30.0, 0]}
+""")
+    assert scenario.faults == [
+        SensorFaultParams(kind="freeze", start=1.0, duration=0.05),
+        SensorFaultParams(kind="spike", start=2.5, duration=0.01,
+                          wrench=[0.1, 0.0, 0.0, 0.0, 30.0, 0.0])]
+    again = ParseScenario(yaml_dump_typed(scenario))
+    assert again.faults == scenario.faults
+    assert Scenario().faults == []
+
+
+@pytest.mark.parametrize("fault, message", [
+    ("{kind: glitch}", r"faults\[0\]\.kind: expected one of \('nan', 'saturation', 'freeze'"),
+    ("{kind: nan, start: -1.0}", r"faults\[0\]\.start: expected "),
+    ("{kind: nan, duration: 0}", r"faults\[0\]\.duration: expected "),
+    ("{kind: spike, wrench: [1, 2]}", r"faults\[0\]\.wrench: expected "),
+    ("{kind: nan, when: 1.0}", r"faults\[0\]\.when: unknown key"),
+])
+def test_scenario_fault_errors_name_the_field(fault, message):
+    with pytest.raises(ValueError, match=message):
+        ParseScenario(f"faults: [{fault}]\n")
 
 
 @pytest.mark.slow

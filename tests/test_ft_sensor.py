@@ -20,6 +20,7 @@ from pydrake.multibody.tree import (
 )
 
 from vfdrake.config import FTSensorParams
+from vfdrake.config.faults import SensorFaultParams
 from vfdrake.robots import mini45
 from vfdrake.systems.sensing.ft_sensor import FTSensor
 
@@ -57,10 +58,10 @@ def make_test_plant(time_step=1.0 / 1538.0):
 class SensorBench:
     """An FTSensor with a fixed tool-on-sensor wrench, ticked by hand."""
 
-    def __init__(self, **params):
+    def __init__(self, faults=None, **params):
         _, weld, _, _, _ = make_test_plant()
         self.weld_index = int(weld.index())
-        self.sensor = FTSensor(weld, FTSensorParams(**params))
+        self.sensor = FTSensor(weld, FTSensorParams(**params), faults=faults)
         self.context = self.sensor.CreateDefaultContext()
         self.push(np.zeros(6))
 
@@ -192,3 +193,94 @@ def test_a_sample_depends_only_on_seed_and_index_across_noise_blocks():
     jumped = SensorBench()
     jumped.context.get_mutable_discrete_state(1).get_mutable_value()[6] = 4099
     np.testing.assert_array_equal(jumped.tick(), from_start.volts())
+
+
+# --- Scheduled faults: sample n is at n * PERIOD; a fault covers [start, start + duration) ---
+
+def samples_3_and_4(kind, **kwargs):
+    """A fault on samples 3 and 4 (start on sample 3's time, end on sample 5's: excluded)."""
+    return [SensorFaultParams(kind=kind, start=3 * PERIOD, duration=2 * PERIOD, **kwargs)]
+
+
+def run_samples(bench, count=6):
+    """(voltages, ft_samples) after each of ``count`` samples."""
+    history = [(bench.tick(), bench.samples()) for _ in range(count)]
+    return [volts for volts, _ in history], [samples for _, samples in history]
+
+
+def test_scheduled_nan_samples_are_counted_non_finite_and_left_out_of_the_sum():
+    clean = run_samples(SensorBench())
+    volts, samples = run_samples(SensorBench(faults=samples_3_and_4("nan")))
+    assert all(np.isnan(volts[i]).all() for i in (2, 3))
+    np.testing.assert_array_equal([s[6:] for s in samples],
+                                  [[1, 0, 0], [2, 0, 0], [3, 0, 1], [4, 0, 2], [5, 0, 2],
+                                   [6, 0, 2]])
+    np.testing.assert_array_equal(samples[3][:6], clean[1][1][:6])  # the sum skips them
+    np.testing.assert_array_equal(volts[4], clean[0][4])  # then the same samples again
+
+
+def test_scheduled_saturation_puts_the_gauges_at_the_rail_and_counts_it():
+    bench = SensorBench(faults=samples_3_and_4("saturation"), **QUIET)
+    bench.push([0.0, 0.0, 0.0, 2.0, -3.0, 10.0])
+    volts, samples = run_samples(bench)
+    rail = mini45.ADC_LSB * np.array([mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT])
+    for i in (2, 3):
+        assert set(volts[i]) <= set(rail) and np.abs(volts[i]).max() >= mini45.ADC_FULL_SCALE - 1e-3
+    np.testing.assert_array_equal([s[7] for s in samples], [0, 0, 1, 2, 2, 2])
+    np.testing.assert_array_equal([s[6] for s in samples], [1, 2, 3, 4, 5, 6])
+    np.testing.assert_array_equal(volts[4], volts[0])  # a steady push: back to the reading
+
+
+def test_scheduled_freeze_stops_the_sample_counter_and_the_outputs():
+    clean = run_samples(SensorBench())
+    volts, samples = run_samples(SensorBench(faults=samples_3_and_4("freeze")))
+    np.testing.assert_array_equal([s[6] for s in samples], [1, 2, 2, 2, 3, 4])
+    np.testing.assert_array_equal(samples[3], samples[1])  # nothing taken, nothing summed
+    np.testing.assert_array_equal(volts[3], volts[1])  # the last sample is held
+    np.testing.assert_array_equal(volts[4], clean[0][2])  # the noise resumes where it stopped
+
+
+def test_scheduled_spike_adds_its_wrench_to_the_measured_one():
+    spike = [0.2, 0.0, -0.1, 0.0, 40.0, -25.0]
+    bench = SensorBench(faults=samples_3_and_4("spike", wrench=spike), **QUIET)
+    push = np.array([0.0, 0.1, 0.0, 5.0, 0.0, 12.0])
+    bench.push(push)
+    volts, samples = run_samples(bench)
+    for i, expected in enumerate([push, push, push + spike, push + spike, push, push]):
+        np.testing.assert_array_less(np.abs(mini45.wrench_from_voltages(volts[i]) - expected),
+                                     QUANTISATION + 1e-12)
+    np.testing.assert_array_equal(samples[-1][6:], [6, 0, 0])
+
+
+def test_a_large_spike_saturates():
+    faults = samples_3_and_4("spike", wrench=[0, 0, 0, 0, 0, 400.0])  # beyond Fz's 290 N
+    _, samples = run_samples(SensorBench(faults=faults, **QUIET))
+    np.testing.assert_array_equal([s[7] for s in samples], [0, 0, 1, 2, 2, 2])
+
+
+def test_outside_the_fault_windows_a_sensor_with_faults_is_bit_identical():
+    clean, faulty = SensorBench(seed=5), SensorBench(seed=5, faults=[SensorFaultParams(
+        kind="nan", start=1.0, duration=0.1)])
+    np.testing.assert_array_equal(faulty.tick(200), clean.tick(200))
+    np.testing.assert_array_equal(faulty.samples(), clean.samples())
+
+
+def test_overlapping_faults_freeze_wins_then_nan():
+    faults = samples_3_and_4("spike", wrench=[0, 0, 0, 0, 0, 5.0]) + samples_3_and_4("nan")
+    _, samples = run_samples(SensorBench(faults=faults))
+    np.testing.assert_array_equal(samples[3][6:], [4, 0, 2])
+    faults += samples_3_and_4("freeze")
+    _, samples = run_samples(SensorBench(faults=faults))
+    np.testing.assert_array_equal(samples[3][6:], [2, 0, 0])
+
+
+def test_bad_faults_are_named():
+    _, weld, _, _, _ = make_test_plant()
+    with pytest.raises(TypeError, match="FTSensor.faults: expected a list"):
+        FTSensor(weld, faults=SensorFaultParams())
+    fault = SensorFaultParams()
+    fault.kind = "glitch"  # changed after construction
+    with pytest.raises(ValueError, match=r"FTSensor.faults\[0\].kind: expected one of"):
+        FTSensor(weld, faults=[fault])
+    with pytest.raises(ValueError, match="SensorFaultParams.duration: expected "):
+        SensorFaultParams(duration=0.0)

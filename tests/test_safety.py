@@ -6,11 +6,14 @@ from pydrake.common.yaml import yaml_load_typed
 
 from vfdrake.config import BoxWall, PlaneWall, SafetyParams
 from vfdrake.core.safety import (
+    FAULT_REASONS,
+    STATUS_FAULTS,
     ControllerFault,
     SafetyGovernor,
     WallSet,
     approach_speed_limit,
     cap_correction,
+    latch_message,
     limit_twist,
     status_fault,
     wrench_fault,
@@ -166,6 +169,43 @@ def test_status_fault(status, expected):
     assert status_fault(status) == expected
 
 
+# The mapping written out once more: a WrenchStatus added without a ControllerFault fails here.
+EXPECTED_STATUS_FAULTS = {
+    "OK": ControllerFault.OK,
+    "SATURATED": ControllerFault.SATURATED,
+    "NON_FINITE": ControllerFault.NON_FINITE,
+    "STALE": ControllerFault.STALE,
+    "IMPLAUSIBLE_JUMP": ControllerFault.IMPLAUSIBLE_JUMP,
+}
+
+
+def test_every_wrench_status_has_an_explicit_controller_fault():
+    assert set(STATUS_FAULTS) == set(WrenchStatus)
+    assert {status.name: fault for status, fault in STATUS_FAULTS.items()} == \
+        EXPECTED_STATUS_FAULTS
+    assert set(EXPECTED_STATUS_FAULTS) == {status.name for status in WrenchStatus}
+
+
+@pytest.mark.parametrize("status", list(WrenchStatus), ids=lambda status: status.name)
+def test_status_fault_maps_every_wrench_status_code(status):
+    assert status_fault(float(status)) is EXPECTED_STATUS_FAULTS[status.name]
+    assert status_fault(np.float64(status)) is EXPECTED_STATUS_FAULTS[status.name]
+
+
+def test_every_controller_fault_has_a_one_line_reason():
+    assert set(FAULT_REASONS) == set(ControllerFault)
+    for reason in FAULT_REASONS.values():
+        assert isinstance(reason, str) and reason and "\n" not in reason
+
+
+def test_latch_message_names_source_time_code_name_and_reason():
+    assert latch_message("controller", ControllerFault.SATURATED, 1.2349) == (
+        "controller: fault latched at t = 1.235 s: SATURATED (1): "
+        + FAULT_REASONS[ControllerFault.SATURATED])
+    assert latch_message("x", 8, 0.0).startswith("x: fault latched at t = 0.000 s: "
+                                                 "NON_FINITE_COMMAND (8): ")
+
+
 def make_governor(**kwargs):
     return SafetyGovernor(SafetyParams(**kwargs), PERIOD, -np.ones(6), np.ones(6),
                           np.full(6, 2.0))
@@ -193,6 +233,35 @@ def test_governor_latches_each_fault_until_rearmed(bad, expected):
     assert governor.detect(memory, **GOOD) == expected  # good input again: still latched
     SafetyGovernor.rearm(memory)
     assert governor.detect(memory, **GOOD) == ControllerFault.OK
+
+
+def test_rearm_input_acts_once_on_a_rising_edge_with_status_ok():
+    governor = make_governor()
+    memory = governor.initial_memory()
+    latch = {**GOOD, "status": float(WrenchStatus.STALE)}
+    assert not governor.rearm_input(memory, 1.0, 0.0)  # an edge while armed: nothing
+    governor.detect(memory, **latch)
+    assert not governor.rearm_input(memory, 1.0, 0.0)  # still held: no new edge
+    assert not governor.rearm_input(memory, 0.0, 0.0)
+    assert not governor.rearm_input(memory, 1.0, float(WrenchStatus.STALE))  # status bad
+    assert not governor.rearm_input(memory, 1.0, 0.0)  # that edge is spent
+    assert SafetyGovernor.fault(memory) == ControllerFault.STALE
+    assert not governor.rearm_input(memory, np.nan, 0.0)  # NaN is low
+    assert governor.rearm_input(memory, 0.7, 0.0)  # a new edge, status OK: re-armed
+    assert SafetyGovernor.fault(memory) == ControllerFault.OK
+
+
+def test_rearm_keeps_the_wrench_checks_history():
+    governor = make_governor(stale_cycles=3)
+    memory = governor.initial_memory()
+    for _ in range(5):  # frozen: STALE at the 5th
+        governor.detect(memory, **{**GOOD, "wrench": np.ones(6)})
+    assert SafetyGovernor.fault(memory) == ControllerFault.STALE
+    SafetyGovernor.rearm(memory)
+    assert governor.detect(memory, **{**GOOD, "wrench": np.ones(6)}) == ControllerFault.STALE
+    SafetyGovernor.rearm(memory)
+    jump = np.r_[0, 0, 0, 0, 0, 100.0]  # 1 N -> 100 N: a jump from the remembered wrench
+    assert governor.detect(memory, **{**GOOD, "wrench": jump}) == ControllerFault.IMPLAUSIBLE_JUMP
 
 
 def test_latch_keeps_the_first_reason():

@@ -84,15 +84,16 @@ def test_params_load_from_yaml():
 
 @pytest.mark.parametrize("field, value, message", [
     ("dead_time_cycles", 3, r"dead_time_cycles: expected one of \(0, 1, 2\), got 3"),
-    ("bandwidth_hz", 0.0, r"bandwidth_hz: expected a number in \(0, 192\) Hz"),
-    ("bandwidth_hz", 300.0, r"bandwidth_hz: expected a number in \(0, 192\) Hz"),
+    ("bandwidth_hz", 0.0, r"bandwidth_hz: expected a number in \[0.1, 192\) Hz"),
+    ("bandwidth_hz", 300.0, r"bandwidth_hz: expected a number in \[0.1, 192\) Hz"),
     ("tracking_time_constant", 1e-4, "tracking_time_constant: expected at least one period"),
     ("period", -1.0, r"period: expected a period in \[1e-05, 1\] s, got -1.0"),
     ("nominal_positions", [0.0, float("nan")], "nominal_positions: expected a list of 2 finite"),
     ("integral_leak_time_constant", 1e-4, "integral_leak_time_constant: expected at least one"),
     ("integral_leak_time_constant", float("nan"), "integral_leak_time_constant: expected at"),
     ("coulomb_friction_fraction", -0.01, r"coulomb_friction_fraction: expected .* in \[0, 1\)"),
-    ("friction_velocity_scale", 0.0, "friction_velocity_scale: expected a finite number > 0"),
+    ("friction_velocity_scale", 0.0,
+     r"friction_velocity_scale: expected a number in \[0.0001, 10\] rad/s"),
 ])
 def test_params_reject_bad_values(field, value, message):
     with pytest.raises(ValueError, match=message):

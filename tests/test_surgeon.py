@@ -156,8 +156,8 @@ def test_pivot_keeps_the_pivot_point_fixed_and_twist_matches_pose_derivative():
 
 
 @pytest.mark.parametrize("kwargs, field", [
-    (dict(stiffness=-1.0), r"HandParams\.stiffness: expected a finite number >= 0"),
-    (dict(mass=0.0), r"HandParams\.mass: expected a finite number > 0"),
+    (dict(stiffness=-1.0), r"HandParams\.stiffness: expected a number in \[0, 10000\] N/m"),
+    (dict(mass=0.0), r"HandParams\.mass: expected a number in \[0.05, 20\] kg"),
     (dict(tremor_band_hz=[12.0, 8.0]), r"HandParams\.tremor_band_hz: expected \[low, high\]"),
 ])
 def test_bad_hand_config_names_the_field(kwargs, field):

@@ -67,6 +67,22 @@ def interrupting_trial(scenario):
     return toy_trial(scenario)
 
 
+def exiting_trial(scenario):
+    """``toy_trial``, but k_d 0.5 raises SystemExit, as pydrake does on some bad inputs."""
+    if scenario.controller.k_d == 0.5:
+        raise SystemExit("pydrake: start_offset is not finite")
+    return toy_trial(scenario)
+
+
+SATURATED = {"fault_code": 1, "fault_name": "SATURATED", "fault_time_s": 0.02}
+
+
+def latching_trial(scenario):
+    """``toy_trial``, and from k_d 0.9 on the controller ends with its fault latched."""
+    metrics = toy_trial(scenario)
+    return {**metrics, **SATURATED} if scenario.controller.k_d >= 0.9 else metrics
+
+
 def write_sweep(tmp_path, grid, seeds=(0, 1), extra="", trial=TOY_TRIAL):
     (tmp_path / "base.yaml").write_text("noise_std: 0.01\ncontroller:\n  k_V: 4.0\n")
     grid_yaml = "".join(f"  {k}: {list(v)}\n" for k, v in grid.items())
@@ -312,7 +328,7 @@ def test_an_interrupted_sweep_exits_130_and_keeps_the_finished_variants(tmp_path
     assert capsys.readouterr().err.strip().splitlines()[-1] == (
         f"vfdrake sweep: interrupted; the variants that finished are in {out / 'results.json'}")
     saved = json.loads((out / "results.json").read_text())
-    assert [row["status"] for row in saved["rows"]] == ["ok", "not_finished", "not_finished"]
+    assert [row["status"] for row in saved["rows"]] == ["ok", "not_finished", "not_started"]
     assert saved["rows"][0]["mean_position_error_mm"] > 0
 
 
@@ -337,3 +353,92 @@ def test_the_real_trial_runs_through_the_sweep_in_worker_processes(tmp_path):
     expected = run_trial(scenario)
     assert {k: rows[1][k] for k in expected} == expected
     assert rows[1]["mean_position_error_mm"] != rows[0]["mean_position_error_mm"]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_trial_raising_system_exit_fails_its_variant_only(tmp_path, capsys, workers):
+    path = write_sweep(tmp_path, {"controller.k_d": [0.2, 0.5, 0.8]}, seeds=(0,),
+                       trial=f"{__name__}:exiting_trial")
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", str(workers)]) == 1
+    assert capsys.readouterr().err.strip().splitlines()[-1].startswith(
+        "vfdrake sweep: error: 1 of 3 variants failed (first: controller.k_d=0.5 seed=0: "
+        "SystemExit: pydrake: start_offset is not finite)")
+    rows = json.loads((out / "results.json").read_text())["rows"]
+    assert [row["status"] for row in rows] == ["ok", "failed", "ok"]
+    assert rows[2]["mean_position_error_mm"] > 0 and rows[1]["fault_code"] is None
+
+
+def test_an_interrupt_in_a_worker_interrupts_the_sweep_and_stops_the_workers(tmp_path):
+    import multiprocessing
+
+    path = write_sweep(tmp_path, {"controller.k_d": [0.2, 0.8, 0.9]}, seeds=(0,),
+                       trial=f"{__name__}:interrupting_trial")
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "2"]) == 130
+    statuses = [row["status"] for row in json.loads((out / "results.json").read_text())["rows"]]
+    assert statuses[1] == "not_finished" and "failed" not in statuses
+    assert multiprocessing.active_children() == []
+
+
+def test_latched_variants_are_results_marked_with_their_fault_and_exit_3(tmp_path, capsys):
+    path = write_sweep(tmp_path, {"controller.k_d": [0.2, 0.9]}, seeds=(0, 1),
+                       trial=f"{__name__}:latching_trial")
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "2"]) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-2:] == [
+        f"vfdrake sweep: fault: trial controller.k_d=0.9 seed={seed} ended with the "
+        "controller's fault latched: SATURATED (code 1), logged from t = 0.02 s"
+        for seed in (0, 1)]
+    saved = json.loads((out / "results.json").read_text())
+    assert saved["latched"] == ["controller.k_d=0.9 seed=0", "controller.k_d=0.9 seed=1"]
+    assert saved["failed"] == []
+    rows = saved["rows"]
+    assert [row["status"] for row in rows] == ["ok"] * 4
+    assert {k: rows[2][k] for k in SATURATED} == SATURATED
+    assert {k: rows[0][k] for k in SATURATED} == {
+        "fault_code": 0, "fault_name": "OK", "fault_time_s": None}
+    assert rows[2]["mean_position_error_mm"] > 0  # its metrics are kept
+    table = (out / "results.md").read_text()
+    assert table.splitlines()[0] == (  # the fault fields are not metric columns
+        "| controller.k_d | seed | mean_position_error_mm | max_noise | settling_time_s "
+        "| status |")
+    assert table.count("| ok (latched: SATURATED) |") == 2
+    assert "2 of 4 variants ended with the controller's fault latched" in table
+    assert ("- controller.k_d=0.9 seed=1: SATURATED (code 1), logged from t = 0.02 s"
+            in table)
+
+    path = write_sweep(tmp_path, {"controller.k_d": [0.9, 1.5]}, seeds=(0,),
+                       trial=f"{__name__}:latching_trial")
+    assert main(["sweep", str(path), "--out", str(out), "--workers", "1"]) == 1  # 1 first
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-2].startswith("vfdrake sweep: fault: trial controller.k_d=0.9 seed=0 ended")
+    assert err[-1].startswith("vfdrake sweep: error: 1 of 2 variants failed")
+
+
+def test_a_plot_that_fails_half_way_leaves_the_previous_complete_file(monkeypatch, tmp_path):
+    import errno
+
+    from matplotlib.figure import Figure
+
+    from vfdrake.files import OutputError
+
+    config, rows, _ = run_toy_sweep(tmp_path, executors.InProcessExecutor())
+    out = tmp_path / "out"
+    sweep.write_results(config, rows, out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    real_savefig = Figure.savefig
+
+    def disk_full(self, file, **kwargs):  # writes half the PNG, then the disk is full
+        real_savefig(self, file, **kwargs)
+        file.truncate(file.tell() // 2)
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Figure, "savefig", disk_full)
+    with pytest.raises(OutputError, match="cannot write .*sweep_controller_k_d.png: No space"):
+        sweep.write_results(config, rows[:-1], out)
+    after = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert sorted(after) == sorted(before)  # no partial file left
+    assert after["sweep_controller_k_d.png"] == before["sweep_controller_k_d.png"]
+    assert len(json.loads(after["results.json"])["rows"]) == len(rows) - 1  # written first

@@ -119,11 +119,11 @@ def test_params_load_from_yaml_and_validate():
 
 
 @pytest.mark.parametrize("field, value, form", [
-    ("publish_period", 0.0, "a finite number > 0"),
-    ("force_scale", float("inf"), "a finite number > 0"),
-    ("trail_spacing", -0.001, "a finite number >= 0"),
-    ("trail_max_points", 1, "an int >= 2"),
-    ("trail_max_points", 10.0, "an int >= 2"),
+    ("publish_period", 0.0, "a number in [0.001, 10] s"),
+    ("force_scale", float("inf"), "a number in [1e-06, 1] m/N"),
+    ("trail_spacing", -0.001, "a number in [0, 1] m"),
+    ("trail_max_points", 1, "an integer in [2, 1000000]"),
+    ("trail_max_points", 10.0, "an integer in [2, 1000000]"),
 ])
 def test_params_messages_name_the_field_and_the_expected_form(field, value, form):
     with pytest.raises(ValueError) as error:

@@ -35,6 +35,7 @@ _EXPORTS = {
     "BoxWall": "vfdrake.config",
     "FTSensorParams": "vfdrake.config",
     "FTPreprocessorParams": "vfdrake.config",
+    "SensorFaultParams": "vfdrake.config",
     "ToolParams": "vfdrake.config",
     "JointVelocityServoParams": "vfdrake.config",
     "HandParams": "vfdrake.config",

@@ -2,13 +2,26 @@
 
 Exit codes, the same for every command:
 
-- 0: success.
-- 1: the run completed but some trial or variant failed; the others' results are written
-  and a line ``vfdrake <command>: error: <message>`` names the failure.
-- 2: bad input (usage, an unreadable or invalid scenario / sweep file, a bad option value);
-  nothing is run, and the message is one line ``vfdrake <command>: error: <message>``
-  (argparse's usage errors add the usage line before it).
-- 130: interrupted (Ctrl-C); the results that finished are kept.
+- 0: success: every trial ran and ended with the controller armed.
+- 1: the run completed but some trial or variant failed (any exception inside a trial,
+  SystemExit from pydrake included), or an output file could not be written; the others'
+  results are written and a line ``vfdrake <command>: error: <message>`` names the failure.
+  1 takes precedence over 3 (the fault lines are still printed).
+- 2: bad input (usage, an unreadable or invalid scenario / sweep file, a bad option value,
+  an ``--out`` that is not a creatable, writable directory); nothing is run, and the
+  message is one line ``vfdrake <command>: error: <message>`` (argparse's usage errors add
+  the usage line before it).
+- 3: every trial ran, but some ended with the controller's fault latched (the robot was
+  stopped, e.g. by a saturated F/T sensor); their results are written with the fault
+  (``fault_code``, ``fault_name``, ``fault_time_s``), and one line per such trial
+  ``vfdrake <command>: fault: trial <name> ended with the controller's fault latched:
+  <NAME> (code <c>), logged from t = <t> s`` names it.
+- 130: interrupted (Ctrl-C, SIGINT); the results that finished are kept (trials never
+  started are listed as not started), and the worker processes are stopped.
+- 143: terminated (SIGTERM): the same as Ctrl-C.
+- A second Ctrl-C or SIGTERM while the command is ending kills the workers and exits at
+  once, with 130 or 143 (the results already written are kept; each file is written
+  atomically, so none is ever half-written).
 
 Only the command line lives here: the work is in ``vfdrake.experiments`` (imported when a
 command runs, so that ``vfdrake --help`` does not import pydrake).
@@ -21,12 +34,19 @@ import sys
 
 import vfdrake
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FAULT = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 EXIT_CODES = """exit codes (every command):
   0    success
-  1    the run completed but some trial or variant failed (the others' results written)
-  2    bad input: usage, an unreadable or invalid scenario / sweep file, a bad option value
-  130  interrupted (Ctrl-C); the results that finished are kept"""
+  1    the run completed but some trial or variant failed (the others' results written),
+       or an output could not be written; takes precedence over 3
+  2    bad input: usage, an unreadable or invalid scenario / sweep file, a bad option
+       value, an --out that is not a writable directory (nothing is run)
+  3    some trial ended with the controller's fault latched (the robot stopped); its
+       results are written with the fault, and a line per such trial names it
+  130  interrupted (Ctrl-C); the results that finished are kept, workers stopped
+  143  terminated (SIGTERM): as Ctrl-C
+  a second Ctrl-C / SIGTERM exits at once (130 / 143)"""
 
 
 def _parser():
@@ -82,11 +102,30 @@ def _add_sweep(commands):
 
 
 class _Exit(Exception):
-    """Ends a command with ``code``, printing ``vfdrake <command>: <message>`` to stderr."""
+    """Ends a command with ``code``, printing ``vfdrake <command>: <message>`` to stderr
+    (a command that ends otherwise returns its code: 0, or 3 when a trial ended latched)."""
 
     def __init__(self, code, message):
         super().__init__(message)
         self.code = code
+
+
+class _Interrupted(_Exit):
+    """Ends an interrupted command: ``vfdrake <command>: interrupted<detail>`` ("terminated
+    (SIGTERM)" after SIGTERM), exit code 130 or 143."""
+
+    def __init__(self, detail=""):
+        super().__init__(EXIT_INTERRUPTED, detail)
+
+
+def _fault_lines(command, latched):
+    """Prints one line per latched trial (``latched``: name -> fault fields); returns
+    EXIT_FAULT if there was any, else EXIT_OK."""
+    from vfdrake.experiments.runner import describe_fault
+
+    for name, fields in latched.items():
+        _report(command, EXIT_FAULT, f"fault: {describe_fault(name, fields)}")
+    return EXIT_FAULT if latched else EXIT_OK
 
 
 def _reproduce(args):
@@ -97,60 +136,79 @@ def _reproduce(args):
     try:
         results = reproduce(args.out, quick=args.quick, workers=args.workers, replay=replay)
     except ReproductionFailed as failure:
+        _fault_lines("reproduce", failure.results["meta"]["latched"])
         raise _Exit(EXIT_FAILED, f"error: {failure}") from None
     except KeyboardInterrupt:
-        raise _Exit(EXIT_INTERRUPTED, f"interrupted; the trials that finished are in "
-                                      f"{pathlib.Path(args.out) / 'results.json'}") from None
+        raise _Interrupted(f"; the trials that finished are in "
+                           f"{pathlib.Path(args.out) / 'results.json'}") from None
     print(format_tables(results))
     print(f"results in {pathlib.Path(args.out).resolve()}")
+    return _fault_lines("reproduce", results["meta"]["latched"])
 
 
 def _run(args):
     from vfdrake.experiments import runner
+    from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
     from vfdrake.sim.scenario import LoadScenario
 
     scenario = LoadScenario(args.scenario)
-    out = pathlib.Path(args.out) if args.out else None
-    if out:
-        out.mkdir(parents=True, exist_ok=True)
-    replay = out / f"{scenario.name}.html" if out and not args.meshcat else None
+    out = prepare_output_dir(args.out) if args.out else None
+    replay = out / f"{safe_file_name(scenario.name)}.html" if out and not args.meshcat else None
     try:
         if args.meshcat:  # drawn live: no replay (recording one would stop the live view)
             trial = runner.run_live(scenario)
         else:
             trial = runner.simulate(scenario, replay_path=replay)
-    except Exception as error:  # noqa: BLE001 - the trial failed: one line, exit 1
+    except KeyboardInterrupt:
+        raise
+    except BaseException as error:  # noqa: BLE001 - the trial failed (SystemExit too): exit 1
         raise _Exit(EXIT_FAILED, f"error: trial {scenario.name} failed: "
                                  f"{type(error).__name__}: {error}") from None
     text = json.dumps({k: (v if v != float("inf") else None) for k, v in trial.metrics.items()},
                       indent=2)
     print(text)
     if out:
-        (out / "metrics.json").write_text(text)
+        write_atomically(out / "metrics.json", text)
+    return _fault_lines("run", {trial.name: trial.fault_fields()} if trial.latched else {})
 
 
 def _sweep(args):
     from vfdrake.experiments import sweep
-    from vfdrake.experiments.executors import make_executor
+    from vfdrake.experiments.executors import check_executor_options, make_executor
     from vfdrake.experiments.report import sweep_table
+    from vfdrake.files import prepare_output_dir
 
     config = sweep.load_sweep(args.sweep_file)
+    variants = sweep.prepare_variants(config)
+    check_executor_options(args.dask, args.workers)
+    out = prepare_output_dir(args.out)  # before any variant runs
+    rows = None
     try:
         with make_executor(args.dask, args.workers) as executor:
-            rows = sweep.run_sweep(config, executor,
-                                   progress=lambda line: print(line, file=sys.stderr))
-    except sweep.SweepInterrupted as interrupt:
-        sweep.write_results(config, interrupt.rows, args.out)
-        raise _Exit(EXIT_INTERRUPTED, f"interrupted; the variants that finished are in "
-                                      f"{pathlib.Path(args.out) / 'results.json'}") from None
-    paths = sweep.write_results(config, rows, args.out)
+            try:
+                rows = sweep.run_sweep(config, executor, variants=variants,
+                                       progress=lambda line: print(line, file=sys.stderr))
+            except sweep.SweepInterrupted as interrupt:  # saved before the workers stop
+                rows = interrupt.rows
+                sweep.write_results(config, rows, out, plots=False)
+                raise
+    except KeyboardInterrupt:  # in the sweep, or while its workers were stopping
+        if rows is None:
+            raise
+        sweep.write_results(config, rows, out)
+        raise _Interrupted(f"; the variants that finished are in "
+                           f"{out / 'results.json'}") from None
+    paths = sweep.write_results(config, rows, out)
     print(sweep_table(rows, sweep.table_columns(config, rows)))
     print("wrote " + ", ".join(str(p) for p in paths))
+    latched = {row["variant"]: row for row in rows if row.get("fault_code")}
     failed = [row for row in rows if row["status"] != "ok"]
+    code = _fault_lines("sweep", latched)
     if failed:
         raise _Exit(EXIT_FAILED, f"error: {len(failed)} of {len(rows)} variants failed "
                                  f"(first: {failed[0]['variant']}: {failed[0]['error']}); "
                                  f"every row is in {paths[0]}")
+    return code
 
 
 def main(argv=None) -> int:
@@ -161,21 +219,33 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_BAD_INPUT
-    try:
-        args.func(args)
-    except _Exit as end:
-        return _report(args.command, end.code, str(end))
-    except (ValueError, OSError) as error:  # a bad file or option, found before any run
-        return _report(args.command, EXIT_BAD_INPUT, f"error: {error}")
-    except KeyboardInterrupt:
-        return _report(args.command, EXIT_INTERRUPTED, "interrupted")
-    return EXIT_OK
+    from vfdrake.experiments.executors import handle_interrupts
+    from vfdrake.files import OutputError
+
+    with handle_interrupts() as interrupts:
+        try:
+            return args.func(args) or EXIT_OK
+        except _Interrupted as end:
+            return _report(args.command, interrupts.exit_code,
+                           _interrupted(interrupts) + str(end))
+        except _Exit as end:
+            return _report(args.command, end.code, str(end))
+        except OutputError as error:  # an output that could not be written, after the run
+            return _report(args.command, EXIT_FAILED, f"error: {error}")
+        except (ValueError, OSError) as error:  # a bad file or option, found before any run
+            return _report(args.command, EXIT_BAD_INPUT, f"error: {error}")
+        except KeyboardInterrupt:
+            return _report(args.command, interrupts.exit_code, _interrupted(interrupts))
+
+
+def _interrupted(interrupts):
+    return "terminated (SIGTERM)" if interrupts.exit_code == EXIT_TERMINATED else "interrupted"
 
 
 def _report(command, code, message):
     """Prints ``vfdrake <command>: <message>`` as one line to stderr (after a line break
     when interrupted, which ends a progress bar's line); returns ``code``."""
-    start = "\n" if code == EXIT_INTERRUPTED else ""
+    start = "\n" if code in (EXIT_INTERRUPTED, EXIT_TERMINATED) else ""
     print(f"{start}vfdrake {command}: {' '.join(message.split())}", file=sys.stderr)
     return code
 

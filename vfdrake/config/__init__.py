@@ -4,10 +4,14 @@ one walk (``validate(obj, path)``, see ``vfdrake.config.checked``).
 - ``controller``: AdmittanceParams, DifferentialIKParams, SafetyParams, PlaneWall, BoxWall.
 - ``sensing``: FTSensorParams (the mini45), FTPreprocessorParams, ToolParams.
 - ``drivers``: JointVelocityServoParams.
+- ``faults``: SensorFaultParams (a scheduled sensor fault, for rehearsing one).
 - ``sim``: HandParams, MotionParams, FixtureParams (a scenario's actors).
 - ``visualization``: VisualizationParams.
 - ``timing``: CONTROLLER_PERIOD and SERVO_PERIOD, the paper's two clocks.
+- ``limits``: the bounds several configs share (an hour, 10 m, a 32-bit seed); every numeric
+  field is a finite number in the range its ``Args:`` docstring states.
 - ``loading``: configs from YAML files, every key checked (imports pydrake; not re-exported).
+- ``transform``: the check of a pose (Drake's ``schema.Transform``; imports pydrake).
 """
 
 from vfdrake.config.checked import Checked, validate, validated
@@ -20,6 +24,7 @@ from vfdrake.config.controller import (
     SafetyParams,
 )
 from vfdrake.config.drivers import JointVelocityServoParams
+from vfdrake.config.faults import SensorFaultParams
 from vfdrake.config.sensing import FTPreprocessorParams, FTSensorParams, ToolParams
 from vfdrake.config.sim import MOTION_KINDS, FixtureParams, HandParams, MotionParams
 from vfdrake.config.timing import CONTROLLER_PERIOD, SERVO_PERIOD
@@ -42,6 +47,7 @@ __all__ = [
     "MotionParams",
     "PlaneWall",
     "SafetyParams",
+    "SensorFaultParams",
     "ToolParams",
     "VisualizationParams",
     "validate",

@@ -7,19 +7,24 @@ Example::
 """
 
 import dataclasses
+import math
 import typing
 
 import numpy as np
 
 from vfdrake.config.checked import Checked, field_path
+from vfdrake.config.limits import MAX_POSITION
 from vfdrake.core.checks import (
+    MIN_PERIOD,
     gain_vector,
     require,
     require_choice,
+    require_int,
+    require_number,
     require_period,
-    require_positive,
     require_vector,
 )
+from vfdrake.core.fixtures import MAX_UNIT_COMPONENT
 
 # A gain is a scalar or 6 per-component values in Drake order [rx, ry, rz, x, y, z], TCP frame.
 Gain = typing.Union[list[float], float]
@@ -36,11 +41,15 @@ class DifferentialIKParams(Checked):
         singular_value_threshold: below this smallest singular value of J_WC (SI, mixed rad
             and m rows) damping starts rising; above it the solution is the exact
             (pseudo-)inverse. (est: about 3 deg of elbow bend from straight on a 1 m arm.)
-        max_damping: the damping factor lambda reached at an exact singularity (est).
+            In [1e-4, 1]: a 1 m arm's singular values are O(0.1-1), and a zone thinner than
+            1e-4 is no damping at all.
+        max_damping: the damping factor lambda reached at an exact singularity (est), in
+            [0, 1] (more than 1 would out-weigh every singular value of a 1 m arm).
         joint_limit_margin: rad (or m) from a position limit inside which a joint that would
-            move further toward the limit is frozen and the others take over (est).
+            move further toward the limit is frozen and the others take over (est), in
+            [0, 0.5] (a wider margin would freeze most of a joint's range).
         velocity_limit_scale: fraction of the plant's joint velocity limits to command, in
-            (0, 1]; joint speeds are scaled together so the direction of motion is kept.
+            [0.01, 1]; joint speeds are scaled together so the direction of motion is kept.
     """
 
     singular_value_threshold: float = 0.05
@@ -49,12 +58,12 @@ class DifferentialIKParams(Checked):
     velocity_limit_scale: float = 1.0
 
     def check(self, path):
-        require_positive(f"{path}.singular_value_threshold", self.singular_value_threshold)
-        require_positive(f"{path}.max_damping", self.max_damping, allow_zero=True)
-        require_positive(f"{path}.joint_limit_margin", self.joint_limit_margin, allow_zero=True)
-        require_positive(f"{path}.velocity_limit_scale", self.velocity_limit_scale)
-        require(self.velocity_limit_scale <= 1.0, f"{path}.velocity_limit_scale",
-                "a number in (0, 1]", self.velocity_limit_scale)
+        require_number(f"{path}.singular_value_threshold", self.singular_value_threshold,
+                       1e-4, 1.0)
+        require_number(f"{path}.max_damping", self.max_damping, 0.0, 1.0)
+        require_number(f"{path}.joint_limit_margin", self.joint_limit_margin, 0.0, 0.5,
+                       "rad (or m)")
+        require_number(f"{path}.velocity_limit_scale", self.velocity_limit_scale, 0.01, 1.0)
 
 
 @dataclasses.dataclass
@@ -62,17 +71,20 @@ class PlaneWall(Checked):
     """A plane in W that the TCP may not cross.
 
     Args:
-        point: a point on the plane, in W (m), ``[x, y, z]``.
+        point: a point on the plane, in W (m), ``[x, y, z]``, each in [-10, 10] m
+            (``MAX_POSITION``).
         normal: the plane's normal in W, pointing into the forbidden side (any non-zero
-            length; it is normalised).
+            length, each component in [-1e6, 1e6]; it is normalised).
     """
 
     point: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     normal: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, -1.0])
 
     def check(self, path):
-        require_vector(field_path(path, "point"), self.point, 3)
-        normal = require_vector(field_path(path, "normal"), self.normal, 3)
+        require_vector(field_path(path, "point"), self.point, 3, low=-MAX_POSITION,
+                       high=MAX_POSITION, unit="m")
+        normal = require_vector(field_path(path, "normal"), self.normal, 3,
+                                low=-MAX_UNIT_COMPONENT, high=MAX_UNIT_COMPONENT)
         require(np.linalg.norm(normal) > 1e-9, field_path(path, "normal"), "a non-zero 3-vector",
                 self.normal)
 
@@ -83,8 +95,9 @@ class BoxWall(Checked):
     obstacle).
 
     Args:
-        lower: the box's minimum corner in W (m), ``[x, y, z]``.
-        upper: the box's maximum corner in W (m), each component > lower's.
+        lower: the box's minimum corner in W (m), ``[x, y, z]``, each in [-10, 10] m
+            (``MAX_POSITION``).
+        upper: the box's maximum corner in W (m), each component > lower's, in [-10, 10] m.
         keep: ``"inside"`` (the TCP may not leave the box) or ``"outside"`` (the TCP may
             not enter it).
     """
@@ -94,49 +107,85 @@ class BoxWall(Checked):
     keep: str = "inside"
 
     def check(self, path):
-        lower = require_vector(field_path(path, "lower"), self.lower, 3)
-        upper = require_vector(field_path(path, "upper"), self.upper, 3)
+        lower = require_vector(field_path(path, "lower"), self.lower, 3, low=-MAX_POSITION,
+                               high=MAX_POSITION, unit="m")
+        upper = require_vector(field_path(path, "upper"), self.upper, 3, low=-MAX_POSITION,
+                               high=MAX_POSITION, unit="m")
         require(np.all(upper > lower), field_path(path, "upper"),
                 f"each component above lower={self.lower!r}", self.upper)
         require_choice(field_path(path, "keep"), self.keep, ("inside", "outside"))
+
+
+SAFETY_RANGES = {
+    "max_linear_speed": (1e-4, 10.0, "m/s"),
+    "max_angular_speed": (1e-4, 50.0, "rad/s"),
+    "max_linear_acceleration": (1e-3, 1e4, "m/s^2"),
+    "max_angular_acceleration": (1e-3, 1e5, "rad/s^2"),
+    "correction_max_linear_speed": (1e-4, 10.0, "m/s"),
+    "correction_max_angular_speed": (1e-4, 50.0, "rad/s"),
+    "correction_max_linear_acceleration": (1e-3, 1e4, "m/s^2"),
+    "correction_max_angular_acceleration": (1e-3, 1e5, "rad/s^2"),
+    "wall_slow_zone": (1e-4, 1.0, "m"),
+    "joint_limit_time_constant": (MIN_PERIOD, 10.0, "s"),
+    "max_joint_acceleration": (1e-3, 1e5, "rad/s^2 (or m/s^2)"),
+    "max_force": (0.1, 1e4, "N"),
+    "max_torque": (0.01, 1e3, "N*m"),
+    "max_force_rate": (1.0, 1e7, "N/s"),
+    "max_torque_rate": (0.1, 1e6, "N*m/s"),
+}
+"""SafetyParams' number fields -> (low, high, unit): the closed range each must lie in."""
+
+MAX_STALE_CYCLES = 10000
+"""SafetyParams.stale_cycles' upper bound (50 s at 200 Hz)."""
 
 
 @dataclasses.dataclass
 class SafetyParams(Checked):
     """Limits, walls and fault thresholds of the cooperative controller (SI units).
 
+    Every number is finite and in the range given in brackets (``SAFETY_RANGES``): generous
+    bounds, about 10-100 times any arm's or F/T sensor's capability, whose lower ends keep a
+    limit from stopping the robot for good (a speed cap of 1e-9 m/s).
+
     Args:
         max_linear_speed: cap on the TCP's speed (m/s); 0.25 m/s is the reduced speed of
-            ISO 10218-1 for hand guiding.
-        max_angular_speed: cap on the TCP's angular speed (rad/s) (est).
+            ISO 10218-1 for hand guiding. [1e-4, 10]
+        max_angular_speed: cap on the TCP's angular speed (rad/s) (est). [1e-4, 50]
         max_linear_acceleration: cap on the commanded TCP acceleration (m/s^2) (est).
+            [1e-3, 1e4]
         max_angular_acceleration: cap on the commanded angular acceleration (rad/s^2) (est).
+            [1e-3, 1e5]
         correction_max_linear_speed: cap on the speed of the autonomous correction
-            ``k_V e_V`` (m/s) (est).
-        correction_max_angular_speed: cap on its angular speed (rad/s) (est).
+            ``k_V e_V`` (m/s) (est). [1e-4, 10]
+        correction_max_angular_speed: cap on its angular speed (rad/s) (est). [1e-4, 50]
         correction_max_linear_acceleration: how fast the correction's speed may rise
-            (m/s^2) (est).
+            (m/s^2) (est). [1e-3, 1e4]
         correction_max_angular_acceleration: how fast its angular speed may rise
-            (rad/s^2) (est).
+            (rad/s^2) (est). [1e-3, 1e5]
         wall_slow_zone: distance from a wall (m) within which the speed toward it falls
             linearly to zero at the wall; at least ``max_linear_speed**2 /
             max_linear_acceleration`` so that braking stays within the acceleration cap.
+            [1e-4, 1]
         planes: the plane walls.
         boxes: the box walls.
         joint_limit_time_constant: a joint approaches a position limit at most at
             ``distance / joint_limit_time_constant`` (s); at least the controller period.
+            [1e-5, 10]
         max_joint_acceleration: cap on any joint's commanded acceleration (rad/s^2 or
-            m/s^2) (est: the PA10 wrist's 2 pi rad/s in 0.3 s).
+            m/s^2) (est: the PA10 wrist's 2 pi rad/s in 0.3 s). [1e-3, 1e5]
         max_force: wrench force magnitude (N) above which the sensor counts as saturated;
-            145 N is the mini45 SI-145-5 Fx/Fy range (ATI).
+            145 N is the mini45 SI-145-5 Fx/Fy range (ATI). [0.1, 1e4]
         max_torque: wrench torque magnitude (N*m) counted as saturated; 5 N*m is the
-            SI-145-5 torque range (ATI).
+            SI-145-5 torque range (ATI). [0.01, 1e3]
         max_force_rate: fastest plausible change of the hand's force (N/s); a faster change
             between ticks is an implausible jump (est: 50 N peaks at 5 Hz is ~1600 N/s).
+            [1, 1e7]
         max_torque_rate: fastest plausible change of the hand's torque (N*m/s) (est).
+            [0.1, 1e6]
         stale_cycles: a wrench bit-for-bit identical for more than this many controller
             ticks is stale; 0 disables this check (then only the F/T chain's ``status``
             reports staleness: a noiseless simulated sensor repeats values legitimately).
+            An integer in [0, 10000] (50 s at 200 Hz).
     """
 
     max_linear_speed: float = 0.25
@@ -159,11 +208,9 @@ class SafetyParams(Checked):
     stale_cycles: int = 0
 
     def check(self, path):
-        for field in dataclasses.fields(self):
-            if field.type is float:
-                require_positive(f"{path}.{field.name}", getattr(self, field.name))
-        require(isinstance(self.stale_cycles, int) and self.stale_cycles >= 0,
-                f"{path}.stale_cycles", "an integer >= 0 (0 disables)", self.stale_cycles)
+        for name, (low, high, unit) in SAFETY_RANGES.items():
+            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
+        require_int(f"{path}.stale_cycles", self.stale_cycles, 0, MAX_STALE_CYCLES)
         braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
         require(self.wall_slow_zone >= braking_distance, f"{path}.wall_slow_zone",
                 f"at least max_linear_speed**2 / max_linear_acceleration = "
@@ -183,6 +230,20 @@ class SafetyParams(Checked):
                 f"at least the controller period {period} s", self.joint_limit_time_constant)
 
 
+MAX_K_V = 1000.0
+"""1/s: AdmittanceParams.k_V's upper bound."""
+
+ADMITTANCE_RANGES = {
+    "linear_admittance": (1e-6, 1.0, "m/(N*s)"),
+    "angular_admittance": (1e-6, 10.0, "rad/(N*m*s)"),
+    "manual_error_length": (1e-5, 1.0, "m"),
+    "manual_error_angle": (1e-5, math.pi, "rad"),
+    "hybrid_manual_above": (1e-3, 1e3, ""),
+    "hybrid_autonomous_below": (1e-3, 1e3, ""),
+}
+"""AdmittanceParams' scalar number fields (but k_d) -> (low, high, unit), closed ranges."""
+
+
 @dataclasses.dataclass
 class AdmittanceParams(Checked):
     """Gains of the virtual-fixture admittance law ``V = A C_U (P_U + C_V P_V) gamma + k_V e_V``.
@@ -195,22 +256,26 @@ class AdmittanceParams(Checked):
         c_V: compliance along V, in [0, 1]: 0 hard guidance (the paper's choice, sec. 5),
             1 no guidance; scalar or 6 per-component values as c_U.
         k_d: manual compensation weight in [0, 1] (eq. 15); the paper's 0.9 (sec. 5.1).
-        k_V: autonomous compensation gain, 1/s (eq. 18), >= 0; 0 is the paper's "no
-            compensation" (eq. 6). The paper's 5 (sec. 5.2.1). Scalar or 6 components.
+        k_V: autonomous compensation gain, 1/s (eq. 18), in [0, 1000]; 0 is the paper's "no
+            compensation" (eq. 6). The paper's 5 (sec. 5.2.1). Scalar or 6 components. (At
+            200 Hz the discrete correction is stable below 2 / period = 400 1/s; 1000 leaves
+            room for a faster controller clock.)
         linear_admittance: A for forces, m/s per N (est: 10 N -> 50 mm/s, a comfortable
-            hands-on speed for 2-20 N guiding forces).
-        angular_admittance: A for torques, rad/s per N*m (est: 1 N*m -> 11 deg/s).
+            hands-on speed for 2-20 N guiding forces), in [1e-6, 1].
+        angular_admittance: A for torques, rad/s per N*m (est: 1 N*m -> 11 deg/s), in
+            [1e-6, 10].
         manual_error_length: m of deviation that counts as one unit of force direction in the
-            manual law (eq. 15), see below (est).
-        manual_error_angle: rad of deviation that counts as one unit, likewise (est).
+            manual law (eq. 15), see below (est), in [1e-5, 1] m.
+        manual_error_angle: rad of deviation that counts as one unit, likewise (est), in
+            [1e-5, pi] rad.
         manual_coupling: "joint" (eq. 15 literally: one 6-D direction D_e, a push of either
             kind corrects both kinds of deviation) or "per_type" (eqs. 15-17 per 3-D block:
             moments correct orientation, forces position, as the paper's text describes);
             see below.
         hybrid_manual_above: HybridCompensator switches to manual when the weighted error
-            norm |W e_V| (units as above) rises above this.
+            norm |W e_V| (units as above, dimensionless) rises above this, in [1e-3, 1e3].
         hybrid_autonomous_below: ... and back to autonomous when it falls below this; must
-            be smaller (the gap is the hysteresis that stops chattering).
+            be smaller (the gap is the hysteresis that stops chattering), in [1e-3, 1e3].
         diff_ik: DifferentialIKParams.
         safety: SafetyParams: limits, walls, caps on the autonomous correction and fault
             thresholds (vfdrake.core.safety).
@@ -267,12 +332,10 @@ class AdmittanceParams(Checked):
     def check(self, path):
         gain_vector(f"{path}.c_U", self.c_U, high=1.0)
         gain_vector(f"{path}.c_V", self.c_V, high=1.0)
-        gain_vector(f"{path}.k_V", self.k_V)
-        require(isinstance(self.k_d, (int, float)) and 0.0 <= self.k_d <= 1.0,
-                f"{path}.k_d", "a number in [0, 1]", self.k_d)
-        for name in ("linear_admittance", "angular_admittance", "manual_error_length",
-                    "manual_error_angle", "hybrid_manual_above", "hybrid_autonomous_below"):
-            require_positive(f"{path}.{name}", getattr(self, name))
+        gain_vector(f"{path}.k_V", self.k_V, high=MAX_K_V, unit="1/s")
+        require_number(f"{path}.k_d", self.k_d, 0.0, 1.0)
+        for name, (low, high, unit) in ADMITTANCE_RANGES.items():
+            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
         require(self.manual_coupling in MANUAL_COUPLINGS, f"{path}.manual_coupling",
                 f"one of {MANUAL_COUPLINGS}", self.manual_coupling)
         require(self.hybrid_autonomous_below < self.hybrid_manual_above,

@@ -4,14 +4,19 @@ import dataclasses
 import math
 
 from vfdrake.config.checked import Checked
+from vfdrake.config.limits import MAX_DURATION, MAX_JOINT_POSITION
 from vfdrake.config.timing import SERVO_PERIOD
 from vfdrake.core.checks import (
+    in_range,
     require,
     require_choice,
+    require_number,
     require_period,
-    require_positive,
     require_vector,
 )
+
+MIN_BANDWIDTH = 0.1
+"""Hz: JointVelocityServoParams.bandwidth_hz's lower bound."""
 
 
 @dataclasses.dataclass
@@ -21,27 +26,30 @@ class JointVelocityServoParams(Checked):
     Args:
         bandwidth_hz: closed-loop -3 dB bandwidth of each joint's velocity loop at the
             nominal pose, without dead time (Hz); 30 is the estimate of the parameter sheet
-            (est).
+            (est). In [0.1 Hz, a quarter of the Nyquist frequency 0.5 / period) (192 Hz at
+            1538 Hz): a slower loop cannot hold the arm against gravity.
         dead_time_cycles: delay of the torque output, in servo periods: 0, 1 or 2 (the real
             driver has 1-2, est).
-        tracking_time_constant: back-calculation anti-windup time constant T_t (s), at least
-            one period: while a torque saturates, the integral relaxes toward the limit with
-            this time constant.
+        tracking_time_constant: back-calculation anti-windup time constant T_t (s), in
+            [period, 3600] s: while a torque saturates, the integral relaxes toward the
+            limit with this time constant.
         integral_leak_time_constant: time constant T_l (s) with which the integral forgets,
-            at least one period; .inf (the default) is a pure PI, whose integral holds
-            position. A finite T_l models a velocity-mode driver that keeps no position
-            memory: under a constant load torque tau the joint settles to a velocity error
+            in [period, 3600] s, or .inf (the default): a pure PI, whose integral holds
+            position (a leak slower than an hour-long run is no leak: write .inf). A finite
+            T_l models a velocity-mode driver that keeps no position memory: under a
+            constant load torque tau the joint settles to a velocity error
             e = tau / (K_p + K_i T_l) instead of zero (sheet: no figure; choose it).
         coulomb_friction_fraction: Coulomb friction of each joint as a fraction of its
-            effort limit (sheet: 3-5 %, est); 0 (the default) is none. It is a physical
-            torque added after the driver's saturation and dead time.
+            effort limit (sheet: 3-5 %, est), in [0, 1); 0 (the default) is none. It is a
+            physical torque added after the driver's saturation and dead time.
         friction_velocity_scale: joint speed (rad/s) at which the friction reaches its
             Coulomb value; below it the friction is linear in speed, f_c v / v_s (a numerical
             regularisation, est). Each joint needs h f_c / v_s <= its nominal inertia, i.e.
-            the linear part must not out-damp one servo period.
-        period: servo period (s); the PA10 driver runs at 1538 Hz.
-        nominal_positions: pose q (rad) at which the mass matrix is taken to set the gains;
-            empty means PA10_NOMINAL_Q (the paper's start pose, rounded).
+            the linear part must not out-damp one servo period. In [1e-4, 10] rad/s.
+        period: servo period (s), in [1e-5, 1] s; the PA10 driver runs at 1538 Hz.
+        nominal_positions: pose q (rad) at which the mass matrix is taken to set the gains,
+            each in [-10, 10] rad (or m; ``MAX_JOINT_POSITION``); empty means PA10_NOMINAL_Q
+            (the paper's start pose, rounded).
     """
 
     bandwidth_hz: float = 30.0
@@ -56,34 +64,26 @@ class JointVelocityServoParams(Checked):
     def check(self, path):
         require_period(f"{path}.period", self.period)
         quarter_nyquist = 0.25 * 0.5 / self.period
-        require(_is_between(self.bandwidth_hz, 0.0, quarter_nyquist), f"{path}.bandwidth_hz",
-                f"a number in (0, {quarter_nyquist:.0f}) Hz (a quarter of the Nyquist "
-                "frequency)", self.bandwidth_hz)
+        require(in_range(self.bandwidth_hz, MIN_BANDWIDTH, quarter_nyquist, open_high=True),
+                f"{path}.bandwidth_hz", f"a number in [{MIN_BANDWIDTH:g}, {quarter_nyquist:.0f}) "
+                "Hz (a quarter of the Nyquist frequency)", self.bandwidth_hz)
         require_choice(f"{path}.dead_time_cycles", self.dead_time_cycles, (0, 1, 2))
-        require_positive(f"{path}.tracking_time_constant", self.tracking_time_constant)
-        require(self.tracking_time_constant >= self.period, f"{path}.tracking_time_constant",
-                f"at least one period ({self.period:.3g} s)", self.tracking_time_constant)
-        require(_is_number_or_inf(self.integral_leak_time_constant)
-                and self.integral_leak_time_constant >= self.period,
+        require(in_range(self.tracking_time_constant, self.period, MAX_DURATION),
+                f"{path}.tracking_time_constant",
+                f"at least one period, a number in [{self.period:.3g}, {MAX_DURATION:g}] s",
+                self.tracking_time_constant)
+        leak = self.integral_leak_time_constant
+        require(leak == math.inf or in_range(leak, self.period, MAX_DURATION),
                 f"{path}.integral_leak_time_constant",
-                f"at least one period ({self.period:.3g} s), or .inf",
-                self.integral_leak_time_constant)
-        require(_is_between(self.coulomb_friction_fraction, 0.0, 1.0, closed_low=True),
+                f"at least one period, a number in [{self.period:.3g}, {MAX_DURATION:g}] s, "
+                "or .inf (no leak)", leak)
+        require(in_range(self.coulomb_friction_fraction, 0.0, 1.0, open_high=True),
                 f"{path}.coulomb_friction_fraction",
                 "a fraction of the effort limit in [0, 1)", self.coulomb_friction_fraction)
-        require_positive(f"{path}.friction_velocity_scale", self.friction_velocity_scale)
-        if self.nominal_positions:
-            require_vector(f"{path}.nominal_positions", self.nominal_positions,
-                           len(self.nominal_positions))
-
-
-def _is_number_or_inf(value):
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and not (
-        math.isnan(value) or value == -math.inf)
-
-
-def _is_between(value, low, high, closed_low=False):
-    """low < value < high (low <= value with ``closed_low``), for a finite number."""
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value) and (low <= value if closed_low else low < value)
-            and value < high)
+        require_number(f"{path}.friction_velocity_scale", self.friction_velocity_scale, 1e-4,
+                       10.0, "rad/s")
+        positions = self.nominal_positions
+        if not (isinstance(positions, (list, tuple)) and len(positions) == 0):
+            size = len(positions) if isinstance(positions, (list, tuple)) else None
+            require_vector(f"{path}.nominal_positions", positions, size,
+                           low=-MAX_JOINT_POSITION, high=MAX_JOINT_POSITION, unit="rad (or m)")

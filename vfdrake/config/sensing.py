@@ -9,12 +9,14 @@ ADC are in ``vfdrake.robots.mini45``.
 import dataclasses
 
 from vfdrake.config.checked import Checked
+from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.timing import CONTROLLER_PERIOD, SERVO_PERIOD
 from vfdrake.core.checks import (
+    in_range,
     require,
     require_int,
+    require_number,
     require_period,
-    require_positive,
     require_vector,
 )
 
@@ -31,6 +33,11 @@ NOISE_STD = [0.53e-3, 0.53e-3, 0.50e-3, 0.020, 0.019, 0.050]
 SLOW_NOISE_STD = [0.08e-3, 0.08e-3, 0.08e-3, 0.003, 0.004, 0.016]
 SLOW_NOISE_TIME_CONSTANT = 1.0  # s (est)
 
+# Bounds of the per-axis lists, [tau; f] (N*m; N): generous, 10-100x any F/T sensor's figure.
+MAX_NOISE = 100.0  # noise and bias 1 sigma, N*m or N
+MAX_DRIFT_RATE = 10.0  # |drift|, N*m/s or N/s (the mini45's is ~5e-4 N/s)
+CALIBRATION_BOUNDS = (1e-3, 1e5)  # a saturation threshold, N*m or N
+
 # Zero drift (sheet): Fz moved 0.115 N in 4 min; torque about 1.2 mN*m/min. Fx, Fy (est)
 # as Fz.
 DRIFT_RATE = [1.2e-3 / 60, 1.2e-3 / 60, 1.2e-3 / 60, 0.115 / 240, 0.115 / 240, 0.115 / 240]
@@ -41,17 +48,22 @@ class FTSensorParams(Checked):
     """Configuration of the simulated mini45 (``vfdrake.systems.FTSensor``).
 
     Args:
-        sample_period: ADC sampling period, s; defaults to the PA10 servo rate, 1/1538 s.
-        seed: seed of the noise and of the initial bias; equal seeds give equal runs.
-        noise_std: white noise per sample, 1 sigma, N*m and N (sheet, 2 kHz figures).
-        slow_noise_std: stationary 1 sigma of the slow AR(1) noise, N*m and N (sheet, est).
-        slow_noise_time_constant: correlation time of the slow noise, s (est), at least
-            sample_period.
+        sample_period: ADC sampling period, s, in [1e-5, 1] s; defaults to the PA10 servo
+            rate, 1/1538 s.
+        seed: seed of the noise and of the initial bias, an integer in [0, 2**32 - 1];
+            equal seeds give equal runs.
+        noise_std: white noise per sample, 1 sigma, N*m and N (sheet, 2 kHz figures), each
+            in [0, 100].
+        slow_noise_std: stationary 1 sigma of the slow AR(1) noise, N*m and N (sheet, est),
+            each in [0, 100].
+        slow_noise_time_constant: correlation time of the slow noise, s (est), in
+            [sample_period, 3600] s.
         initial_bias_std: 1 sigma of the zero offset the sensor starts with, N*m and N (est:
-            strain-gauge offsets are arbitrary until biased).
-        drift_rate: linear drift of the zero offset, N*m/s and N/s (sheet).
+            strain-gauge offsets are arbitrary until biased), each in [0, 100].
+        drift_rate: linear drift of the zero offset, N*m/s and N/s (sheet), each in
+            [-10, 10].
         calibration_range: |wrench| per axis above which a sample is flagged saturated,
-            N*m and N (SI-145-5, sheet).
+            N*m and N (SI-145-5, sheet), each in [1e-3, 1e5].
     """
 
     sample_period: float = SERVO_PERIOD
@@ -67,15 +79,30 @@ class FTSensorParams(Checked):
 
     def check(self, path):
         require_period(f"{path}.sample_period", self.sample_period)
-        require_int(f"{path}.seed", self.seed)
-        require_positive(f"{path}.slow_noise_time_constant", self.slow_noise_time_constant)
-        require(self.slow_noise_time_constant >= self.sample_period,
+        require_int(f"{path}.seed", self.seed, 0, MAX_SEED)
+        require(in_range(self.slow_noise_time_constant, self.sample_period, MAX_DURATION),
                 f"{path}.slow_noise_time_constant",
-                f"at least sample_period = {self.sample_period:.4g} s (faster noise is white)",
-                self.slow_noise_time_constant)
-        for name in ("noise_std", "slow_noise_std", "initial_bias_std", "calibration_range"):
-            require_vector(f"{path}.{name}", getattr(self, name), 6, nonnegative=True)
-        require_vector(f"{path}.drift_rate", self.drift_rate, 6)
+                f"a number in [sample_period = {self.sample_period:.4g}, {MAX_DURATION:g}] s "
+                "(faster noise is white)", self.slow_noise_time_constant)
+        for name in ("noise_std", "slow_noise_std", "initial_bias_std"):
+            require_vector(f"{path}.{name}", getattr(self, name), 6, low=0.0, high=MAX_NOISE)
+        require_vector(f"{path}.drift_rate", self.drift_rate, 6, low=-MAX_DRIFT_RATE,
+                       high=MAX_DRIFT_RATE)
+        require_vector(f"{path}.calibration_range", self.calibration_range, 6,
+                       low=CALIBRATION_BOUNDS[0], high=CALIBRATION_BOUNDS[1])
+
+
+PREPROCESSOR_RANGES = {
+    "bias_time": (0.0, 60.0, "s"),
+    "filter_cutoff": (0.01, 1e4, "Hz"),
+    "deadband_force": (0.0, 100.0, "N"),
+    "deadband_torque": (0.0, 10.0, "N*m"),
+    "drift_force_threshold": (0.0, 100.0, "N"),
+    "drift_torque_threshold": (0.0, 10.0, "N*m"),
+    "drift_velocity_threshold": (0.0, 10.0, "rad/s"),
+    "drift_hold_time": (0.0, MAX_DURATION, "s"),
+}
+"""FTPreprocessorParams' number fields (but drift_time_constant) -> (low, high, unit)."""
 
 
 @dataclasses.dataclass
@@ -90,21 +117,27 @@ class FTPreprocessorParams(Checked):
     drift and is slowly absorbed: keep the thresholds near the deadband.
 
     Args:
-        period: controller period, s (paper: 200 Hz).
+        period: controller period, s (paper: 200 Hz), in [1e-5, 1] s.
         bias_time: start-up time over which the bias is averaged, nobody touching the handle,
-            s; the output is zero meanwhile.
-        filter_cutoff: first-order low-pass cutoff, Hz (voluntary motion < 5 Hz, sheet).
-        deadband_force: force deadband on |f|, N (continuous: |f| shrinks by this much).
-        deadband_torque: torque deadband on |tau|, N*m (continuous, as the force).
-        drift_force_threshold: |f| below which the handle may be "not held", N.
-        drift_torque_threshold: |tau| below which the handle may be "not held", N*m.
+            s, in [0, 60] s; the output is zero meanwhile.
+        filter_cutoff: first-order low-pass cutoff, Hz (voluntary motion < 5 Hz, sheet), in
+            [0.01, 1e4] Hz (above the clock's Nyquist frequency it passes everything).
+        deadband_force: force deadband on |f|, N (continuous: |f| shrinks by this much), in
+            [0, 100] N.
+        deadband_torque: torque deadband on |tau|, N*m (continuous, as the force), in
+            [0, 10] N*m.
+        drift_force_threshold: |f| below which the handle may be "not held", N, in [0, 100].
+        drift_torque_threshold: |tau| below which the handle may be "not held", N*m, in
+            [0, 10].
         drift_velocity_threshold: max |v_i| of the robot below which it counts as still,
-            rad/s (or m/s for prismatic joints).
-        drift_hold_time: how long the conditions must hold before the bias tracks, s.
-        drift_time_constant: bias-tracking time constant while not held, s; 0 disables
-            drift compensation.
+            rad/s (or m/s for prismatic joints), in [0, 10].
+        drift_hold_time: how long the conditions must hold before the bias tracks, s, in
+            [0, 3600].
+        drift_time_constant: bias-tracking time constant while not held, s: 0 disables
+            drift compensation, else in [period, 3600] s (a shorter one overshoots each tick).
         stale_cycles: consecutive ticks with no new sensor sample that set STALE (the first
-            tick, at t = 0, never has one; 2 means 10 ms at 200 Hz).
+            tick, at t = 0, never has one; 2 means 10 ms at 200 Hz), an integer in
+            [1, 10000].
     """
 
     period: float = CONTROLLER_PERIOD
@@ -121,12 +154,14 @@ class FTPreprocessorParams(Checked):
 
     def check(self, path):
         require_period(f"{path}.period", self.period)
-        require_positive(f"{path}.filter_cutoff", self.filter_cutoff)
-        for name in ("bias_time", "deadband_force", "deadband_torque", "drift_force_threshold",
-                     "drift_torque_threshold", "drift_velocity_threshold", "drift_hold_time",
-                     "drift_time_constant"):
-            require_positive(f"{path}.{name}", getattr(self, name), allow_zero=True)
-        require_int(f"{path}.stale_cycles", self.stale_cycles, low=1)
+        for name, (low, high, unit) in PREPROCESSOR_RANGES.items():
+            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
+        drift = self.drift_time_constant
+        require(in_range(drift, 0.0, 0.0) or in_range(drift, self.period, MAX_DURATION),
+                f"{path}.drift_time_constant",
+                f"0 (no drift compensation) or a number in [period = {self.period:.4g}, "
+                f"{MAX_DURATION:g}] s", drift)
+        require_int(f"{path}.stale_cycles", self.stale_cycles, 1, 10000)
 
 
 @dataclasses.dataclass
@@ -135,13 +170,15 @@ class ToolParams(Checked):
 
     Args:
         mass: tool mass beyond the sensor's measuring face, kg (default: the PA10 model's
-            handle, 0.45 kg, est).
-        p_SScm: the tool's centre of mass in S, m (default 70 mm along z of S, est).
+            handle, 0.45 kg, est), in [0, 10] kg (the PA10's payload).
+        p_SScm: the tool's centre of mass in S, m (default 70 mm along z of S, est), each in
+            [-10, 10] m (``MAX_POSITION``).
     """
 
     mass: float = 0.45
     p_SScm: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.07])
 
     def check(self, path):
-        require_positive(f"{path}.mass", self.mass, allow_zero=True)
-        require_vector(f"{path}.p_SScm", self.p_SScm, 3)
+        require_number(f"{path}.mass", self.mass, 0.0, 10.0, "kg")
+        require_vector(f"{path}.p_SScm", self.p_SScm, 3, low=-MAX_POSITION, high=MAX_POSITION,
+                       unit="m")

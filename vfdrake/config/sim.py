@@ -2,50 +2,87 @@
 fixture. SI units (m, rad, N, N*m, s); vectors in W."""
 
 import dataclasses
+import math
 
 from vfdrake.config.checked import Checked
+from vfdrake.config.limits import MAX_DURATION
 from vfdrake.config.timing import CONTROLLER_PERIOD
 from vfdrake.core.checks import (
+    in_range,
     require,
     require_choice,
+    require_number,
     require_period,
-    require_positive,
 )
 from vfdrake.core.fixtures import FIXTURE_FRAMES, VirtualFixture, validated_units
 
 MOTION_KINDS = ("hold", "linear", "pivot")
 
+HAND_RANGES = {
+    "stiffness": (0.0, 1e4, "N/m"),
+    "damping": (0.5, 300.0, "N*s/m"),
+    "mass": (0.05, 20.0, "kg"),
+    "rotational_stiffness": (0.0, 100.0, "N*m/rad"),
+    "rotational_damping": (0.0, 10.0, "N*m*s/rad"),
+    "tremor_force_rms": (0.0, 10.0, "N"),
+    "tremor_torque_rms": (0.0, 1.0, "N*m"),
+    "off_axis_force_rms": (0.0, 50.0, "N"),
+    "wrist_torque_rms": (0.0, 5.0, "N*m"),
+    "grasp_offset": (-1.0, 1.0, "m"),
+    "grasp_time": (0.0, MAX_DURATION, "s"),
+}
+"""HandParams' number fields (but period) -> (low, high, unit), closed ranges: the sheet's
+human figures widened about tenfold either way."""
 
-def _require_band(field, band):
+MAX_LINEAR_AMPLITUDE = 5.0
+"""m: the longest stroke of a linear (or hold) motion, several times the PA10's reach."""
+MAX_PIVOT_AMPLITUDE = 6 * math.pi
+"""rad: the widest pivot, three turns (the paper's rotational trial turns once)."""
+MOTION_PERIOD_RANGE = (0.1, MAX_DURATION)
+"""s: a motion's out-and-back period; a hand cannot go back and forth faster than 10 Hz."""
+
+
+def _require_band(field, band, period):
+    nyquist = 0.5 / period
     ok = isinstance(band, list) and len(band) == 2 and all(
-        isinstance(f, (int, float)) for f in band) and 0.0 <= band[0] <= band[1] < float("inf")
-    require(ok, field, "[low, high] in Hz with 0 <= low <= high", band)
+        in_range(f, 0.0, nyquist) for f in band) and band[0] <= band[1]
+    require(ok, field, f"[low, high] in Hz with 0 <= low <= high <= {nyquist:g} (the hand's "
+            "Nyquist frequency)", band)
 
 
 @dataclasses.dataclass
 class HandParams(Checked):
     """The simulated surgeon's hand (``vfdrake.sim.surgeon.SimulatedSurgeon``).
 
+    Every number is finite and in the range given in brackets (``HAND_RANGES``): the
+    sheet's figures widened about tenfold either way.
+
     Args:
-        stiffness: translational spring to the hand target, N/m (sheet: 100-1000).
-        damping: translational damper, N*s/m (sheet: 5-30).
+        stiffness: translational spring to the hand target, N/m (sheet: 100-1000). [0, 1e4]
+        damping: translational damper, N*s/m (sheet: 5-30). [0.5, 300]
         mass: hand mass, kg (sheet: 0.5-2); gives the force's lag, mass / damping.
-        rotational_stiffness: wrist spring, N*m/rad (est).
-        rotational_damping: wrist damper, N*m*s/rad (est).
+            [0.05, 20]
+        rotational_stiffness: wrist spring, N*m/rad (est). [0, 100]
+        rotational_damping: wrist damper, N*m*s/rad (est). [0, 10]
         tremor_force_rms: physiological tremor force per axis, N rms (sheet: 0.05-0.2).
-        tremor_torque_rms: tremor torque per axis, N*m rms (est).
-        tremor_band_hz: tremor band [low, high], Hz (sheet: 8-12).
+            [0, 10]
+        tremor_torque_rms: tremor torque per axis, N*m rms (est). [0, 1]
+        tremor_band_hz: tremor band [low, high], Hz (sheet: 8-12), 0 <= low <= high <=
+            0.5 / period (the hand's Nyquist frequency, 100 Hz at 200 Hz).
         off_axis_force_rms: slowly varying force of an imprecise hand per axis, N rms (est).
-        wrist_torque_rms: slowly varying wrist torque per axis, N*m rms (est).
-        imprecision_band_hz: band of the slowly varying force and torque, Hz (est).
+            [0, 50]
+        wrist_torque_rms: slowly varying wrist torque per axis, N*m rms (est). [0, 5]
+        imprecision_band_hz: band of the slowly varying force and torque, Hz (est), as
+            tremor_band_hz.
         grasp_offset: grasp point along the handle's z beyond the sensor face, m (sheet:
-            handle COM 70 mm beyond the sensor face).
-        period: update period of the hand's wrench, s. The default is the controller's
-            200 Hz clock: the hand's updates then share the controller's instants and add no
-            simulator steps of their own (a 250 Hz hand cost ~10 % of the closed loop).
+            handle COM 70 mm beyond the sensor face). [-1, 1]
+        period: update period of the hand's wrench, s, in [1e-5, 1]. The default is the
+            controller's 200 Hz clock: the hand's updates then share the controller's
+            instants and add no simulator steps of their own (a 250 Hz hand cost ~10 % of
+            the closed loop).
         grasp_time: when the hand takes the handle, s; it applies no wrench before (so the
             F/T chain can take its start-up bias untouched) and its voluntary motion and
-            imprecision start then.
+            imprecision start then. [0, 3600]
     """
 
     stiffness: float = 300.0
@@ -64,15 +101,11 @@ class HandParams(Checked):
     grasp_time: float = 0.5
 
     def check(self, path):
-        for name in ("stiffness", "rotational_stiffness", "rotational_damping",
-                     "tremor_force_rms", "tremor_torque_rms", "off_axis_force_rms",
-                     "wrist_torque_rms", "grasp_time"):
-            require_positive(f"{path}.{name}", getattr(self, name), allow_zero=True)
-        for name in ("mass", "damping"):
-            require_positive(f"{path}.{name}", getattr(self, name))
+        for name, (low, high, unit) in HAND_RANGES.items():
+            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
         require_period(f"{path}.period", self.period)
-        _require_band(f"{path}.tremor_band_hz", self.tremor_band_hz)
-        _require_band(f"{path}.imprecision_band_hz", self.imprecision_band_hz)
+        _require_band(f"{path}.tremor_band_hz", self.tremor_band_hz, self.period)
+        _require_band(f"{path}.imprecision_band_hz", self.imprecision_band_hz, self.period)
 
 
 @dataclasses.dataclass
@@ -82,9 +115,11 @@ class MotionParams(Checked):
     Args:
         kind: "hold", "linear" (back and forth along ``axis``) or "pivot" (back and forth
             about the line along ``axis`` through the TCP's start point).
-        axis: direction in W (3,), any non-zero length (normalised where used).
-        amplitude: stroke of the back-and-forth, m (linear) or rad (pivot).
-        period: duration of one out-and-back, s.
+        axis: direction in W (3,), any non-zero length (normalised where used), each
+            component in [-1e6, 1e6].
+        amplitude: stroke of the back-and-forth, m (linear, or hold: unused) in [-5, 5], or
+            rad (pivot) in [-6 pi, 6 pi] (three turns).
+        period: duration of one out-and-back, s, in [0.1, 3600].
     """
 
     kind: str = "hold"
@@ -95,9 +130,13 @@ class MotionParams(Checked):
     def check(self, path):
         require_choice(f"{path}.kind", self.kind, MOTION_KINDS)
         validated_units(f"{path}.axis", [self.axis])
-        require(isinstance(self.amplitude, (int, float)) and abs(self.amplitude) < float("inf"),
-                f"{path}.amplitude", "a finite number (m, or rad for a pivot)", self.amplitude)
-        require_positive(f"{path}.period", self.period)
+        if self.kind == "pivot":
+            require_number(f"{path}.amplitude", self.amplitude, -MAX_PIVOT_AMPLITUDE,
+                           MAX_PIVOT_AMPLITUDE, "rad (three turns, for a pivot)")
+        else:
+            require_number(f"{path}.amplitude", self.amplitude, -MAX_LINEAR_AMPLITUDE,
+                           MAX_LINEAR_AMPLITUDE, f"m (for a {self.kind} motion)")
+        require_number(f"{path}.period", self.period, *MOTION_PERIOD_RANGE, "s")
 
 
 @dataclasses.dataclass
@@ -105,8 +144,10 @@ class FixtureParams(Checked):
     """The virtual fixture (``vfdrake.VirtualFixture``), as a scenario writes it.
 
     Args:
-        linear: up to 3 linear virtual units, each a 3-vector in ``frame``.
-        angular: up to 3 angular virtual units (axes), each a 3-vector in ``frame``.
+        linear: up to 3 linear virtual units, each a 3-vector in ``frame`` (any non-zero
+            length, each component in [-1e6, 1e6]; normalised).
+        angular: up to 3 angular virtual units (axes), each a 3-vector in ``frame``, as
+            ``linear``.
         frame: "world", "target" or "tcp".
     """
 

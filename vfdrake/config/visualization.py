@@ -11,30 +11,47 @@ import dataclasses
 import math
 
 from vfdrake.config.checked import Checked, field_path
-from vfdrake.core.checks import require, require_positive
+from vfdrake.core.checks import require_int, require_number
 
-# Fields that must be finite numbers > 0.
-_POSITIVE_FIELDS = ("publish_period", "force_scale", "torque_scale", "fixture_half_length",
-                    "arc_radius", "triad_length", "position_tolerance",
-                    "orientation_tolerance")
+VISUALIZATION_RANGES = {
+    "publish_period": (1e-3, 10.0, "s"),
+    "force_scale": (1e-6, 1.0, "m/N"),
+    "torque_scale": (1e-6, 10.0, "m/(N*m)"),
+    "fixture_half_length": (1e-3, 10.0, "m"),
+    "arc_radius": (1e-3, 10.0, "m"),
+    "triad_length": (1e-3, 10.0, "m"),
+    "trail_spacing": (0.0, 1.0, "m"),
+    "position_tolerance": (1e-6, 1.0, "m"),
+    "orientation_tolerance": (1e-6, math.pi, "rad"),
+}
+"""VisualizationParams' number fields -> (low, high, unit), closed ranges: drawable sizes (a
+millimetre to 10 m) and a scene update at most every millisecond."""
+
+MAX_TRAIL_POINTS = 1_000_000
+"""VisualizationParams.trail_max_points' upper bound."""
 
 
 @dataclasses.dataclass
 class VisualizationParams(Checked):
     """How a run is drawn in Meshcat (SI units).
 
+    Every number is finite and in the range given in brackets (``VISUALIZATION_RANGES``).
+
     Args:
-        publish_period: seconds between scene updates (30 Hz; never every step).
-        force_scale: arrow length per newton of force, m/N.
-        torque_scale: arrow length per newton-metre of torque, m/(N*m).
+        publish_period: seconds between scene updates (30 Hz; never every step). [1e-3, 10]
+        force_scale: arrow length per newton of force, m/N. [1e-6, 1]
+        torque_scale: arrow length per newton-metre of torque, m/(N*m). [1e-6, 10]
         fixture_half_length: half the length of a fixture line, half the side of a plane, m.
-        arc_radius: radius of the arc drawn around an angular unit's axis, m.
-        triad_length: length of the target and TCP triad axes, m.
+            [1e-3, 10]
+        arc_radius: radius of the arc drawn around an angular unit's axis, m. [1e-3, 10]
+        triad_length: length of the target and TCP triad axes, m. [1e-3, 10]
         trail_spacing: minimum distance between stored trail points, m (0: keep every point).
-        trail_max_points: the trail keeps this many most recent points (an int >= 2).
+            [0, 1]
+        trail_max_points: the trail keeps this many most recent points, an integer in
+            [2, 1000000].
         position_tolerance: |e_V position| up to which the deviation shows green, m; up to 5x
-            this it shows amber, beyond it red.
-        orientation_tolerance: the same for |e_V orientation|, rad.
+            this it shows amber, beyond it red. [1e-6, 1]
+        orientation_tolerance: the same for |e_V orientation|, rad. [1e-6, pi]
     """
 
     publish_period: float = 1.0 / 30.0
@@ -50,10 +67,7 @@ class VisualizationParams(Checked):
 
     def check(self, path: str) -> None:
         """Raises ValueError ``'<path>.<field>: expected <form>, got <value>'``."""
-        for name in _POSITIVE_FIELDS:
-            require_positive(field_path(path, name), getattr(self, name))
-        require_positive(field_path(path, "trail_spacing"), self.trail_spacing,
-                         allow_zero=True)
-        points = self.trail_max_points
-        require(isinstance(points, int) and points >= 2, field_path(path, "trail_max_points"),
-                "an int >= 2", points)
+        for name, (low, high, unit) in VISUALIZATION_RANGES.items():
+            require_number(field_path(path, name), getattr(self, name), low, high, unit)
+        require_int(field_path(path, "trail_max_points"), self.trail_max_points, 2,
+                    MAX_TRAIL_POINTS)

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from vfdrake.core.checks import require, require_choice
+from vfdrake.core.checks import interval, real_array, require, require_choice
 from vfdrake.core.spatial import (
     quaternion_conjugate,
     quaternion_of_matrix,
@@ -20,6 +20,10 @@ from vfdrake.core.spatial import (
 
 FIXTURE_FRAMES = ("world", "target", "tcp")
 
+MAX_UNIT_COMPONENT = 1e6
+"""A unit (a direction, normalised where used) may have any length, but each component at most
+this in magnitude: its squared norm stays far from overflow."""
+
 # Units whose smallest singular value (of the normalised set) is below this are dependent.
 _INDEPENDENCE_TOLERANCE = 1e-6
 
@@ -27,16 +31,16 @@ _INDEPENDENCE_TOLERANCE = 1e-6
 def validated_units(field, units):
     """``units`` normalised, as a tuple of 3-tuples of floats; ValueError naming ``field`` (and
     the bad unit's index) unless they are at most 3 finite, non-zero, independent 3-vectors."""
-    try:
-        vectors = [np.asarray(unit, dtype=float) for unit in units]
-    except (TypeError, ValueError):
-        vectors = None
-    require(vectors is not None, field, "a list of 3-vectors", units)
+    vectors = ([real_array(unit) for unit in units]
+               if isinstance(units, (list, tuple, np.ndarray)) else None)
+    require(vectors is not None and all(v is not None for v in vectors), field,
+            "a list of 3-vectors", units)
     require(len(vectors) <= 3, field, "at most 3 units", units)
     for i, vector in enumerate(vectors):
-        require(vector.shape == (3,) and bool(np.all(np.isfinite(vector)))
+        require(vector.shape == (3,) and bool(np.all(np.abs(vector) <= MAX_UNIT_COMPONENT))
                 and np.linalg.norm(vector) >= 1e-12, f"{field}[{i}]",
-                "a finite non-zero 3-vector", units[i])
+                f"a finite non-zero 3-vector, each component in "
+                f"{interval(-MAX_UNIT_COMPONENT, MAX_UNIT_COMPONENT)}", units[i])
     normalised = tuple(tuple((v / np.linalg.norm(v)).tolist()) for v in vectors)
     if normalised:
         singular_values = np.linalg.svd(np.column_stack(normalised), compute_uv=False)

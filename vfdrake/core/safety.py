@@ -10,7 +10,8 @@ The rules, in the order the controller applies them each tick:
 
 1. Faults: a non-OK ``status`` from the F/T chain, or a non-finite, saturated, stale or
    implausibly jumping wrench, or a non-finite target or robot state, latch a
-   :class:`ControllerFault` with its reason; the command is zero until re-armed.
+   :class:`ControllerFault` with its reason; the command is zero until re-armed (a rising
+   edge of the rearm input, status OK: :meth:`SafetyGovernor.rearm_input`).
 2. Autonomous correction (the ``k_V e_V`` term of eq. 18): speed capped, and its speed
    rises by at most ``acceleration * period`` per tick (:func:`cap_correction`), so a far
    or mistaken target never makes the robot jump (the paper's Discussion). The cap keeps
@@ -36,17 +37,57 @@ from vfdrake.core.status import WrenchStatus
 
 
 class ControllerFault(enum.IntEnum):
-    """Why the controller latched a stop. Codes 0-4 are the F/T chain's WrenchStatus."""
+    """Why the controller latched a stop (0: armed). The F/T chain's statuses map to codes
+    1-4 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
 
-    OK = WrenchStatus.OK
-    SATURATED = WrenchStatus.SATURATED
-    NON_FINITE = WrenchStatus.NON_FINITE
-    STALE = WrenchStatus.STALE
-    IMPLAUSIBLE_JUMP = WrenchStatus.IMPLAUSIBLE_JUMP
+    OK = 0
+    SATURATED = 1  # the F/T chain said SATURATED, or the wrench exceeds max_force/max_torque
+    NON_FINITE = 2  # the F/T chain said NON_FINITE, or NaN or inf in the wrench
+    STALE = 3  # the F/T chain said STALE, or the wrench bit-identical for too long
+    IMPLAUSIBLE_JUMP = 4  # the F/T chain said IMPLAUSIBLE_JUMP, or the wrench jumped
     NON_FINITE_TARGET = 5  # NaN or inf in the target pose X_WT
     NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
     UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
     NON_FINITE_COMMAND = 8  # the computed command was not finite (a bug guard)
+
+
+STATUS_FAULTS = {
+    WrenchStatus.OK: ControllerFault.OK,
+    WrenchStatus.SATURATED: ControllerFault.SATURATED,
+    WrenchStatus.NON_FINITE: ControllerFault.NON_FINITE,
+    WrenchStatus.STALE: ControllerFault.STALE,
+    WrenchStatus.IMPLAUSIBLE_JUMP: ControllerFault.IMPLAUSIBLE_JUMP,
+}
+"""The ControllerFault each F/T chain WrenchStatus latches, written out (every member; a
+status without an entry would latch UNKNOWN_STATUS)."""
+
+FAULT_REASONS = {
+    ControllerFault.OK: "armed, no fault",
+    ControllerFault.SATURATED: "the F/T chain reported its sensor saturated, or the wrench "
+                               "exceeded max_force / max_torque",
+    ControllerFault.NON_FINITE: "the F/T chain reported a non-finite sample, or the wrench "
+                                "was NaN or inf",
+    ControllerFault.STALE: "the F/T chain reported no new samples, or the wrench stayed "
+                           "bit-identical for more than stale_cycles ticks",
+    ControllerFault.IMPLAUSIBLE_JUMP: "the F/T chain reported an implausible jump, or the "
+                                      "wrench changed faster than max_force_rate / "
+                                      "max_torque_rate",
+    ControllerFault.NON_FINITE_TARGET: "the target pose X_WT was NaN or inf",
+    ControllerFault.NON_FINITE_STATE: "the robot state [q; v] was NaN or inf",
+    ControllerFault.UNKNOWN_STATUS: "the status input carried a code that is not a "
+                                    "WrenchStatus",
+    ControllerFault.NON_FINITE_COMMAND: "the computed twist, Jacobian or joint command was "
+                                        "not finite",
+}
+"""A one-line human reason for every ControllerFault (the log line's last part)."""
+
+
+def latch_message(source, fault, time):
+    """The one line logged when ``fault`` latches at ``time`` (s) in ``source`` (a name):
+    ``'<source>: fault latched at t = 1.235 s: SATURATED (1): <reason>'``."""
+    fault = ControllerFault(fault)
+    return (f"{source}: fault latched at t = {time:.3f} s: {fault.name} ({int(fault)}): "
+            f"{FAULT_REASONS[fault]}")
 
 
 # The per-tick math below works on lists of Python floats: for 3- and 6-vectors that is
@@ -277,11 +318,13 @@ def wrench_fault(wrench, previous_wrench, repeats, params, period):
     return ControllerFault.OK
 
 
-_STATUS_FAULTS = {float(code): ControllerFault(code) for code in WrenchStatus}
+_STATUS_FAULTS = {float(status): fault for status, fault in STATUS_FAULTS.items()}
+_STATUS_OK = float(WrenchStatus.OK)
 
 
 def status_fault(status):
-    """The ControllerFault for an F/T chain ``status`` value (a float holding a code)."""
+    """The ControllerFault for an F/T chain ``status`` value (a float holding a code), by
+    :data:`STATUS_FAULTS`; UNKNOWN_STATUS for any other value (NaN, fractional, unknown)."""
     return _STATUS_FAULTS.get(float(status), ControllerFault.UNKNOWN_STATUS)
 
 
@@ -290,9 +333,13 @@ class SafetyGovernor:
 
     The memory (``memory_size`` floats; a Drake system keeps it as discrete state) holds
     the latched fault, the previous commanded twist, the previous autonomous correction,
-    the previous wrench, how many ticks it has repeated, and the previous joint velocity.
-    Each tick: :meth:`detect`, then (only if it returned OK) :meth:`limit_twist` and
-    :meth:`limit_joint_velocity`.
+    the previous wrench, how many ticks it has repeated, the previous ``rearm`` input level
+    and the previous joint velocity. Each tick: :meth:`rearm_input`, :meth:`detect`, then
+    (only if it returned OK) :meth:`limit_twist` and :meth:`limit_joint_velocity`.
+
+    Re-arming is edge-triggered: only a rising edge of the rearm input re-arms, once, and
+    only a latched fault, with the status OK; it never clears the wrench checks' history,
+    so the jump and stale checks keep running while the input is held.
 
     Args:
         params: SafetyParams.
@@ -302,7 +349,8 @@ class SafetyGovernor:
         v_max: joint velocity limits (rad/s or m/s; inf allowed).
     """
 
-    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _JOINTS = 0, 1, 7, 13, 19, 20, 21
+    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _REARM, _JOINTS = (
+        0, 1, 7, 13, 19, 20, 21, 22)
 
     def __init__(self, params, period, q_lower, q_upper, v_max):
         params.check_period(period)
@@ -318,7 +366,7 @@ class SafetyGovernor:
     @classmethod
     def memory_groups(cls, nv):
         """Sizes of the memory's parts, in order: fault, twist (the commanded V_WC),
-        history (correction, wrench, repeats), joint velocity command."""
+        history (correction, wrench, repeats, rearm input level), joint velocity command."""
         return (1, 6, cls._JOINTS - cls._CORRECTION, nv)
 
     @classmethod
@@ -326,9 +374,31 @@ class SafetyGovernor:
         return ControllerFault(int(memory[cls._FAULT]))
 
     @classmethod
+    def is_latched(cls, memory):
+        return memory[cls._FAULT] != 0.0
+
+    @classmethod
     def rearm(cls, memory):
-        """Clears the latched fault and all history: motion ramps up from rest."""
-        memory[:] = 0.0
+        """Clears the latched fault and the command's history (zero while latched): motion
+        ramps up from rest. The wrench checks' history (previous wrench, repeats) is kept,
+        so a wrench still frozen or jumping latches again at once."""
+        memory[cls._FAULT] = 0.0
+        memory[cls._V:cls._WRENCH] = 0.0
+        memory[cls._JOINTS:] = 0.0
+
+    def rearm_input(self, memory, level, status):
+        """Takes this tick's ``rearm`` input ``level`` (a float) and F/T ``status``: re-arms
+        (:meth:`rearm`) on a rising edge only (``level > 0.5`` now, not at the previous
+        tick), and only if a fault is latched and ``status`` is OK. Holding the input high
+        does nothing more; an edge while the status is not OK is spent (release and press
+        again). Returns whether it re-armed."""
+        high = level > 0.5
+        rising = high and memory[self._REARM] == 0.0
+        memory[self._REARM] = 1.0 if high else 0.0
+        if rising and status == _STATUS_OK and memory[self._FAULT] != 0.0:
+            self.rearm(memory)
+            return True
+        return False
 
     def _latch(self, memory, fault):
         latched = int(memory[self._FAULT])  # (a numpy float compared with an IntEnum is slow)

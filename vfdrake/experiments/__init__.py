@@ -9,4 +9,6 @@
 - ``sweep``: ``vfdrake sweep``: scenario variants (grid, options, seeds) and their results.
 - ``report``: results as Markdown (Tables I and II, a sweep's table).
 - ``figures``: results as PNG figures (the paper's, a sweep's).
+- ``outputs``: the output folder checked before any work, atomic file writes, safe file
+  names.
 """

@@ -1,6 +1,7 @@
 """Results as figures (matplotlib, Agg backend, PNG files): the reproduction's, like the
 paper's Figs. 5-8, 10 and 11 (``write_reproduction_figures``), and a sweep's metrics against
-each swept number (``write_sweep_figures``)."""
+each swept number (``write_sweep_figures``). Every file is written atomically
+(``vfdrake.files.write_atomically``)."""
 
 import math
 import pathlib
@@ -8,6 +9,7 @@ import pathlib
 import numpy as np
 
 from vfdrake.experiments.protocols import MANUAL_JOINT, ROW_LABELS
+from vfdrake.files import write_atomically
 
 COLORS = {"none": "tab:red", "manual": "tab:blue", "autonomous": "tab:green",
           MANUAL_JOINT: "tab:purple"}
@@ -59,11 +61,16 @@ def write_reproduction_figures(out_dir: pathlib.Path, trials: dict) -> list[path
     }
     paths = []
     for name, figure in figures.items():
-        path = out_dir / name
-        figure.savefig(path, dpi=110)
-        plt.close(figure)
-        paths.append(path)
+        paths.append(_save(plt, figure, pathlib.Path(out_dir) / name, dpi=110))
     return paths
+
+
+def _save(plt, figure, path, dpi):
+    """Writes ``figure`` as a PNG to ``path`` atomically and closes it; returns ``path``."""
+    try:
+        return write_atomically(path, lambda file: figure.savefig(file, format="png", dpi=dpi))
+    finally:
+        plt.close(figure)
 
 
 def _norms(trial):
@@ -150,10 +157,7 @@ def write_sweep_figures(out_dir: pathlib.Path, rows: list[dict], metrics: list[s
     for field_path, (xlabel, name) in axes.items():
         others = [p for p in swept_fields if p != field_path]
         figure = _sweep_figure(plt, ok_rows, field_path, others, metrics, xlabel)
-        path = pathlib.Path(out_dir) / name
-        figure.savefig(path, dpi=100)
-        plt.close(figure)
-        paths.append(path)
+        paths.append(_save(plt, figure, pathlib.Path(out_dir) / name, dpi=100))
     return paths
 
 

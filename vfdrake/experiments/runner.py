@@ -31,7 +31,15 @@ class TrialResult:
     (6, N), the pose and deviation errors [e_r; e_p] in W [rad; m]; p_WC (3, N) m and
     rpy_WC (3, N) rad, the TCP pose; F_H_W and wrench (6, N), the true hand wrench at the
     grasp and the F/T chain's estimate at C [N*m; N]. ``metrics``: ``trial_metrics``
-    (eq. 19) over the trial proper, from the hand's grasp on."""
+    (eq. 19) over the trial proper, from the hand's grasp on, then the three fault fields.
+
+    The controller's fault latch (its ``fault`` output, a vfdrake.core.safety.ControllerFault
+    code, logged over the whole run): ``fault`` (N,) the code at each sample; ``fault_code``
+    the code at the end of the run (0: the controller ended armed), ``fault_name`` its
+    ControllerFault name ("OK" when 0), ``fault_time_s`` the time of the first logged sample
+    showing that fault (None when 0): it has the log period's resolution, the latch happened
+    at most one ``scenario.log_period`` earlier. A run that ended latched is a real run (its
+    metrics are those of a stopped robot), not a failed one."""
 
     name: str
     times: np.ndarray
@@ -45,10 +53,27 @@ class TrialResult:
     metrics: dict
     sim_seconds: float
     wall_seconds: float
+    fault_code: int = 0
+    fault_name: str = "OK"
+    fault_time_s: float | None = None
+    fault: np.ndarray | None = None
+
+    @property
+    def latched(self) -> bool:
+        """Whether the run ended with the controller's fault latched."""
+        return self.fault_code != 0
+
+    def fault_fields(self) -> dict:
+        """``FAULT_FIELDS`` -> this trial's values (as in ``metrics``)."""
+        return {"fault_code": self.fault_code, "fault_name": self.fault_name,
+                "fault_time_s": self.fault_time_s}
 
 
 LOGGED_OUTPUTS = ("robot_state", "e", "e_V", "F_H_W", "wrench")
-"""The station outputs a trial logs (at the scenario's log_period)."""
+"""The station outputs a trial logs (at the scenario's log_period), besides ``fault``."""
+FAULT_FIELDS = ("fault_code", "fault_name", "fault_time_s")
+"""The fault fields of a trial's metrics, results.json rows and sweep rows (see
+TrialResult): int, str and float seconds or None."""
 
 
 def simulate(scenario: Scenario, meshcat: Meshcat | None = None, realtime_rate: float = 0.0,
@@ -80,7 +105,7 @@ def simulate(scenario: Scenario, meshcat: Meshcat | None = None, realtime_rate: 
     builder = DiagramBuilder()
     station = builder.AddNamedSystem("station", MakePA10Station(scenario))
     loggers = {name: LogVectorOutput(station.GetOutputPort(name), builder, scenario.log_period)
-               for name in LOGGED_OUTPUTS}
+               for name in (*LOGGED_OUTPUTS, "fault")}
     meshcat = _add_meshcat(builder, station, meshcat, replay_path)
     simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
@@ -130,15 +155,58 @@ def _trial_result(scenario, station, logs, duration, wall_seconds):
 
     times = logs["e_V"].sample_times()
     data = {name: log.data() for name, log in logs.items()}
+    fault_log = data.pop("fault")[0]
+    fault = fault_summary(logs["fault"].sample_times(), fault_log)
     q = data["robot_state"][:station.plant.num_positions()]
     poses = [station.X_WC(q[:, i]) for i in range(q.shape[1])]
     trial = _from_grasp(times, scenario.hand.grasp_time)
+    metrics = trial_metrics(times[trial], data["e_V"][:, trial])  # inf: never settles
     return TrialResult(
         name=scenario.name, times=times, **data,
         p_WC=np.column_stack([X.translation() for X in poses]),
         rpy_WC=np.column_stack([RollPitchYaw(X.rotation()).vector() for X in poses]),
-        metrics=trial_metrics(times[trial], data["e_V"][:, trial]),  # inf: never settles
-        sim_seconds=duration, wall_seconds=wall_seconds)
+        metrics={**metrics, **fault}, sim_seconds=duration, wall_seconds=wall_seconds,
+        **fault, fault=fault_log.astype(int))
+
+
+def fault_summary(times, codes) -> dict:
+    """The fault fields (``FAULT_FIELDS``) of a logged ``fault`` output: ``codes`` (N,)
+    ControllerFault codes at ``times`` (N,) s. ``fault_code`` is the last sample's code,
+    ``fault_time_s`` the time of the first sample of the final run of that code (with the
+    latch never re-armed, as in the station: the first sample with a fault), None when 0."""
+    from vfdrake.core.safety import ControllerFault
+
+    codes = np.asarray(codes).ravel()
+    code = int(codes[-1]) if codes.size else 0
+    if code == 0:
+        return {"fault_code": 0, "fault_name": ControllerFault.OK.name, "fault_time_s": None}
+    others = np.flatnonzero(codes != code)
+    first = others[-1] + 1 if others.size else 0
+    try:
+        name = ControllerFault(code).name
+    except ValueError:
+        name = f"UNKNOWN_FAULT_{code}"
+    return {"fault_code": code, "fault_name": name, "fault_time_s": float(times[first])}
+
+
+def fault_fields(values: dict) -> dict:
+    """The fault fields of a metrics dict (a trial function's result), normalised: a trial
+    without them reports none (0, "OK", None)."""
+    code = values.get("fault_code", 0)
+    code = 0 if code is None else int(code)
+    time_s = values.get("fault_time_s")
+    return {"fault_code": code, "fault_name": str(values.get("fault_name", "OK" if code == 0
+                                                            else f"FAULT_{code}")),
+            "fault_time_s": None if time_s is None else float(time_s)}
+
+
+def describe_fault(name: str, fields: dict) -> str:
+    """One line naming a latched trial, its fault and time, e.g. ``trial x ended with the
+    controller's fault latched: SATURATED (code 1), logged from t = 0.02 s``."""
+    time_s = fields.get("fault_time_s")
+    when = "" if time_s is None else f", logged from t = {time_s:g} s"
+    return (f"trial {name} ended with the controller's fault latched: "
+            f"{fields.get('fault_name')} (code {fields.get('fault_code')}){when}")
 
 
 def _from_grasp(times, grasp_time):

@@ -6,10 +6,13 @@ in every variant, and every combination of the ``grid`` (numeric fields, e.g.
 (string fields, e.g. ``compensation``) values, each run once per seed. Each variant is one
 call ``run_trial(scenario) -> dict of metrics`` on an executor of
 ``vfdrake.experiments.executors`` (local worker processes or a Dask cluster). A variant
-that fails is reported in the table with its error and the others are kept. Results go to
-``results.json``, ``results.md`` (``vfdrake.experiments.report``) and one plot per grid
-field (``vfdrake.experiments.figures``: each metric against that field, mean over seeds,
-min/max as error bars).
+that fails (any exception of its trial, SystemExit included) is reported in the table with
+its error and the others are kept; one whose controller ended with its fault latched is a
+real result, marked with the fault (the rows' ``fault_code``, ``fault_name`` and
+``fault_time_s``). Results go to ``results.json``, ``results.md``
+(``vfdrake.experiments.report``) and one plot per grid field (``vfdrake.experiments.figures``:
+each metric against that field, mean over seeds, min/max as error bars), each written
+atomically.
 
 The trial and the scenario loader are named ``"module:function"`` so that workers import
 them themselves; nothing but the scenario dataclass and the metrics crosses process
@@ -31,6 +34,8 @@ from vfdrake.config.checked import field_path as join_path
 from vfdrake.core.checks import require
 from vfdrake.experiments import figures, report
 from vfdrake.experiments.executors import as_finished
+from vfdrake.experiments.runner import FAULT_FIELDS, fault_fields
+from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
 DEFAULT_TRIAL = "vfdrake.experiments.runner:run_trial"
 DEFAULT_SCENARIO_LOADER = "vfdrake.sim.scenario:LoadScenario"
@@ -58,7 +63,7 @@ class SweepConfig(Checked):
         metrics: metric names shown in the Markdown table and the plots, in this order;
             empty shows every metric the trial returns. ``results.json`` has them all.
         trial: ``"module:function"``; ``function(scenario)`` returns a dict of name ->
-            float metrics.
+            float metrics, and optionally the fault fields (``runner.FAULT_FIELDS``).
         scenario_loader: ``"module:function"``; ``function(path)`` returns the scenario
             dataclass of a YAML file (raising ValueError on a bad file).
     """
@@ -221,32 +226,52 @@ def run_variant(trial, scenario):
     """Runs ``trial`` (``"module:function"``) on ``scenario`` in the current process.
 
     Returns a dict with ``status`` (``"ok"`` or ``"failed"``), ``metrics`` (name -> float),
-    ``error`` (the exception's last traceback line, empty when ok), ``wall_s`` and ``cpu_s``
-    (the worker's CPU time: when it is well below ``wall_s`` the workers lacked CPUs).
+    ``fault`` (the fault fields: 0, "OK", None for a trial that reports none; all None when
+    it failed), ``error`` (the exception's last traceback line, empty when ok), ``wall_s``
+    and ``cpu_s`` (the worker's CPU time: when it is well below ``wall_s`` the workers
+    lacked CPUs). Any exception of the trial, SystemExit included, fails the variant; a
+    KeyboardInterrupt passes through.
     """
     start, cpu_start = time.perf_counter(), time.process_time()
     try:
-        metrics = import_reference(trial, "SweepConfig.trial")(scenario)
-        metrics = {str(k): float(v) for k, v in dict(metrics).items()}
+        metrics = dict(import_reference(trial, "SweepConfig.trial")(scenario))
+        fault = fault_fields(metrics)
+        metrics = {str(k): float(v) for k, v in metrics.items() if k not in FAULT_FIELDS}
         status, error = "ok", ""
-    except Exception:  # noqa: BLE001 (a failed variant is reported, the sweep goes on)
-        metrics = {}
+    except KeyboardInterrupt:
+        raise
+    except BaseException:  # noqa: BLE001 (a failed variant is reported, the sweep goes on)
+        metrics, fault = {}, _no_fault()
         status, error = "failed", traceback.format_exc(limit=-1).strip().splitlines()[-1]
-    return {"status": status, "metrics": metrics, "error": error,
+    return {"status": status, "metrics": metrics, "fault": fault, "error": error,
             "wall_s": time.perf_counter() - start, "cpu_s": time.process_time() - cpu_start}
+
+
+def _no_fault():
+    """The fault fields of a variant without a result: unknown."""
+    return dict.fromkeys(FAULT_FIELDS)
 
 
 
 class SweepInterrupted(KeyboardInterrupt):
     """``run_sweep`` was interrupted; ``rows`` holds every variant's row, those that did not
-    finish with status ``"not_finished"``."""
+    finish with status ``"not_finished"`` (started, then interrupted) or ``"not_started"``."""
 
     def __init__(self, rows):
         super().__init__("sweep interrupted")
         self.rows = rows
 
 
-def run_sweep(config: SweepConfig, executor, progress=None) -> list[dict]:
+def prepare_variants(config: SweepConfig) -> list[Variant]:
+    """Loads the base scenario, applies ``config.fixed`` and returns the variants
+    (``make_variants``); raises ValueError on an invalid scenario or override."""
+    base = with_overrides(import_reference(
+        config.scenario_loader, "SweepConfig.scenario_loader")(config.scenario), config.fixed)
+    return make_variants(config, base)
+
+
+def run_sweep(config: SweepConfig, executor, progress=None,
+              variants: list[Variant] | None = None) -> list[dict]:
     """Runs every variant of ``config`` on ``executor`` and returns the table rows.
 
     Args:
@@ -254,24 +279,28 @@ def run_sweep(config: SweepConfig, executor, progress=None) -> list[dict]:
         executor: a ``concurrent.futures.Executor`` (``vfdrake.experiments.executors.
             make_executor``: this process, local processes, Dask; or threads).
         progress: optional callable taking one line of text per finished variant.
+        variants: ``prepare_variants(config)`` if already made; None makes them.
 
     Returns:
         A list of dicts in variant order, each with ``variant``, ``seed``, the swept
-        fields, ``status``, ``error``, ``wall_s``, ``cpu_s`` (s) and the metrics. A variant
-        whose worker died (the future itself failed) is reported as failed like one whose
-        trial raised.
+        fields, ``status`` (``"ok"`` or ``"failed"``), ``error``, the fault fields
+        (``fault_code``, ``fault_name``, ``fault_time_s``: 0, "OK", None when the
+        controller ended armed or the trial reports no fault; None when failed),
+        ``wall_s``, ``cpu_s`` (s) and the metrics. A variant whose worker died (the future
+        itself failed) is reported as failed like one whose trial raised.
 
     Raises:
         ValueError: the base scenario or an override is invalid (before any variant runs).
-        SweepInterrupted: on an interrupt, with the rows of the variants finished so far.
+        SweepInterrupted: on an interrupt, with the rows of the variants finished so far
+            (the others ``"not_finished"`` or ``"not_started"``).
     """
-    base = with_overrides(import_reference(
-        config.scenario_loader, "SweepConfig.scenario_loader")(config.scenario), config.fixed)
-    variants = make_variants(config, base)
+    variants = prepare_variants(config) if variants is None else variants
     outcomes = [_unfinished() for _ in variants]
     arguments = [(config.trial, variant.scenario) for variant in variants]
+    started = set()
     try:
-        with contextlib.closing(as_finished(executor, run_variant, arguments)) as finished:
+        with contextlib.closing(
+                as_finished(executor, run_variant, arguments, started)) as finished:
             for done, (index, future) in enumerate(finished, start=1):
                 outcomes[index] = _outcome(future)
                 if progress is not None:
@@ -280,27 +309,35 @@ def run_sweep(config: SweepConfig, executor, progress=None) -> list[dict]:
                              f"{outcome['status']}"
                              f"{' ' + outcome['error'] if outcome['error'] else ''}")
     except KeyboardInterrupt:
+        for index, outcome in enumerate(outcomes):
+            if outcome["status"] == "not_finished" and index not in started:
+                outcomes[index] = _unfinished("not_started")
         raise SweepInterrupted([_row(v, o) for v, o in zip(variants, outcomes)]) from None
     return [_row(v, o) for v, o in zip(variants, outcomes)]
 
 
 def _outcome(future):
-    """``run_variant``'s dict from its finished future; a failed one if the worker was lost."""
+    """``run_variant``'s dict from its finished future; a failed one if the worker was lost
+    (or its call raised anything but KeyboardInterrupt, which interrupts the sweep)."""
     try:
         return future.result()
-    except Exception as e:  # noqa: BLE001 (worker lost: report, keep the others)
-        return {"status": "failed", "metrics": {}, "error": f"{type(e).__name__}: {e}",
+    except KeyboardInterrupt:
+        raise
+    except BaseException as e:  # noqa: BLE001 (worker lost: report, keep the others)
+        return {"status": "failed", "metrics": {}, "fault": _no_fault(),
+                "error": " ".join(f"{type(e).__name__}: {e}".split()),
                 "wall_s": math.nan, "cpu_s": math.nan}
 
 
-def _unfinished():
-    return {"status": "not_finished", "metrics": {}, "error": "interrupted",
+def _unfinished(status="not_finished"):
+    return {"status": status, "metrics": {}, "fault": _no_fault(),
+            "error": "interrupted" if status == "not_finished" else "not started",
             "wall_s": math.nan, "cpu_s": math.nan}
 
 
 def _row(variant, outcome):
     return {"variant": variant.name, "seed": variant.seed, **variant.overrides,
-            "status": outcome["status"], "error": outcome["error"],
+            "status": outcome["status"], "error": outcome["error"], **outcome["fault"],
             "wall_s": outcome["wall_s"], "cpu_s": outcome["cpu_s"], **outcome["metrics"]}
 
 
@@ -308,7 +345,8 @@ def metric_names(config: SweepConfig, rows: list[dict]) -> list[str]:
     """The metrics to show: ``config.metrics``, or every metric found in ``rows``."""
     if config.metrics:
         return list(config.metrics)
-    fixed = {"variant", "seed", "status", "error", "wall_s", "cpu_s", *config.swept_fields()}
+    fixed = {"variant", "seed", "status", "error", "wall_s", "cpu_s", *FAULT_FIELDS,
+             *config.swept_fields()}
     names = []
     for row in rows:
         names += [k for k in row if k not in fixed and k not in names]
@@ -327,27 +365,31 @@ def figure_axes(config: SweepConfig) -> dict[str, tuple[str, str]]:
     for field_path in config.grid:
         name = field_path.removesuffix(SCALE_SUFFIX)
         scale = field_path.endswith(SCALE_SUFFIX)
-        axes[field_path] = (name + (" (scale factor)" if scale else ""),
-                            f"sweep_{name.replace('.', '_')}{'_scale' if scale else ''}.png")
+        stem = safe_file_name(f"sweep_{name.replace('.', '_')}{'_scale' if scale else ''}")
+        axes[field_path] = (name + (" (scale factor)" if scale else ""), f"{stem}.png")
     return axes
 
 
-def write_results(config: SweepConfig, rows: list[dict], out_dir) -> list[pathlib.Path]:
+def write_results(config: SweepConfig, rows: list[dict], out_dir,
+                  plots: bool = True) -> list[pathlib.Path]:
     """Writes ``results.json`` (the config and every row; non-finite numbers as null, so
-    that it is strict JSON), ``results.md`` and the plots into ``out_dir`` (created);
-    returns the paths written."""
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    that it is strict JSON; ``failed``: the variants not ok; ``latched``: those that ended
+    with the controller's fault latched), ``results.md`` and (if ``plots``) the plots into
+    ``out_dir`` (created), each atomically; returns the paths written."""
+    out = prepare_output_dir(out_dir)
     json_path, md_path = out / "results.json", out / "results.md"
     failed = [row["variant"] for row in rows if row["status"] != "ok"]
+    latched = [row["variant"] for row in rows if row.get("fault_code")]
     strict_rows = [{k: _finite_or_none(v) for k, v in row.items()} for row in rows]
-    json_path.write_text(json.dumps(
-        {"config": dataclasses.asdict(config), "rows": strict_rows, "failed": failed},
-        indent=2, allow_nan=False))
-    md_path.write_text(report.sweep_table(rows, table_columns(config, rows)))
-    plots = figures.write_sweep_figures(out, rows, metric_names(config, rows),
+    write_atomically(json_path, json.dumps(
+        {"config": dataclasses.asdict(config), "rows": strict_rows, "failed": failed,
+         "latched": latched}, indent=2, allow_nan=False))
+    write_atomically(md_path, report.sweep_table(rows, table_columns(config, rows)))
+    if not plots:
+        return [json_path, md_path]
+    paths = figures.write_sweep_figures(out, rows, metric_names(config, rows),
                                         list(config.swept_fields()), figure_axes(config))
-    return [json_path, md_path, *plots]
+    return [json_path, md_path, *paths]
 
 
 def _finite_or_none(value):

@@ -23,18 +23,24 @@ from vfdrake.config import (
     MotionParams,
 )
 from vfdrake.config.checked import field_path
+from vfdrake.config.faults import SensorFaultParams
+from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.loading import load_config, load_config_file
+from vfdrake.config.transform import check_transform
 from vfdrake.core.checks import (
     require,
     require_choice,
     require_int,
-    require_period,
-    require_positive,
+    require_number,
     require_vector,
 )
 from vfdrake.systems.controller.compensations import compensation_names
 
 TCP_CHOICES = ("flange", "tool_tip")
+MIN_DURATION = 0.01
+"""s: the shortest scenario, two ticks of the 200 Hz controller."""
+LOG_PERIOD_RANGE = (1e-4, 1.0)
+"""s: Scenario.log_period's range."""
 
 
 @dataclasses.dataclass
@@ -43,10 +49,14 @@ class Scenario(Checked):
 
     Args:
         name: label used in logs and file names.
-        duration: simulated time, s.
-        seed: seeds the hand's tremor and imprecision and the sensor's noise.
-        X_WT: target pose T in W (the fixture's centre).
-        start_offset: the TCP's start position minus the target's, in W, m.
+        duration: simulated time, s, in [0.01, 3600] (two controller ticks to an hour).
+        seed: seeds the hand's tremor and imprecision and the sensor's noise, an integer in
+            [0, 2**32 - 1].
+        X_WT: target pose T in W (the fixture's centre), deterministic: translation each in
+            [-10, 10] m, rotation ``!Rpy {deg: [...]}`` (each in [-360, 360]),
+            ``!AngleAxis {angle_deg, axis}`` or ``!Identity {}``.
+        start_offset: the TCP's start position minus the target's, in W, m, each in
+            [-10, 10].
         tcp: "flange" (C = E, as in 5.1 and 5.2.1) or "tool_tip" (C at the tool's tip,
             ``vfdrake.robots.pa10.TOOL_TIP_X_EC``, as in 5.2.2).
         compensation: a registered compensation law: "none", "manual", "autonomous",
@@ -58,8 +68,11 @@ class Scenario(Checked):
         sensor: FTSensorParams of the simulated mini45 (its ``seed`` is replaced by
             ``seed``).
         preprocessing: FTPreprocessorParams of the 200 Hz F/T chain.
+        faults: SensorFaultParams, sensor faults injected at given times (NaN, saturation,
+            freeze, spike) to rehearse them; none by default.
         servo: JointVelocityServoParams of the PA10's joint velocity loop.
-        log_period: period of the logged signals, s.
+        log_period: period of the logged signals, s, in [1e-4, 1] (faster than the plant's
+            1538 Hz step it logs nothing new).
     """
 
     name: str = "scenario"
@@ -75,19 +88,23 @@ class Scenario(Checked):
     hand: HandParams = dataclasses.field(default_factory=HandParams)
     sensor: FTSensorParams = dataclasses.field(default_factory=FTSensorParams)
     preprocessing: FTPreprocessorParams = dataclasses.field(default_factory=FTPreprocessorParams)
+    faults: list[SensorFaultParams] = dataclasses.field(default_factory=list)
     servo: JointVelocityServoParams = dataclasses.field(default_factory=JointVelocityServoParams)
     log_period: float = 0.01
 
     def check(self, path):
         require(isinstance(self.name, str) and self.name != "", field_path(path, "name"),
                 "a non-empty string", self.name)
-        require_positive(field_path(path, "duration"), self.duration)
-        require_int(field_path(path, "seed"), self.seed)
-        require_vector(field_path(path, "start_offset"), self.start_offset, 3)
+        require_number(field_path(path, "duration"), self.duration, MIN_DURATION, MAX_DURATION,
+                       "s")
+        require_int(field_path(path, "seed"), self.seed, 0, MAX_SEED)
+        check_transform(field_path(path, "X_WT"), self.X_WT)
+        require_vector(field_path(path, "start_offset"), self.start_offset, 3,
+                       low=-MAX_POSITION, high=MAX_POSITION, unit="m")
         require_choice(field_path(path, "tcp"), self.tcp, TCP_CHOICES)
         require_choice(field_path(path, "compensation"), self.compensation,
                        compensation_names())
-        require_period(field_path(path, "log_period"), self.log_period)
+        require_number(field_path(path, "log_period"), self.log_period, *LOG_PERIOD_RANGE, "s")
 
     def __reduce__(self):
         # Drake's schema.Transform does not pickle; the YAML round trip does (and validates).

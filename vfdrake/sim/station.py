@@ -82,7 +82,8 @@ class PA10Station(Diagram):
         builder.Connect(self.servo.GetOutputPort("torque"), plant.get_actuation_input_port())
 
         sensor = builder.AddNamedSystem("ft_sensor", FTSensor(
-            model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed)))
+            model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed),
+            faults=scenario.faults))
         builder.Connect(plant.get_reaction_forces_output_port(),
                         sensor.GetInputPort("reaction_forces"))
         preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(

@@ -5,6 +5,8 @@ import pathlib
 
 from pydrake.geometry import Meshcat
 
+from vfdrake.files import write_atomically
+
 
 def start_replay_recording(meshcat: Meshcat) -> None:
     """Starts recording a replay: later publishes go to the animation only, not live."""
@@ -21,7 +23,9 @@ def export_replay(meshcat: Meshcat, path: str | os.PathLike) -> pathlib.Path:
     Args:
         meshcat: the Meshcat that recorded the run.
         path: the file to write; must end in ``.html`` (or ``.htm``). Missing parent
-            directories are created.
+            directories are created. It is written atomically (a temporary file beside it,
+            flushed, then renamed): a full disk or an interrupt leaves the previous file or
+            none, never a truncated one.
 
     Returns:
         the written path (pathlib.Path).
@@ -32,5 +36,6 @@ def export_replay(meshcat: Meshcat, path: str | os.PathLike) -> pathlib.Path:
     meshcat.StopRecording()
     meshcat.PublishRecording()
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(meshcat.StaticHtml(), encoding="utf-8")
+    write_atomically(path, meshcat.StaticHtml())
     return path
+

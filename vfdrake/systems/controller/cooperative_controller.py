@@ -50,8 +50,10 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
       - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
         latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
         checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
-      - ``rearm`` (1): > 0.5 at a tick with status OK clears the latch (level-triggered: hold
-        it only to re-arm); may stay unconnected.
+      - ``rearm`` (1): a rising edge (> 0.5 at a tick, not at the one before) with status
+        OK clears the latch, once (edge-triggered: holding it high re-arms nothing more and
+        every check keeps running); may stay unconnected. A latch is logged once, as a
+        WARNING of Drake's logger ``logging.getLogger("drake")``.
     Output ports:
       - ``v_command`` (nv): joint velocities, rad/s, changing only at controller ticks.
       - ``V_WC_command`` (6): compensator's twist of C in W [rad/s; m/s] (before limits).

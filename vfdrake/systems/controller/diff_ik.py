@@ -1,5 +1,6 @@
 """DifferentialIK: the controller's last stage, where every limit and fault check lives."""
 
+import logging
 import math
 
 import numpy as np
@@ -9,13 +10,15 @@ from pydrake.systems.framework import EventStatus, LeafSystem
 
 from vfdrake.config import CONTROLLER_PERIOD, DifferentialIKParams, SafetyParams, validated
 from vfdrake.core.checks import require_period
-from vfdrake.core.safety import ControllerFault, SafetyGovernor
+from vfdrake.core.safety import ControllerFault, SafetyGovernor, latch_message
 from vfdrake.core.status import WrenchStatus
 from vfdrake.core.velocity_solver import JointVelocitySolver
 
 # WrenchStatus codes as floats: reading an IntEnum member costs microseconds per tick.
 _OK = float(WrenchStatus.OK)
 _ARMED = float(ControllerFault.OK)
+# Drake's Python logger: pydrake routes its C++ spdlog messages to it too.
+_LOGGER = logging.getLogger("drake")
 
 
 class DifferentialIK(LeafSystem):
@@ -45,8 +48,9 @@ class DifferentialIK(LeafSystem):
       - ``J_WC`` (6 nv): Jacobian of C in W, 6 x nv row-major (from TcpPose).
       - ``robot_state`` (nq + nv): the model plant's [q; v]; q for the joint limits.
       - ``status`` (1): WrenchStatus code of the measured wrench; unconnected means OK.
-      - ``rearm`` (1): > 0.5 at a tick while status is OK clears a latched fault; may stay
-        unconnected.
+      - ``rearm`` (1): edge-triggered: a rising edge (> 0.5 at a tick, not at the one
+        before) while status is OK clears a latched fault, once; holding it high changes
+        nothing (every check keeps running). May stay unconnected.
       - ``V_WC_correction`` (6): the part of V_WC_command that is the autonomous correction
         k_V e_V [rad/s; m/s], capped separately; unconnected means none.
       - ``X_WC`` (abstract RigidTransform): TCP pose in W, m; needed only with walls.
@@ -69,6 +73,10 @@ class DifferentialIK(LeafSystem):
     the velocity limits; then the joint acceleration is capped and the whole command slowed
     smoothly near position limits (SafetyGovernor.limit_joint_velocity). A non-finite twist,
     Jacobian or solution latches NON_FINITE_COMMAND.
+
+    When a fault latches, one WARNING line goes to Drake's logger (``logging.getLogger(
+    "drake")``) with the system's path, the time, the code and its reason
+    (vfdrake.core.safety.latch_message); none while armed or while it stays latched.
 
     Args:
         plant: the finalized model MultibodyPlant (nq == nv >= 6); its position and
@@ -155,11 +163,20 @@ class DifferentialIK(LeafSystem):
         v = self._solver.solve(J, V_safe, q)
         return self._governor.limit_joint_velocity(memory, v, q, J)
 
+    def _log_latch(self, context, memory):
+        names = self.GetSystemPathname().split("::")[1:]  # "::root::controller::diff_ik"
+        if names and names[0] == "_":  # an unnamed root diagram
+            names = names[1:]
+        path = "::".join(name for name in names if name)
+        _LOGGER.warning(latch_message(path or type(self).__name__, SafetyGovernor.fault(memory),
+                                      context.get_time()))
+
     def _update(self, context, discrete_state):
         memory = self._memory(context)
         status = self._optional(self._status, context, (_OK,))[0]
-        if status == _OK and self._optional(self._rearm, context, (0.0,))[0] > 0.5:
-            SafetyGovernor.rearm(memory)
+        self._governor.rearm_input(memory, self._optional(self._rearm, context, (0.0,))[0],
+                                   status)
+        was_latched = SafetyGovernor.is_latched(memory)
         x = self._state.Eval(context)
         # With a non-finite state the errors are not even computed (TcpPose gives NaN).
         e = self._zeros6
@@ -168,5 +185,7 @@ class DifferentialIK(LeafSystem):
         wrench = self._optional(self._wrench, context, None)
         if self._governor.detect(memory, status, wrench, e, x) == _ARMED:
             self._command(context, memory, x[:self._nq])
+        if not was_latched and SafetyGovernor.is_latched(memory):
+            self._log_latch(context, memory)
         self._store(memory, discrete_state)
         return EventStatus.Succeeded()

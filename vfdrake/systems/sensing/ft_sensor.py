@@ -1,11 +1,14 @@
 """The simulated ATI mini45: strain-gauge voltages from the plant's reaction force."""
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import FTSensorParams, validated
+from vfdrake.config.faults import SensorFaultParams
 from vfdrake.robots import mini45
 
 # Samples per block of pre-drawn offsets (bias + drift + noise); block b's white noise and
@@ -34,6 +37,11 @@ class FTSensor(LeafSystem):
     when the reaction force is NaN/inf (its voltages are then NaN and it is left out of the
     sum).
 
+    ``faults`` (SensorFaultParams) inject NaN, saturated, frozen or spiking samples at given
+    times, for rehearsing a fault: see :class:`vfdrake.config.faults.SensorFaultParams`. A
+    sample's time is its sample number x period; after a freeze the noise sequence resumes
+    where it stopped (the sample index counts samples taken).
+
     One Python event per sample (default 1538 Hz). The outputs are discrete state, so a
     downstream block can average all samples since its last tick without its own fast event.
 
@@ -55,7 +63,7 @@ class FTSensor(LeafSystem):
             non-finite samples. A consumer takes differences between its ticks.
     """
 
-    def __init__(self, sensor_weld, params=None, calibration=None):
+    def __init__(self, sensor_weld, params=None, calibration=None, faults=None):
         """
         Args:
             sensor_weld: the WeldJoint between sensor and tool (tool as child; its child
@@ -63,6 +71,7 @@ class FTSensor(LeafSystem):
             params: FTSensorParams; defaults to the mini45 figures of the sheet.
             calibration: 6x6 calibration matrix C, wrench = C @ voltages; defaults to
                 ``mini45.CALIBRATION``.
+            faults: a list of SensorFaultParams, the faults to inject (None: none).
         """
         super().__init__()
         if not (hasattr(sensor_weld, "type_name") and sensor_weld.type_name() == "weld"):
@@ -96,6 +105,8 @@ class FTSensor(LeafSystem):
             self._gauge_from_wrench * self._inverse_lsb,
             np.diag(-_UNROUNDED_RAIL / self._range)])
 
+        self._fault_windows = _fault_windows(faults, params.sample_period)
+
         self._reaction = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._voltages = self.DeclareDiscreteState(6)
@@ -104,8 +115,10 @@ class FTSensor(LeafSystem):
         self.DeclareStateOutputPort("ft_samples", self._samples)
         # First sample one period in: a discrete plant's sampled reaction forces are zero
         # until its first step.
+        # Without faults the event is the plain sample: no schedule check on the hot path.
         self.DeclarePeriodicDiscreteUpdateEvent(
-            params.sample_period, params.sample_period, self._sample)
+            params.sample_period, params.sample_period,
+            self._sample_with_faults if self._fault_windows else self._sample)
 
     def _offsets(self, sample_index):
         """Returns the gauge offset (bias + drift + noise) of one sample, in ADC counts,
@@ -133,13 +146,43 @@ class FTSensor(LeafSystem):
 
     def _sample(self, context, discrete_state):
         # The hot path, one call per sample: kept to a dozen numpy calls.
+        self._measure(discrete_state,
+                      self._reaction.Eval(context)[self._joint_index].get_coeffs())
+
+    def _sample_with_faults(self, context, discrete_state):
+        number = round(context.get_time() / self._params.sample_period)  # the first is 1
+        active = [window for window in self._fault_windows
+                  if window.first <= number < window.end]
+        if not active:
+            return self._sample(context, discrete_state)
+        kinds = {window.kind for window in active}
+        if "freeze" in kinds:
+            return  # no sample: counters and outputs keep their values
         samples = discrete_state.get_mutable_value(self._samples)
+        if "nan" in kinds:
+            samples[6] += 1.0
+            samples[8] += 1.0
+            discrete_state.set_value(self._voltages, np.full(6, np.nan))
+            return
         wrench = self._reaction.Eval(context)[self._joint_index].get_coeffs()
+        for window in active:
+            if window.kind == "spike":  # the reaction is minus the measured wrench
+                wrench = wrench - window.wrench
+        self._measure(discrete_state, wrench, saturate="saturation" in kinds)
+
+    def _measure(self, discrete_state, wrench, saturate=False):
+        """Takes one sample of the reaction force ``wrench`` (the sensor on the tool, [tau; f]
+        at S in S); ``saturate`` puts every gauge at the ADC's rail on its own side."""
+        samples = discrete_state.get_mutable_value(self._samples)
         index = int(samples[6])
         samples[6] = index + 1.0
         # -wrench: the tool on the sensor is minus the sensor on the tool.
         checked = self._offsets(index) - self._checked_from_wrench @ wrench
-        if np.abs(checked).max() < _UNROUNDED_RAIL:  # NaN fails this test too
+        if saturate and np.all(np.isfinite(checked)):
+            samples[7] += 1.0
+            volts = np.where(checked[:6] < 0, mini45.ADC_MIN_COUNT,
+                             mini45.ADC_MAX_COUNT) * mini45.ADC_LSB
+        elif np.abs(checked).max() < _UNROUNDED_RAIL:  # NaN fails this test too
             volts = np.rint(checked[:6]) * mini45.ADC_LSB
         elif not np.all(np.isfinite(wrench)):
             samples[8] += 1.0
@@ -151,6 +194,31 @@ class FTSensor(LeafSystem):
                             mini45.ADC_MAX_COUNT) * mini45.ADC_LSB
         samples[:6] += volts
         discrete_state.set_value(self._voltages, volts)
+
+
+class _FaultWindow:
+    """A SensorFaultParams as the sample numbers it covers, ``first <= n < end`` (sample n
+    at n * period), and its spike wrench as an array."""
+
+    __slots__ = ("kind", "first", "end", "wrench")
+
+    def __init__(self, fault, period):
+        # (a start on a sample's time, up to rounding, includes that sample)
+        self.kind = fault.kind
+        self.first = max(1, math.ceil(fault.start / period - 1e-6))
+        self.end = math.ceil((fault.start + fault.duration) / period - 1e-6)
+        self.wrench = np.asarray(fault.wrench, dtype=float)
+
+
+def _fault_windows(faults, period):
+    """The _FaultWindows of ``faults`` (None or a list of SensorFaultParams), checked."""
+    if faults is None:
+        return []
+    if not isinstance(faults, (list, tuple)):
+        raise TypeError(f"FTSensor.faults: expected a list of SensorFaultParams, "
+                        f"got {type(faults).__name__}")
+    return [_FaultWindow(validated(fault, SensorFaultParams, f"FTSensor.faults[{i}]"), period)
+            for i, fault in enumerate(faults)]
 
 
 def _first_order_series(start, decay, innovations):
