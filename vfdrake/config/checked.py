@@ -12,6 +12,8 @@ consumer that accepts a config (a block given a config someone built and then ch
 
 import dataclasses
 
+from vfdrake.core.checks import require_number
+
 
 def field_path(path: str, name: str) -> str:
     """``path.name``, or ``name`` alone at the root (``path`` empty)."""
@@ -60,6 +62,13 @@ def validate(obj: Checked, path: str | None = None) -> Checked:
                     validate(item, f"{inner}[{i}]")
     obj.check(path)
     return obj
+
+
+def check_ranges(obj: Checked, path: str, ranges: dict) -> None:
+    """Checks each field named in ``ranges`` (name -> (low, high, unit)) is a finite number
+    in [low, high] (vfdrake.core.checks.require_number), naming ``path.<field>``."""
+    for name, (low, high, unit) in ranges.items():
+        require_number(field_path(path, name), getattr(obj, name), low, high, unit)
 
 
 def validated(obj, kind: type, path: str):

@@ -12,7 +12,7 @@ import typing
 
 import numpy as np
 
-from vfdrake.config.checked import Checked, field_path
+from vfdrake.config.checked import Checked, check_ranges, field_path
 from vfdrake.config.limits import MAX_POSITION
 from vfdrake.core.checks import (
     MIN_PERIOD,
@@ -208,8 +208,7 @@ class SafetyParams(Checked):
     stale_cycles: int = 0
 
     def check(self, path):
-        for name, (low, high, unit) in SAFETY_RANGES.items():
-            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
+        check_ranges(self, path, SAFETY_RANGES)
         require_int(f"{path}.stale_cycles", self.stale_cycles, 0, MAX_STALE_CYCLES)
         braking_distance = self.max_linear_speed**2 / self.max_linear_acceleration
         require(self.wall_slow_zone >= braking_distance, f"{path}.wall_slow_zone",
@@ -334,8 +333,7 @@ class AdmittanceParams(Checked):
         gain_vector(f"{path}.c_V", self.c_V, high=1.0)
         gain_vector(f"{path}.k_V", self.k_V, high=MAX_K_V, unit="1/s")
         require_number(f"{path}.k_d", self.k_d, 0.0, 1.0)
-        for name, (low, high, unit) in ADMITTANCE_RANGES.items():
-            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
+        check_ranges(self, path, ADMITTANCE_RANGES)
         require(self.manual_coupling in MANUAL_COUPLINGS, f"{path}.manual_coupling",
                 f"one of {MANUAL_COUPLINGS}", self.manual_coupling)
         require(self.hybrid_autonomous_below < self.hybrid_manual_above,

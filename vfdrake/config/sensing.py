@@ -8,7 +8,7 @@ ADC are in ``vfdrake.robots.mini45``.
 
 import dataclasses
 
-from vfdrake.config.checked import Checked
+from vfdrake.config.checked import Checked, check_ranges
 from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.timing import CONTROLLER_PERIOD, SERVO_PERIOD
 from vfdrake.core.checks import (
@@ -154,8 +154,7 @@ class FTPreprocessorParams(Checked):
 
     def check(self, path):
         require_period(f"{path}.period", self.period)
-        for name, (low, high, unit) in PREPROCESSOR_RANGES.items():
-            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
+        check_ranges(self, path, PREPROCESSOR_RANGES)
         drift = self.drift_time_constant
         require(in_range(drift, 0.0, 0.0) or in_range(drift, self.period, MAX_DURATION),
                 f"{path}.drift_time_constant",

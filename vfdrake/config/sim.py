@@ -4,7 +4,7 @@ fixture. SI units (m, rad, N, N*m, s); vectors in W."""
 import dataclasses
 import math
 
-from vfdrake.config.checked import Checked
+from vfdrake.config.checked import Checked, check_ranges
 from vfdrake.config.limits import MAX_DURATION
 from vfdrake.config.timing import CONTROLLER_PERIOD
 from vfdrake.core.checks import (
@@ -101,8 +101,7 @@ class HandParams(Checked):
     grasp_time: float = 0.5
 
     def check(self, path):
-        for name, (low, high, unit) in HAND_RANGES.items():
-            require_number(f"{path}.{name}", getattr(self, name), low, high, unit)
+        check_ranges(self, path, HAND_RANGES)
         require_period(f"{path}.period", self.period)
         _require_band(f"{path}.tremor_band_hz", self.tremor_band_hz, self.period)
         _require_band(f"{path}.imprecision_band_hz", self.imprecision_band_hz, self.period)

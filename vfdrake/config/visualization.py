@@ -10,8 +10,8 @@ Example::
 import dataclasses
 import math
 
-from vfdrake.config.checked import Checked, field_path
-from vfdrake.core.checks import require_int, require_number
+from vfdrake.config.checked import Checked, check_ranges, field_path
+from vfdrake.core.checks import require_int
 
 VISUALIZATION_RANGES = {
     "publish_period": (1e-3, 10.0, "s"),
@@ -67,7 +67,6 @@ class VisualizationParams(Checked):
 
     def check(self, path: str) -> None:
         """Raises ValueError ``'<path>.<field>: expected <form>, got <value>'``."""
-        for name, (low, high, unit) in VISUALIZATION_RANGES.items():
-            require_number(field_path(path, name), getattr(self, name), low, high, unit)
+        check_ranges(self, path, VISUALIZATION_RANGES)
         require_int(field_path(path, "trail_max_points"), self.trail_max_points, 2,
                     MAX_TRAIL_POINTS)
