@@ -54,11 +54,11 @@ def test_run_meshcat_prints_the_url_then_the_metrics(tmp_path, capsys):
     ("- 1\n- 2\n", "expected a mapping of scenario fields (name"),
     ("name: [1\n", "not valid YAML"),
 ])
-def test_run_input_errors_are_one_line_and_exit_2(tmp_path, capsys, text, message):
+def test_run_input_errors_are_one_line_and_exit_1(tmp_path, capsys, text, message):
     scenario = tmp_path / "bad.yaml"
     if text is not None:
         scenario.write_text(text)
-    assert main(["run", str(scenario)]) == 2
+    assert main(["run", str(scenario)]) == 1
     err = capsys.readouterr().err.strip()
     assert err.startswith("vfdrake run: error:") and "\n" not in err
     assert message.lower() in err.lower()
@@ -82,9 +82,9 @@ def test_run_a_failing_trial_exits_1_and_an_interrupt_130(monkeypatch, tmp_path,
     (["reproduce", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
     (["sweep", "no/such/sweep.yaml"], "does not exist"),
 ])
-def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, argv, message):
+def test_bad_input_exits_1_with_one_line_and_writes_nothing(tmp_path, capsys, argv, message):
     out = tmp_path / "out"
-    assert main(argv + ["--out", str(out)]) == 2
+    assert main(argv + ["--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert err.startswith(f"vfdrake {argv[0]}: error: ") and message in err
     assert err.count("\n") == 1 and not out.exists()
@@ -104,8 +104,9 @@ def test_help_states_the_exit_codes_and_imports_no_pydrake():
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
                          text=True).stdout
     assert out.endswith("False\n")
-    for line in ("0    success", "1    the run completed but some trial or variant failed",
-                 "2    bad input", "3    some trial ended with the controller's fault latched",
+    for line in ("0    success", "1    an error, in one line: bad input",
+                 "2    usage: an unknown command",
+                 "3    some trial ended with the controller's fault latched",
                  "130  interrupted (Ctrl-C)", "143  terminated (SIGTERM)",
                  "a second Ctrl-C / SIGTERM exits at once"):
         assert line in out
@@ -310,7 +311,7 @@ def _never_simulate(scenario, replay_path=None):
 
 
 @pytest.mark.parametrize("command", ["run", "reproduce", "sweep"])
-def test_an_out_that_is_a_file_exits_2_before_any_trial_runs(monkeypatch, tmp_path, capsys,
+def test_an_out_that_is_a_file_exits_1_before_any_trial_runs(monkeypatch, tmp_path, capsys,
                                                               command):
     monkeypatch.setattr(runner, "simulate", _never_simulate)
     scenario = tmp_path / "tiny.yaml"
@@ -322,11 +323,11 @@ def test_an_out_that_is_a_file_exits_2_before_any_trial_runs(monkeypatch, tmp_pa
     out.write_text("not a directory")
     argv = {"run": ["run", str(scenario)], "reproduce": ["reproduce", "--quick"],
             "sweep": ["sweep", str(sweep_file), "--workers", "1"]}[command]
-    assert main(argv + ["--out", str(out)]) == 2
+    assert main(argv + ["--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert err == f"vfdrake {command}: error: --out: {out} exists and is not a directory\n"
     assert out.read_text() == "not a directory"
-    assert main(argv + ["--out", str(out / "sub")]) == 2  # its parent is a file
+    assert main(argv + ["--out", str(out / "sub")]) == 1  # its parent is a file
     assert "--out: cannot create the directory" in capsys.readouterr().err
 
 
@@ -334,7 +335,7 @@ def _never_run_trial(scenario):
     raise AssertionError("a variant ran")
 
 
-def test_an_out_that_is_not_writable_exits_2(monkeypatch, tmp_path, capsys):
+def test_an_out_that_is_not_writable_exits_1(monkeypatch, tmp_path, capsys):
     import tempfile
 
     def refused(*args, **kwargs):  # a read-only directory (root would write anyway)
@@ -344,7 +345,7 @@ def test_an_out_that_is_not_writable_exits_2(monkeypatch, tmp_path, capsys):
     scenario = tmp_path / "tiny.yaml"
     scenario.write_text(TINY)
     monkeypatch.setattr(tempfile, "TemporaryFile", refused)
-    assert main(["run", str(scenario), "--out", str(tmp_path / "locked")]) == 2
+    assert main(["run", str(scenario), "--out", str(tmp_path / "locked")]) == 1
     assert capsys.readouterr().err == (f"vfdrake run: error: --out: cannot write into the "
                                        f"directory {tmp_path / 'locked'}: Permission denied\n")
 

@@ -310,11 +310,11 @@ def test_sweep_command_exits_0_when_all_succeed_and_1_when_some_fail(tmp_path, c
     ("sweep.yaml", "controller.kd", [], "ToyGains has no field 'kd'"),
     ("missing.yaml", "controller.k_d", [], "does not exist"),
 ])
-def test_sweep_command_exits_2_on_bad_input_with_one_line(tmp_path, capsys, sweep_file, field,
+def test_sweep_command_exits_1_on_bad_input_with_one_line(tmp_path, capsys, sweep_file, field,
                                                           options, message):
     write_sweep(tmp_path, {field: [0.5]})
     out = tmp_path / "out"
-    assert main(["sweep", str(tmp_path / sweep_file), "--out", str(out), *options]) == 2
+    assert main(["sweep", str(tmp_path / sweep_file), "--out", str(out), *options]) == 1
     err = capsys.readouterr().err
     assert err.startswith("vfdrake sweep: error: ") and message in err and err.count("\n") == 1
     assert not out.exists()

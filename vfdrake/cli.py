@@ -3,14 +3,14 @@
 Exit codes, the same for every command:
 
 - 0: success: every trial ran and ended with the controller armed.
-- 1: the run completed but some trial or variant failed (any exception inside a trial,
-  SystemExit from pydrake included), or an output file could not be written; the others'
-  results are written and a line ``vfdrake <command>: error: <message>`` names the failure.
+- 1: an error, named in one line ``vfdrake <command>: error: <message>``: either bad input
+  (an unreadable or invalid scenario / sweep file, a bad option value, an ``--out`` that is
+  not a creatable, writable directory), found before anything runs, so nothing is written;
+  or, after the run, some trial or variant failed (any exception inside a trial, SystemExit
+  from pydrake included) or an output could not be written, the others' results written.
   1 takes precedence over 3 (the fault lines are still printed).
-- 2: bad input (usage, an unreadable or invalid scenario / sweep file, a bad option value,
-  an ``--out`` that is not a creatable, writable directory); nothing is run, and the
-  message is one line ``vfdrake <command>: error: <message>`` (argparse's usage errors add
-  the usage line before it).
+- 2: a command-line usage error (argparse's: an unknown command or option, a missing
+  argument), or no command; the usage is printed.
 - 3: every trial ran, but some ended with the controller's fault latched (the robot was
   stopped, e.g. by a saturated F/T sensor); their results are written with the fault
   (``fault_code``, ``fault_name``, ``fault_time_s``), and one line per such trial
@@ -34,14 +34,15 @@ import sys
 
 import vfdrake
 
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_FAULT = 0, 1, 2, 3
+EXIT_OK, EXIT_ERROR, EXIT_USAGE, EXIT_FAULT = 0, 1, 2, 3
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 EXIT_CODES = """exit codes (every command):
   0    success
-  1    the run completed but some trial or variant failed (the others' results written),
-       or an output could not be written; takes precedence over 3
-  2    bad input: usage, an unreadable or invalid scenario / sweep file, a bad option
-       value, an --out that is not a writable directory (nothing is run)
+  1    an error, in one line: bad input (an unreadable or invalid scenario / sweep file,
+       a bad option value, an --out that is not a writable directory: nothing is run),
+       or some trial or variant failed / an output could not be written (the others'
+       results written); takes precedence over 3
+  2    usage: an unknown command or option, a missing argument, no command
   3    some trial ended with the controller's fault latched (the robot stopped); its
        results are written with the fault, and a line per such trial names it
   130  interrupted (Ctrl-C); the results that finished are kept, workers stopped
@@ -137,7 +138,7 @@ def _reproduce(args):
         results = reproduce(args.out, quick=args.quick, workers=args.workers, replay=replay)
     except ReproductionFailed as failure:
         _fault_lines("reproduce", failure.results["meta"]["latched"])
-        raise _Exit(EXIT_FAILED, f"error: {failure}") from None
+        raise _Exit(EXIT_ERROR, f"error: {failure}") from None
     except KeyboardInterrupt:
         raise _Interrupted(f"; the trials that finished are in "
                            f"{pathlib.Path(args.out) / 'results.json'}") from None
@@ -162,7 +163,7 @@ def _run(args):
     except KeyboardInterrupt:
         raise
     except BaseException as error:  # noqa: BLE001 - the trial failed (SystemExit too): exit 1
-        raise _Exit(EXIT_FAILED, f"error: trial {scenario.name} failed: "
+        raise _Exit(EXIT_ERROR, f"error: trial {scenario.name} failed: "
                                  f"{type(error).__name__}: {error}") from None
     text = json.dumps({k: (v if v != float("inf") else None) for k, v in trial.metrics.items()},
                       indent=2)
@@ -205,7 +206,7 @@ def _sweep(args):
     failed = [row for row in rows if row["status"] != "ok"]
     code = _fault_lines("sweep", latched)
     if failed:
-        raise _Exit(EXIT_FAILED, f"error: {len(failed)} of {len(rows)} variants failed "
+        raise _Exit(EXIT_ERROR, f"error: {len(failed)} of {len(rows)} variants failed "
                                  f"(first: {failed[0]['variant']}: {failed[0]['error']}); "
                                  f"every row is in {paths[0]}")
     return code
@@ -218,7 +219,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
-        return EXIT_BAD_INPUT
+        return EXIT_USAGE
     from vfdrake.experiments.executors import handle_interrupts
     from vfdrake.files import OutputError
 
@@ -231,9 +232,9 @@ def main(argv=None) -> int:
         except _Exit as end:
             return _report(args.command, end.code, str(end))
         except OutputError as error:  # an output that could not be written, after the run
-            return _report(args.command, EXIT_FAILED, f"error: {error}")
+            return _report(args.command, EXIT_ERROR, f"error: {error}")
         except (ValueError, OSError) as error:  # a bad file or option, found before any run
-            return _report(args.command, EXIT_BAD_INPUT, f"error: {error}")
+            return _report(args.command, EXIT_ERROR, f"error: {error}")
         except KeyboardInterrupt:
             return _report(args.command, interrupts.exit_code, _interrupted(interrupts))
 
