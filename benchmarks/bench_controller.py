@@ -7,9 +7,10 @@ processes on the shared cores inflate it less. Also prints the cost of a 6x6
 np.linalg.solve as a yardstick for this machine (DESIGN.md measured ~4 us), the load
 average (other processes inflate even CPU time on 2 shared cores), and where a 6-DOF
 "manual" tick goes: cumulative cost up to each stage's output (each from a fresh
-robot_state); and the cost per tick inside a Simulator closing the loop through
-tests/'s ideal kinematic robot (1 kHz), less the same loop with a constant zero command
-(the Simulator's per-event bookkeeping is then counted as in the station). Not a test.
+robot_state); and, for the 6- and 7-DOF test arms, the cost per tick inside a Simulator
+closing the loop through vfdrake.testing's ideal kinematic robot (1 kHz), less the same loop
+with a constant zero command, the two interleaved round by round (benchmarks/harness.py), so
+the Simulator's per-event work is counted as in the station. Not a test.
 
     /work/venv/bin/python benchmarks/bench_controller.py
 """
@@ -18,16 +19,16 @@ import os
 import time
 import timeit
 
+import harness
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource
 
+from vfdrake.config import CONTROLLER_PERIOD
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
-from vfdrake.testing import Q_START, IdealKinematicRobot, MakeTestArm
+from vfdrake.testing import Q_START, ControllerLoop, IdealKinematicRobot, MakeTestArm
 
 TICKS = 400
 REPEATS = 7
@@ -87,42 +88,39 @@ def stage_output(system_name, port_name):
     return evaluate
 
 
-SIMULATED_SECONDS = 2.0
+def ideal_robot_loop(dof):
+    """make() of the ideal kinematic robot (1 kHz) held by a zero command: the floor under
+    the controller's loop."""
+    def make():
+        builder = DiagramBuilder()
+        robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
+        command = builder.AddSystem(ConstantVectorSource(np.zeros(dof)))
+        builder.Connect(command.get_output_port(), robot.GetInputPort("v_command"))
+        return builder.Build(), None
+    return make
 
 
-def loop_cpu_seconds(dof, compensation):
-    """CPU s to simulate the closed loop; compensation None: a zero command instead."""
-    plant, tcp = MakeTestArm(dof)
-    builder = DiagramBuilder()
-    robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
-    if compensation is None:
-        command = builder.AddSystem(ConstantVectorSource(np.zeros(dof))).get_output_port()
-    else:
-        controller = AddCooperativeController(builder, plant, tcp, FIXTURE, compensation)
-        plant_context = plant.CreateDefaultContext()
-        plant.SetPositions(plant_context, Q_START[dof])
-        X_WC = tcp.CalcPoseInWorld(plant_context)
-        X_WT = RigidTransform(X_WC.rotation(), X_WC.translation() + [0, 0, 0.003])
-        builder.Connect(builder.AddSystem(ConstantValueSource(
-            AbstractValue.Make(X_WT))).get_output_port(), controller.GetInputPort("X_WT"))
-        builder.Connect(builder.AddSystem(ConstantVectorSource(
-            [0.1, 0, 0.3, 0.5, 8.0, -0.4])).get_output_port(), controller.GetInputPort("wrench"))
-        builder.Connect(robot.GetOutputPort("robot_state"),
-                        controller.GetInputPort("robot_state"))
-        command = controller.GetOutputPort("v_command")
-    builder.Connect(command, robot.GetInputPort("v_command"))
-    simulator = Simulator(builder.Build())
-    simulator.Initialize()
-    start = time.process_time()
-    simulator.AdvanceTo(SIMULATED_SECONDS)
-    return time.process_time() - start
+def controller_loop(dof, compensation, seconds):
+    """A harness variant: ``seconds`` of the ideal robot driven by the controller
+    (vfdrake.testing.ControllerLoop), target 3 mm off, the hand's wrench fixed."""
+    def run():
+        loop = ControllerLoop(dof, FIXTURE, compensation,
+                              target_offset=RigidTransform([0.0, 0.0, 0.003]))
+        loop.push([0.1, 0, 0.3, 0.5, 8.0, -0.4])
+        loop.simulator.Initialize()
+        return harness.timed(lambda: loop.run_for(seconds), seconds)
+    return run
 
 
-def in_loop_tick_us(dof, compensation):
-    """us of CPU per controller tick inside a Simulator (best of 3, less the bare loop)."""
-    bare = min(loop_cpu_seconds(dof, None) for _ in range(3))
-    loop = min(loop_cpu_seconds(dof, compensation) for _ in range(3))
-    return 1e6 * (loop - bare) / (SIMULATED_SECONDS / 0.005)
+def controller_tick_us(dof, compensation, seconds=2.0, rounds=7):
+    """(min, median) over interleaved rounds of the controller's CPU us per tick inside a
+    Simulator: the loop with the controller less the loop with a zero command."""
+    comparison = harness.compare({
+        "zero command": harness.simulation(ideal_robot_loop(dof), seconds),
+        "controller": controller_loop(dof, compensation, seconds)}, rounds)
+    ticks = seconds / CONTROLLER_PERIOD
+    return comparison.per_round(
+        lambda samples: 1e6 * (samples["controller"].cpu - samples["zero command"].cpu) / ticks)
 
 
 STAGES = (("tcp_pose", "J_WC"), ("vf_projector", "e_V"),
@@ -130,7 +128,8 @@ STAGES = (("tcp_pose", "J_WC"), ("vf_projector", "e_V"),
 
 
 def main():
-    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
+    print("\n".join(harness.machine()))
+    print(f"load average (1, 5, 15 min) at start: {harness.format_load(os.getloadavg())}")
     A, b = np.eye(6) * 6 + np.full((6, 6), 0.1), np.ones(6)
     solve = best_us_per_call(lambda: np.linalg.solve(A, b), 2000)
     print(f"yardstick: np.linalg.solve 6x6 = {solve:.1f} us CPU on this machine "
@@ -146,10 +145,13 @@ def main():
         us = us_after_new_state(6, "manual", stage_output(system_name, port_name))
         print(f"  {system_name}.{port_name}: {us:6.1f} us")
     print(f"  diff_ik (whole tick): {us_after_new_state(6, 'manual', tick):6.1f} us")
-    print("inside a Simulator (loop through the ideal kinematic robot), us per tick:")
-    for compensation in ("none", "manual", "autonomous", "hybrid"):
-        print(f"  6-DOF {compensation:>10}: {in_loop_tick_us(6, compensation):6.1f} us")
-    print(f"load average (1, 5, 15 min): {os.getloadavg()}")
+    print("inside a Simulator (loop through the ideal kinematic robot, less the same loop "
+          "with a zero command), CPU us per tick, min / median of 7 interleaved rounds:")
+    for dof in (6, 7):
+        for compensation in ("none", "manual", "autonomous", "hybrid"):
+            low, median = controller_tick_us(dof, compensation)
+            print(f"  {dof}-DOF {compensation:>10}: {low:6.1f} / {median:6.1f} us")
+    print(f"load average (1, 5, 15 min) at end: {harness.format_load(os.getloadavg())}")
 
 
 if __name__ == "__main__":

@@ -1,22 +1,21 @@
 """Wall time of the F/T chain (FTSensor at 1538 Hz + FTPreprocessor at 200 Hz) per simulated s.
 
 Runs the PA10 plant + JointVelocityServo holding zero velocity: alone, with a no-op Python
-event at 1538 Hz (the framework's floor), with FTSensor, and with FTSensor + FTPreprocessor.
-Prints ms of wall per simulated second (best of --repeats), the chain's share and the load
-average (the machine is shared: compare stages of one run), plus the cost per event of each
-block ticked by hand.
+event at 1538 Hz (the framework's floor), with FTSensor, and with FTSensor + FTPreprocessor,
+interleaved round by round (benchmarks/harness.py). Prints CPU ms per simulated second (min
+and median), each stage's per-round ratio to the plant alone, the chain's share and the load
+average, plus the cost per event of each block ticked by hand.
 
-    python benchmarks/bench_ft_chain.py [--seconds 5] [--repeats 3]
+    python benchmarks/bench_ft_chain.py [--seconds 3] [--rounds 5]
 """
 
 import argparse
-import os
 import time
 
+import harness
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
@@ -42,40 +41,33 @@ class _NoOpEvent(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(PA10_SERVO_PERIOD, 0.0, lambda *_: None)
 
 
-def build(stage):
-    """Simulator of the loop up to ``stage`` (an index into STAGES), and its sensor/block."""
-    plant, model = MakePA10Plant(X_EC=TOOL_TIP_X_EC)
-    builder = DiagramBuilder()
-    builder.AddSystem(plant)
-    servo = builder.AddSystem(JointVelocityServo(plant))
-    command = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
-    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
-    builder.Connect(command.get_output_port(), servo.GetInputPort("v_command"))
-    builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
-    if stage == 1:
-        builder.AddSystem(_NoOpEvent())
-    if stage >= 2:
-        sensor = builder.AddSystem(FTSensor(model.sensor_weld))
-        builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port())
-    if stage >= 3:
-        block = builder.AddSystem(FTPreprocessor(plant, model.S, model.C))
-        builder.Connect(sensor.GetOutputPort("ft_samples"), block.GetInputPort("ft_samples"))
-        builder.Connect(plant.get_state_output_port(), block.GetInputPort("robot_state"))
-    simulator = Simulator(builder.Build())
-    plant.SetPositions(plant.GetMyMutableContextFromRoot(simulator.get_mutable_context()),
-                       PA10_NOMINAL_Q)
-    simulator.Initialize()
-    return simulator
+def make_stage(stage):
+    """make() of the loop up to ``stage`` (an index into STAGES)."""
+    def make():
+        plant, model = MakePA10Plant(X_EC=TOOL_TIP_X_EC)
+        builder = DiagramBuilder()
+        builder.AddSystem(plant)
+        servo = builder.AddSystem(JointVelocityServo(plant))
+        command = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
+        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
+        builder.Connect(command.get_output_port(), servo.GetInputPort("v_command"))
+        builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        if stage == 1:
+            builder.AddSystem(_NoOpEvent())
+        if stage >= 2:
+            sensor = builder.AddSystem(FTSensor(model.sensor_weld))
+            builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port())
+        if stage >= 3:
+            block = builder.AddSystem(FTPreprocessor(plant, model.S, model.C))
+            builder.Connect(sensor.GetOutputPort("ft_samples"),
+                            block.GetInputPort("ft_samples"))
+            builder.Connect(plant.get_state_output_port(), block.GetInputPort("robot_state"))
 
+        def initialize(context):
+            plant.SetPositions(plant.GetMyMutableContextFromRoot(context), PA10_NOMINAL_Q)
 
-def ms_per_simulated_second(stage, seconds, repeats):
-    best = np.inf
-    for _ in range(repeats):
-        simulator = build(stage)
-        start = time.perf_counter()
-        simulator.AdvanceTo(seconds)
-        best = min(best, time.perf_counter() - start)
-    return 1e3 * best / seconds
+        return builder.Build(), initialize
+    return make
 
 
 def us_per_event(system, context, count=3000):
@@ -112,15 +104,20 @@ def per_event_figures():
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=5.0)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--seconds", type=float, default=3.0)
+    parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
-    figures = [ms_per_simulated_second(stage, args.seconds, args.repeats)
-               for stage in range(len(STAGES))]
-    for name, ms in zip(STAGES, figures):
-        print(f"{name:32s} {ms:7.1f} ms wall / simulated s")
-    print(f"{'(load: 1-min average)':32s} {os.getloadavg()[0]:7.2f}")
-    print(f"{'F/T chain share':32s} {figures[3] - figures[0]:7.1f} ms wall / simulated s")
+    comparison = harness.compare(
+        {name: harness.simulation(make_stage(stage), args.seconds)
+         for stage, name in enumerate(STAGES)}, args.rounds)
+    print(harness.load_line(comparison.load_start, comparison.load_end))
+    print(f"{'':32s} CPU ms/sim-s min  median   ratio to {STAGES[0]!r} min  median")
+    for name in STAGES:
+        cpu, ratio = comparison.stat(name, "cpu_ms_per_sim_s"), comparison.ratio(name)
+        print(f"{name:32s} {cpu[0]:16.1f} {cpu[1]:7.1f} {ratio[0]:29.2f} {ratio[1]:7.2f}")
+    chain = comparison.per_round(
+        lambda samples: samples[STAGES[3]].cpu_ms_per_sim_s - samples[STAGES[0]].cpu_ms_per_sim_s)
+    print(f"{'F/T chain share (per round)':32s} {chain[0]:16.1f} {chain[1]:7.1f} ms CPU / sim-s")
     sensor_us, preprocessor_us = per_event_figures()
     print(f"FTSensor event (by hand, incl. framework)       {sensor_us:6.1f} us "
           f"x 1538/s = {sensor_us * 1.538:5.1f} ms/s")

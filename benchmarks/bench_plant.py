@@ -1,17 +1,17 @@
-"""Wall time of the PA10 plant + JointVelocityServo at 1538 Hz, per simulated second.
+"""Cost of the PA10 plant + JointVelocityServo at 1538 Hz, per simulated second.
 
-Prints ms of wall time per simulated second and the real-time factor (simulated / wall) for
-two commands: holding zero velocity under gravity, and a 0.5 Hz sine on every joint. No
-loggers, no visualiser: the loop alone.
+Prints CPU and wall ms per simulated second (min and median of interleaved rounds,
+benchmarks/harness.py) and the real-time factor (simulated / median wall) for two commands:
+holding zero velocity under gravity, and a 0.5 Hz sine on every joint, with the sine's
+per-round ratio to holding. No loggers, no visualiser: the loop alone.
 
-    python benchmarks/bench_plant.py [--seconds 10] [--dead-time 1]
+    python benchmarks/bench_plant.py [--seconds 5] [--rounds 5] [--dead-time 1]
 """
 
 import argparse
-import time
 
+import harness
 import numpy as np
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
@@ -33,38 +33,48 @@ def _commands(n):
     }
 
 
-def wall_seconds(make_source, simulated_seconds, params):
-    """Wall time of simulated_seconds of plant + servo driven by make_source()."""
-    builder = DiagramBuilder()
-    plant = builder.AddSystem(MakePA10Plant()[0])
-    servo = builder.AddSystem(JointVelocityServo(plant, params))
-    source = builder.AddSystem(make_source())
-    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
-    builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
-    builder.Connect(source.get_output_port(0), servo.GetInputPort("v_command"))
-    simulator = Simulator(builder.Build())
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(plant_context, PA10_NOMINAL_Q)
-    servo.SetInitialTorque(context, -plant.CalcGravityGeneralizedForces(plant_context))
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(simulated_seconds)
-    return time.perf_counter() - start
+def make_loop(make_source, params):
+    """make() of plant + servo driven by make_source(), at PA10_NOMINAL_Q."""
+    def make():
+        builder = DiagramBuilder()
+        plant = builder.AddSystem(MakePA10Plant()[0])
+        servo = builder.AddSystem(JointVelocityServo(plant, params))
+        source = builder.AddSystem(make_source())
+        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
+        builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        builder.Connect(source.get_output_port(0), servo.GetInputPort("v_command"))
+
+        def initialize(context):
+            plant_context = plant.GetMyMutableContextFromRoot(context)
+            plant.SetPositions(plant_context, PA10_NOMINAL_Q)
+            servo.SetInitialTorque(context, -plant.CalcGravityGeneralizedForces(plant_context))
+
+        return builder.Build(), initialize
+    return make
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=10.0, help="simulated seconds per run")
+    parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per run")
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds")
     parser.add_argument("--dead-time", type=int, default=1, help="servo dead time, cycles")
     args = parser.parse_args()
     params = JointVelocityServoParams(dead_time_cycles=args.dead_time)
+    comparison = harness.compare(
+        {name: harness.simulation(make_loop(make_source, params), args.seconds)
+         for name, make_source in _commands(6).items()}, args.rounds)
     print(f"PA10 plant (SAP, 1/1538 s) + JointVelocityServo (dead time {args.dead_time}), "
-          f"{args.seconds:g} s simulated")
-    for name, make_source in _commands(6).items():
-        wall = wall_seconds(make_source, args.seconds, params)
-        print(f"  {name:20s} {1000 * wall / args.seconds:7.1f} ms / sim-s   "
-              f"real-time factor {args.seconds / wall:6.1f}")
+          f"{args.seconds:g} s simulated, {args.rounds} interleaved rounds")
+    print("\n".join(harness.machine()))
+    print(harness.load_line(comparison.load_start, comparison.load_end))
+    print(f"  {'command':20s} CPU ms/sim-s min  median   wall median   real-time factor   "
+          "ratio min  median")
+    for name in _commands(6):
+        cpu, wall = comparison.stat(name, "cpu_ms_per_sim_s"), comparison.stat(
+            name, "wall_ms_per_sim_s")
+        ratio = comparison.ratio(name)
+        print(f"  {name:20s} {cpu[0]:16.1f} {cpu[1]:7.1f} {wall[1]:13.1f} "
+              f"{1e3 / wall[1]:18.1f} {ratio[0]:11.2f} {ratio[1]:7.2f}")
 
 
 if __name__ == "__main__":

@@ -93,17 +93,18 @@ class VirtualFixture:
         # Orthonormal bases of the units' spans in the fixture frame, for the errors.
         object.__setattr__(self, "_linear_basis", _orthonormal_basis(self.linear))
         object.__setattr__(self, "_angular_basis", _orthonormal_basis(self.angular))
-        P_U_in_F = _block_projection(self._angular_basis, self._linear_basis)
-        P_U_in_F.setflags(write=False)
-        object.__setattr__(self, "_P_U_in_F", P_U_in_F)
         # Both bases as the columns (angular, then linear) of one (6, k + p) matrix, zero
         # off their blocks; as (2, 3, k + p) it rotates into W in one product.
         k, p = len(self.angular), len(self.linear)
         basis = np.zeros((6, k + p))
         basis[:3, :k], basis[3:, k:] = self._angular_basis, self._linear_basis
-        basis.setflags(write=False)
         object.__setattr__(self, "_basis_in_F", basis)
         object.__setattr__(self, "_basis_blocks_in_F", basis.reshape(2, 3, k + p))
+        in_world = FixtureInWorld(_block_projection(self._angular_basis, self._linear_basis),
+                                  self._angular_basis, self._linear_basis)
+        for array in (in_world.P_U, in_world.P_U_entries, in_world.P_V_entries, basis):
+            array.setflags(write=False)
+        object.__setattr__(self, "_in_world", in_world)
 
     def rotation_to_world(self, X_WT, X_WC):
         """R_WF (3x3), the rotation from the fixture frame F into W."""
@@ -128,23 +129,59 @@ class VirtualFixture:
 
     def projection(self, X_WT, X_WC):
         """P_U in W (6x6, read-only): eq. 3 from the units' orthonormal bases, no solve."""
-        return self._projection(self._basis_in_world(self.rotation_to_world(X_WT, X_WC)))
+        return self.in_world(self.rotation_to_world(X_WT, X_WC)).P_U
 
-    def _basis_in_world(self, R_WF):
-        """The (6, k + p) basis matrix in W, from R_WF (3x3 array)."""
+    def in_world(self, R_WF):
+        """The fixture at the rotation R_WF (3x3 array, fixture frame F to W) of its frame,
+        as a FixtureInWorld (for a world-fixed fixture always the same one, R_WF unused)."""
         if self.frame == "world":
-            return self._basis_in_F
-        return (R_WF @ self._basis_blocks_in_F).reshape(self._basis_in_F.shape)
+            return self._in_world
+        return self._make_in_world(R_WF)
 
-    def _projection(self, basis_in_world):
-        if self.frame == "world":
-            return self._P_U_in_F
-        return basis_in_world @ basis_in_world.T  # (zero off the diagonal blocks)
-
-    def _split(self, basis):
-        """(angular (3, k), linear (3, p)) bases from the (6, k + p) matrix."""
+    def _make_in_world(self, R_WF):
         k = len(self.angular)
-        return basis[:3, :k], basis[3:, k:]
+        basis = (R_WF @ self._basis_blocks_in_F).reshape(self._basis_in_F.shape)
+        return FixtureInWorld(basis @ basis.T, basis[:3, :k], basis[3:, k:])
+
+
+class FixtureInWorld:
+    """A fixture's subspace U in W at one pose of the fixture frame: what VFProjector
+    recomputes only when that pose changes (never for a world-fixed fixture). Read-only by
+    convention (the world-fixed fixture's arrays are flagged so).
+
+    Attributes:
+        P_U: (6, 6), the projection onto U in W (eq. 3; zero off the diagonal blocks).
+        P_U_entries, P_V_entries: (36,), P_U and P_V = I - P_U row-major.
+        angular: orthonormal basis (in W) of U's rotational part, a list of 3-lists of floats.
+        linear_basis: (3, p), orthonormal columns spanning U's translational part in W.
+        normal: with two angular units, the plane's normal (3 floats, in W); else None.
+    """
+
+    __slots__ = ("P_U", "P_U_entries", "P_V_entries", "angular", "linear_basis", "normal")
+
+    def __init__(self, P_U, angular_basis, linear_basis):
+        """P_U (6, 6) and the bases as (3, k) and (3, p) arrays of orthonormal columns."""
+        self.P_U = P_U
+        self.P_U_entries = P_U.ravel()
+        self.P_V_entries = _IDENTITY_ENTRIES - self.P_U_entries
+        self.angular = angular_basis.T.tolist()
+        self.linear_basis = linear_basis
+        self.normal = None
+        if len(self.angular) == 2:  # V's single rotational direction, the plane's normal
+            (a0, a1, a2), (b0, b1, b2) = self.angular
+            self.normal = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+
+    def errors(self, T, C):
+        """``(e, e_V)``, each a list of 6 floats in W, Drake order [rad; m]: the pose error
+        (eqs. 10-13) and the deviation error (eq. 14, see deviation_error), from the 3x4
+        arrays [R | p] of X_WT and X_WC."""
+        q_err, e = _pose_error(T, C)
+        e_V = e[:3] if not self.angular else _rotational_deviation(q_err, self.angular,
+                                                                   self.normal)
+        return e, e_V + _off_units(e[3:], self.linear_basis)
+
+
+_IDENTITY_ENTRIES = np.eye(6).ravel()
 
 
 def projection_matrices(D):
@@ -165,18 +202,25 @@ def projection_matrices(D):
 
 def _pose_error(T, C):
     """(q_err, e) from the 3x4 arrays [R | p] of X_WT and X_WC: q_err the quaternion of
-    R_WT R_WC^T (takes C's orientation onto T's, in W, w >= 0) and e the pose error."""
+    R_WT R_WC^T (takes C's orientation onto T's, in W, w >= 0) and e the pose error (a list of
+    6 floats)."""
     q_err = quaternion_of_matrix((T[:, :3] @ C[:, :3].T).tolist())
-    e = np.empty(6)
-    e[:3] = quaternion_rotation_vector(q_err)
-    e[3:] = T[:, 3] - C[:, 3]
-    return q_err, e
+    return q_err, [*quaternion_rotation_vector(q_err), *(T[:, 3] - C[:, 3]).tolist()]
+
+
+def _off_units(e_p, linear_basis):
+    """``e_p - L (L^T e_p)`` (a list of 3 floats) for e_p (3 floats) and L the (3, p)
+    orthonormal columns ``linear_basis`` (numpy, whose summation order is the reference)."""
+    if not linear_basis.shape[1]:
+        return e_p
+    e_p = np.array(e_p)
+    return (e_p - linear_basis @ (linear_basis.T @ e_p)).tolist()
 
 
 def pose_error(X_WT, X_WC):
     """``[e_r; e_p]`` in W (eqs. 10-13 in Drake order): ``R_WT = exp([e_r]x) R_WC``, ``e_p =
     p_WT - p_WC``; the shortest rotation, so that ``w = k e_r`` moves C toward T."""
-    return _pose_error(X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34())[1]
+    return np.array(_pose_error(X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34())[1])
 
 
 def _swing(q, axis):
@@ -192,20 +236,18 @@ def _swing(q, axis):
     return quaternion_product((w / norm, k * ax, k * ay, k * az), q)
 
 
-def _rotational_deviation(q_err, angular_basis):
-    """e_Vr in W (1 to 3 angular units): the part of the error rotation that no rotation
-    about U can remove."""
-    k = angular_basis.shape[1]
-    if k == 3:
-        return np.zeros(3)
-    if k == 1:
-        return quaternion_rotation_vector(_swing(q_err, angular_basis[:, 0].tolist()))
-    # k == 2: V's single rotational direction is the plane's normal n; the error is the twist
+def _rotational_deviation(q_err, angular, normal):
+    """e_Vr in W (a list of 3 floats) for 1 to 3 angular units (``angular``, orthonormal
+    3-lists in W; ``normal`` the plane's normal for 2): the part of the error rotation that
+    no rotation about U can remove."""
+    if len(angular) == 3:
+        return [0.0, 0.0, 0.0]
+    if len(angular) == 1:
+        return list(quaternion_rotation_vector(_swing(q_err, angular[0])))
+    # 2 units: V's single rotational direction is the plane's normal n; the error is the twist
     # about n (what remains after removing the swing, a rotation about an axis inside U).
-    (a0, b0), (a1, b1), (a2, b2) = angular_basis.tolist()
-    n = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
-    twist = quaternion_product(q_err, quaternion_conjugate(_swing(q_err, n)))
-    return quaternion_rotation_vector(twist)
+    twist = quaternion_product(q_err, quaternion_conjugate(_swing(q_err, normal)))
+    return list(quaternion_rotation_vector(twist))
 
 
 def deviation_error(fixture, X_WT, X_WC):
@@ -226,16 +268,8 @@ def deviation_error(fixture, X_WT, X_WC):
 
 
 def projection_and_errors(fixture, X_WT, X_WC):
-    """``(P_U, e, e_V)``: fixture.projection, pose_error and deviation_error in one pass,
-    sharing their work (what VFProjector computes every tick)."""
-    T, C = X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34()
-    basis = fixture._basis_in_world(T[:, :3] if fixture.frame == "target" else C[:, :3])
-    angular_basis, linear_basis = fixture._split(basis)
-    P_U = fixture._projection(basis)
-    q_err, e = _pose_error(T, C)
-    e_V = np.empty(6)
-    e_V[:3] = e[:3] if angular_basis.shape[1] == 0 else _rotational_deviation(
-        q_err, angular_basis)
-    e_p = e[3:]
-    e_V[3:] = e_p - linear_basis @ (linear_basis.T @ e_p)
-    return P_U, e, e_V
+    """``(P_U, e, e_V)`` as arrays: fixture.projection, pose_error and deviation_error in
+    one pass (VFProjector uses FixtureInWorld directly)."""
+    world = fixture.in_world(fixture.rotation_to_world(X_WT, X_WC))
+    e, e_V = world.errors(X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34())
+    return world.P_U, np.array(e), np.array(e_V)

@@ -318,6 +318,7 @@ def wrench_fault(wrench, previous_wrench, repeats, params, period):
     return ControllerFault.OK
 
 
+_FAULTS = tuple(ControllerFault)  # by code (ControllerFault(code) costs ~0.5 us a tick)
 _STATUS_FAULTS = {float(status): fault for status, fault in STATUS_FAULTS.items()}
 _STATUS_OK = float(WrenchStatus.OK)
 
@@ -408,7 +409,7 @@ class SafetyGovernor:
         if latched != 0:  # stopped: nothing to ramp down from
             memory[self._V:self._WRENCH] = 0.0
             memory[self._JOINTS:] = 0.0
-        return ControllerFault(latched)
+        return _FAULTS[latched]
 
     def detect(self, memory, status, wrench, pose_error, robot_state):
         """Checks this tick's inputs (F/T status, wrench [tau; f] or None for unchecked, the

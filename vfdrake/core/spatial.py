@@ -24,14 +24,15 @@ def skew(v) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def quaternion_rotation_vector(q: Quaternion) -> np.ndarray:
-    """The rotation vector (axis * angle, angle in [0, pi], rad) of a unit quaternion."""
+def quaternion_rotation_vector(q: Quaternion) -> tuple[float, float, float]:
+    """The rotation vector (axis * angle, angle in [0, pi], rad) of a unit quaternion, as 3
+    floats."""
     w, x, y, z = q
     if w < 0:
         w, x, y, z = -w, -x, -y, -z
     s = math.sqrt(x * x + y * y + z * z)
     scale = 2.0 if s < 1e-12 else 2.0 * math.atan2(s, w) / s  # first order near identity
-    return np.array([scale * x, scale * y, scale * z])
+    return scale * x, scale * y, scale * z
 
 
 def quaternion_product(a: Quaternion, b: Quaternion) -> Quaternion:
@@ -75,4 +76,5 @@ def quaternion_of_matrix(R) -> Quaternion:
 def rotation_vector(R) -> np.ndarray:
     """The rotation vector (axis * angle, rad, angle in [0, pi]) of the 3x3 rotation matrix
     ``R`` (an array or nested lists): the shortest rotation, exact up to a half turn."""
-    return quaternion_rotation_vector(quaternion_of_matrix(np.asarray(R, dtype=float).tolist()))
+    return np.array(quaternion_rotation_vector(
+        quaternion_of_matrix(np.asarray(R, dtype=float).tolist())))

@@ -64,17 +64,18 @@ class JointVelocitySolver:
         return J.T @ (E @ ((E.T @ V) / denominators))
 
     def _pushing_into_limit(self, v, q):
-        """Indices of joints inside the margin of a limit that v moves further into it."""
+        """Indices of joints inside the margin of a limit that v moves further into it
+        (v, q lists of floats)."""
         margin = self._params.joint_limit_margin
         return [i for i, (v_i, q_i, (lower, upper, _)) in enumerate(
-                    zip(v.tolist(), q.tolist(), self._joint_limits))
+                    zip(v, q, self._joint_limits))
                 if (v_i > 0.0 and q_i >= upper - margin) or (v_i < 0.0 and q_i <= lower + margin)]
 
     def _limit_scale(self, v, q):
-        """The largest s in [0, 1] with s v inside the speed and position bounds."""
+        """The largest s in [0, 1] with s v inside the speed and position bounds (v, q lists
+        of floats)."""
         scale = 1.0
-        for v_i, q_i, (lower, upper, speed_limit) in zip(v.tolist(), q.tolist(),
-                                                         self._joint_limits):
+        for v_i, q_i, (lower, upper, speed_limit) in zip(v, q, self._joint_limits):
             speed = abs(v_i)
             if speed == 0.0:
                 continue
@@ -85,11 +86,16 @@ class JointVelocitySolver:
 
     def solve(self, J, V, q):
         """Joint velocities (n,) for the twist V (6,) with Jacobian J (6, n) at positions q."""
-        v = self._damped_least_squares(J, V)
+        return np.array(self.solve_floats(J, V, np.asarray(q, dtype=float).tolist()))
+
+    def solve_floats(self, J, V, q):
+        """solve with q (and the result) a list of n floats, J (6, n) and V (6,) arrays."""
+        v = self._damped_least_squares(J, V).tolist()
         pushing = self._pushing_into_limit(v, q)
         active = np.ones(J.shape[1]) if pushing else None
         while pushing:
             active[pushing] = 0.0
-            v = self._damped_least_squares(J * active, V) * active
+            v = (self._damped_least_squares(J * active, V) * active).tolist()
             pushing = self._pushing_into_limit(v, q)
-        return v * self._limit_scale(v, q)
+        scale = self._limit_scale(v, q)
+        return [scale * v_i for v_i in v]

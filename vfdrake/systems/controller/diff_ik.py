@@ -17,6 +17,7 @@ from vfdrake.core.velocity_solver import JointVelocitySolver
 # WrenchStatus codes as floats: reading an IntEnum member costs microseconds per tick.
 _OK = float(WrenchStatus.OK)
 _ARMED = float(ControllerFault.OK)
+_ZEROS6 = np.zeros(6)  # no correction; the pose error when it is not checked
 # Drake's Python logger: pydrake routes its C++ spdlog messages to it too.
 _LOGGER = logging.getLogger("drake")
 
@@ -127,7 +128,6 @@ class DifferentialIK(LeafSystem):
         self.DeclareStateOutputPort("fault", self._fault)
         self.DeclareStateOutputPort("V_WC_limited", self._V_limited)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self._zeros6 = np.zeros(6)
 
     def _optional(self, port, context, default):
         return port.Eval(context) if port.HasValue(context) else default
@@ -148,20 +148,21 @@ class DifferentialIK(LeafSystem):
         return self._X_WC.Eval(context).translation()
 
     def _command(self, context, memory, q):
-        """Limits this tick's twist and solves for the joint velocity, updating memory."""
+        """Limits this tick's twist and solves for the joint velocity (q: a list of floats),
+        updating memory."""
         V = self._V.Eval(context)
-        correction = self._optional(self._correction, context, self._zeros6)
+        correction = self._optional(self._correction, context, _ZEROS6)
         J_entries = self._J.Eval(context)
         J = J_entries.reshape(6, -1)
         # (a sum of squares is finite exactly when every entry is, or huge)
         if not (math.isfinite(V @ V) and math.isfinite(correction @ correction)
                 and math.isfinite(J_entries @ J_entries)):
-            return self._governor.limit_joint_velocity(memory, np.full(J.shape[1], np.nan),
-                                                       q, J)
-        V_safe = self._governor.limit_twist(memory, self._wall_position(context),
-                                            V - correction, correction)
-        v = self._solver.solve(J, V_safe, q)
-        return self._governor.limit_joint_velocity(memory, v, q, J)
+            return self._governor.limit_joint_velocity(memory, [math.nan] * len(q), q, J)
+        correction = correction.tolist()
+        V_safe = self._governor.limit_twist(memory, self._wall_position(context), [
+            v - c for v, c in zip(V.tolist(), correction)], correction)
+        return self._governor.limit_joint_velocity(memory, self._solver.solve_floats(
+            J, V_safe, q), q, J)
 
     def _log_latch(self, context, memory):
         names = self.GetSystemPathname().split("::")[1:]  # "::root::controller::diff_ik"
@@ -179,10 +180,11 @@ class DifferentialIK(LeafSystem):
         was_latched = SafetyGovernor.is_latched(memory)
         x = self._state.Eval(context)
         # With a non-finite state the errors are not even computed (TcpPose gives NaN).
-        e = self._zeros6
+        e = _ZEROS6
         if math.isfinite(x @ x):
-            e = self._optional(self._e, context, self._zeros6)
+            e = self._optional(self._e, context, _ZEROS6)
         wrench = self._optional(self._wrench, context, None)
+        x = x.tolist()
         if self._governor.detect(memory, status, wrench, e, x) == _ARMED:
             self._command(context, memory, x[:self._nq])
         if not was_latched and SafetyGovernor.is_latched(memory):

@@ -5,7 +5,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from vfdrake.core.fixtures import VirtualFixture, projection_and_errors
+from vfdrake.core.fixtures import VirtualFixture
 
 
 class VFProjector(LeafSystem):
@@ -32,7 +32,11 @@ class VFProjector(LeafSystem):
       - ``e_V`` (6): deviation error along V [rad; m] (eq. 14, swing-twist; see
         ``vfdrake.core.fixtures.deviation_error``).
 
-    All four outputs are direct feedthrough, computed together once per context change.
+    All four outputs are direct feedthrough. P_U and P_V come from the fixture rotated into
+    W (a FixtureInWorld), cached on the pose of the fixture's frame only: computed once for a
+    world-fixed fixture, when X_WT changes for a target-fixed one, every tick for a
+    tcp-fixed one (and reused while that rotation stays bit-identical). e and e_V are
+    computed together once per change of X_WT or X_WC.
 
     Args:
         fixture: a VirtualFixture.
@@ -43,31 +47,49 @@ class VFProjector(LeafSystem):
         if not isinstance(fixture, VirtualFixture):
             raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
         self._fixture = fixture
-        self._identity = np.eye(6).ravel()
+        self._last_rotation = (None, None)  # (R_WF's bytes, the fixture at R_WF)
         pose = AbstractValue.Make(RigidTransform())
         self._X_WT = self.DeclareAbstractInputPort("X_WT", pose)
         self._X_WC = self.DeclareAbstractInputPort("X_WC", pose)
-        self._results = self.DeclareCacheEntry(
-            "P_U, P_V, e, e_V",
-            ValueProducer(allocate=AbstractValue.Make(np.zeros(84)).Clone, calc=self._calc),
-            {self._X_WT.ticket(), self._X_WC.ticket()})
-        for name, part in (("P_U", slice(0, 36)), ("P_V", slice(36, 72)),
-                           ("e", slice(72, 78)), ("e_V", slice(78, 84))):
-            self.DeclareVectorOutputPort(
-                name, part.stop - part.start, self._output(part),
-                {self._results.ticket()})
+        frame_pose = {"world": self.nothing_ticket(), "target": self._X_WT.ticket(),
+                      "tcp": self._X_WC.ticket()}[fixture.frame]
+        self._in_world = self.DeclareCacheEntry(
+            "the fixture in W", ValueProducer(
+                allocate=AbstractValue.Make(fixture.in_world(np.eye(3))).Clone,
+                calc=self._calc_in_world), {frame_pose})
+        self._errors = self.DeclareCacheEntry(
+            "e, e_V", ValueProducer(allocate=AbstractValue.Make(np.zeros(12)).Clone,
+                                    calc=self._calc_errors),
+            {self._X_WT.ticket(), self._X_WC.ticket(), self._in_world.ticket()})
+        for name, entries in (("P_U", "P_U_entries"), ("P_V", "P_V_entries")):
+            self.DeclareVectorOutputPort(name, 36, self._projection_output(entries),
+                                         {self._in_world.ticket()})
+        for name, part in (("e", slice(0, 6)), ("e_V", slice(6, 12))):
+            self.DeclareVectorOutputPort(name, 6, self._error_output(part),
+                                         {self._errors.ticket()})
 
-    def _calc(self, context, abstract_value):
-        X_WT = self._X_WT.Eval(context)
-        X_WC = self._X_WC.Eval(context)
-        P_U, e, e_V = projection_and_errors(self._fixture, X_WT, X_WC)
-        results = abstract_value.get_mutable_value()
-        results[:36] = P_U.ravel()
-        results[36:72] = self._identity - results[:36]
-        results[72:78] = e
-        results[78:] = e_V
+    def _calc_in_world(self, context, abstract_value):
+        frame = self._fixture.frame
+        if frame == "world":
+            abstract_value.set_value(self._fixture.in_world(None))
+            return
+        R_WF = (self._X_WC if frame == "tcp" else self._X_WT).Eval(context).rotation().matrix()
+        key = R_WF.tobytes()
+        if key != self._last_rotation[0]:  # a pure function of R_WF: reuse it if unchanged
+            self._last_rotation = (key, self._fixture.in_world(R_WF))
+        abstract_value.set_value(self._last_rotation[1])
 
-    def _output(self, part):
+    def _calc_errors(self, context, abstract_value):
+        e, e_V = self._in_world.Eval(context).errors(
+            self._X_WT.Eval(context).GetAsMatrix34(), self._X_WC.Eval(context).GetAsMatrix34())
+        abstract_value.get_mutable_value()[:] = e + e_V
+
+    def _projection_output(self, entries):
         def calc(context, output):
-            output.SetFromVector(self._results.Eval(context)[part])
+            output.SetFromVector(getattr(self._in_world.Eval(context), entries))
+        return calc
+
+    def _error_output(self, part):
+        def calc(context, output):
+            output.SetFromVector(self._errors.Eval(context)[part])
         return calc
