@@ -164,7 +164,7 @@ def _run(args):
         raise
     except BaseException as error:  # noqa: BLE001 - the trial failed (SystemExit too): exit 1
         raise _Exit(EXIT_ERROR, f"error: trial {scenario.name} failed: "
-                                 f"{type(error).__name__}: {error}") from None
+                                 f"{runner.error_line(error)}") from None
     text = json.dumps({k: (v if v != float("inf") else None) for k, v in trial.metrics.items()},
                       indent=2)
     print(text)

@@ -22,8 +22,9 @@ import yaml
 from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_load_typed
 
-from vfdrake.config.checked import validate
-from vfdrake.core.checks import quote
+from vfdrake.config.checked import field_path, validate
+from vfdrake.config.transform import ROTATION_FORMS
+from vfdrake.core.checks import MAX_QUOTED, is_real, quote
 
 MAX_FILE_BYTES = 1 << 20
 """The largest config file (or text) read: 1 MiB, some 300 times the largest scenario."""
@@ -91,10 +92,11 @@ def _too_large():
 
 
 def _short(key):
-    """A key as a path names it: a string as it is (cut to 80 characters), else quoted."""
+    """A key as a path names it: a string as it is (cut to MAX_QUOTED characters), else
+    quoted."""
     if not isinstance(key, str):
         return quote(key)
-    return key if len(key) <= 80 else key[:77] + "..."
+    return key if len(key) <= MAX_QUOTED else key[:MAX_QUOTED - 3] + "..."
 
 
 def _one_line(message):
@@ -190,8 +192,8 @@ def _children(node, path):
     if isinstance(node, yaml.MappingNode):
         pairs = []
         for key, value in node.value:
-            name = _short(key.value) if isinstance(key, yaml.ScalarNode) else "?"
-            inner = f"{path}.{name}" if path else name
+            inner = field_path(path, _short(key.value) if isinstance(key, yaml.ScalarNode)
+                               else "?")
             pairs += [(key, inner), (value, inner)]
         return pairs
     if isinstance(node, yaml.SequenceNode):
@@ -206,9 +208,8 @@ def _check_unique_keys(node, path):
             continue
         line = key.start_mark.line + 1
         if key.value in first_lines:
-            inner = f"{path}.{_short(key.value)}" if path else _short(key.value)
-            raise ValueError(f"{inner}: duplicate key at lines {first_lines[key.value]} "
-                             f"and {line}; expected each key once")
+            raise ValueError(f"{field_path(path, _short(key.value))}: duplicate key at lines "
+                             f"{first_lines[key.value]} and {line}; expected each key once")
         first_lines[key.value] = line
 
 
@@ -239,10 +240,6 @@ def _check_keys(data, schema, prefix):
         _check_value(value, types[key], f"{prefix}{key}")
 
 
-def _is_number(value):
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
 def _check_value(value, expected, path):
     origin = typing.get_origin(expected)
     if origin is typing.Union:
@@ -257,7 +254,7 @@ def _check_value(value, expected, path):
     elif expected is Transform:
         _check_transform(value, path)
     elif expected is float:
-        if not _is_number(value):
+        if not is_real(value):
             raise ValueError(f"{path}: expected a number, got {quote(value)}{_hint(value)}")
     elif expected is int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -286,8 +283,6 @@ def _check_value(value, expected, path):
 # A Transform (pydrake.common.schema) as YAML: its keys, its rotations' tags and their keys.
 _TRANSFORM_KEYS = ("base_frame", "translation", "rotation")
 _ROTATION_KEYS = {"!Rpy": ("deg",), "!AngleAxis": ("angle_deg", "axis"), "!Identity": ()}
-_ROTATION_FORMS = ("!Rpy {deg: [r, p, y]}, !AngleAxis {angle_deg: a, axis: [x, y, z]} or "
-                   "!Identity {}")
 
 
 def _check_transform(value, path):
@@ -295,7 +290,7 @@ def _check_transform(value, path):
     3 numbers, a rotation !Rpy, !AngleAxis or !Identity with its keys and numbers."""
     if not isinstance(value, dict) or "_tag" in value:
         raise ValueError(f"{path}: expected a mapping {{translation: [x, y, z], rotation: "
-                         f"{_ROTATION_FORMS}}}, got {quote(value)}")
+                         f"{ROTATION_FORMS}}}, got {quote(value)}")
     _check_known(value, _TRANSFORM_KEYS, path)
     if "base_frame" in value:
         _check_value(value["base_frame"], typing.Optional[str], f"{path}.base_frame")
@@ -306,13 +301,13 @@ def _check_transform(value, path):
     rotation, inner = value["rotation"], f"{path}.rotation"
     tag = rotation.get("_tag") if isinstance(rotation, dict) else None
     if tag not in _ROTATION_KEYS:
-        raise ValueError(f"{inner}: expected {_ROTATION_FORMS}, got {quote(rotation)}")
+        raise ValueError(f"{inner}: expected {ROTATION_FORMS}, got {quote(rotation)}")
     _check_known(rotation, _ROTATION_KEYS[tag] + ("_tag",), inner)
     if "deg" in rotation:
         _check_numbers(rotation["deg"], 3, f"{inner}.deg")
     if "axis" in rotation:
         _check_numbers(rotation["axis"], 3, f"{inner}.axis")
-    if "angle_deg" in rotation and not _is_number(rotation["angle_deg"]):
+    if "angle_deg" in rotation and not is_real(rotation["angle_deg"]):
         raise ValueError(f"{inner}.angle_deg: expected a number, got "
                          f"{quote(rotation['angle_deg'])}")
 
@@ -338,5 +333,5 @@ def _check_known(mapping, keys, path):
 
 def _check_numbers(value, size, path):
     """``size`` numbers (a pose is deterministic: Drake's distributions are refused)."""
-    if not (isinstance(value, list) and len(value) == size and all(map(_is_number, value))):
+    if not (isinstance(value, list) and len(value) == size and all(map(is_real, value))):
         raise ValueError(f"{path}: expected a list of {size} numbers, got {quote(value)}")

@@ -33,7 +33,7 @@ def require(condition, field, expected, value):
         raise ValueError(f"{field}: expected {expected}, got {quote(value)}")
 
 
-def _is_real(value):
+def is_real(value):
     """An int or float (numpy's too), not a bool: finite or not."""
     return (isinstance(value, (int, float, np.integer, np.floating))
             and not isinstance(value, (bool, np.bool_)))
@@ -41,7 +41,7 @@ def _is_real(value):
 
 def _is_number(value):
     """A finite int or float (not a bool)."""
-    return _is_real(value) and math.isfinite(value)
+    return is_real(value) and math.isfinite(value)
 
 
 def _bound(number):
@@ -117,7 +117,7 @@ def real_array(value):
         return None
     items = [real_array(item) if isinstance(item, (list, tuple, np.ndarray)) else item
              for item in value]
-    if not all(isinstance(item, np.ndarray) or _is_real(item) for item in items):
+    if not all(isinstance(item, np.ndarray) or is_real(item) for item in items):
         return None
     try:
         return np.asarray(items, dtype=float)
@@ -144,7 +144,7 @@ def require_vector(field, value, size, nonnegative=False, low=None, high=None, u
 
 def gain_vector(field, value, low=0.0, high=math.inf, unit=""):
     """A gain (scalar or 6 values) as a 6-vector, ValueError naming ``field`` if out of form."""
-    array = np.asarray([value], dtype=float) if _is_real(value) else real_array(value)
+    array = np.asarray([value], dtype=float) if is_real(value) else real_array(value)
     array = np.full(1, np.nan) if array is None else array.reshape(-1)
     ok = array.size in (1, 6) and np.all(np.isfinite(array)) and np.all(
         (array >= low) & (array <= high))

@@ -12,6 +12,7 @@ import numpy as np
 
 from vfdrake.core.checks import interval, real_array, require, require_choice
 from vfdrake.core.spatial import (
+    cross3,
     quaternion_conjugate,
     quaternion_of_matrix,
     quaternion_product,
@@ -168,8 +169,7 @@ class FixtureInWorld:
         self.linear_basis = linear_basis
         self.normal = None
         if len(self.angular) == 2:  # V's single rotational direction, the plane's normal
-            (a0, a1, a2), (b0, b1, b2) = self.angular
-            self.normal = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+            self.normal = tuple(cross3(*self.angular).tolist())
 
     def errors(self, T, C):
         """``(e, e_V)``, each a list of 6 floats in W, Drake order [rad; m]: the pose error

@@ -87,7 +87,7 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
                     if error is None:
                         outcomes[i] = future.result()
                     else:
-                        failed[trials[i][2].name] = _one_line(error)
+                        failed[trials[i][2].name] = runner.error_line(error)
                     write_results()
                     progress(done, len(trials), trials[i][2].name)
         finally:  # also on KeyboardInterrupt, before the workers are stopped: keep what finished
@@ -117,10 +117,6 @@ def _jobs(trials, out_dir, replay):
 def _simulate(scenario, replay_path):
     """One trial (in a worker): ``runner.simulate``, looked up when called."""
     return runner.simulate(scenario, replay_path=replay_path)
-
-
-def _one_line(error):
-    return " ".join(f"{type(error).__name__}: {error}".split())
 
 
 def _print_progress(done, total, label):

@@ -200,6 +200,12 @@ def fault_fields(values: dict) -> dict:
             "fault_time_s": None if time_s is None else float(time_s)}
 
 
+def error_line(error: BaseException) -> str:
+    """A trial's exception as one line, ``'<ExceptionType>: <message>'`` (its whitespace,
+    newlines included, folded): how a failed trial is reported everywhere."""
+    return " ".join(f"{type(error).__name__}: {error}".split())
+
+
 def describe_fault(name: str, fields: dict) -> str:
     """One line naming a latched trial, its fault and time, e.g. ``trial x ended with the
     controller's fault latched: SATURATED (code 1), logged from t = 0.02 s``."""

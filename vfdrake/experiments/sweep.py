@@ -34,7 +34,7 @@ from vfdrake.config.checked import field_path as join_path
 from vfdrake.core.checks import require
 from vfdrake.experiments import figures, report
 from vfdrake.experiments.executors import as_finished
-from vfdrake.experiments.runner import FAULT_FIELDS, fault_fields
+from vfdrake.experiments.runner import FAULT_FIELDS, error_line, fault_fields
 from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
 DEFAULT_TRIAL = "vfdrake.experiments.runner:run_trial"
@@ -325,7 +325,7 @@ def _outcome(future):
         raise
     except BaseException as e:  # noqa: BLE001 (worker lost: report, keep the others)
         return {"status": "failed", "metrics": {}, "fault": _no_fault(),
-                "error": " ".join(f"{type(e).__name__}: {e}".split()),
+                "error": error_line(e),
                 "wall_s": math.nan, "cpu_s": math.nan}
 
 

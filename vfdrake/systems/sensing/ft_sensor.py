@@ -18,6 +18,7 @@ _NOISE_BLOCK = 4096
 _RAIL = min(-mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
 # Unrounded counts below this stay below the rail after rounding to the nearest count.
 _UNROUNDED_RAIL = _RAIL - 0.5
+_NAN_WRENCH = np.full(6, np.nan)
 
 
 class FTSensor(LeafSystem):
@@ -158,12 +159,8 @@ class FTSensor(LeafSystem):
         kinds = {window.kind for window in active}
         if "freeze" in kinds:
             return  # no sample: counters and outputs keep their values
-        samples = discrete_state.get_mutable_value(self._samples)
-        if "nan" in kinds:
-            samples[6] += 1.0
-            samples[8] += 1.0
-            discrete_state.set_value(self._voltages, np.full(6, np.nan))
-            return
+        if "nan" in kinds:  # measured as a non-finite reaction force is
+            return self._measure(discrete_state, _NAN_WRENCH)
         wrench = self._reaction.Eval(context)[self._joint_index].get_coeffs()
         for window in active:
             if window.kind == "spike":  # the reaction is minus the measured wrench
