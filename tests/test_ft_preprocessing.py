@@ -260,11 +260,14 @@ def test_chain_untouched_at_six_orientations_stays_near_the_noise():
             plant.SetPositions(plant_context, q)
             time = simulator.get_context().get_time()
             worst = np.zeros(2)
-            for step in range(1, 31):  # 0.15 s per orientation, checked after 0.05 s
+            # 0.15 s per orientation, checked after 0.075 s: the jump of the posture is a
+            # step of the reaction force, which the sensor's window (the force interpolated
+            # between ticks) spreads over one more tick than 1538 Hz samples would.
+            for step in range(1, 31):
                 simulator.AdvanceTo(time + 0.005 * step)
                 wrench, status = output()
                 assert status == WrenchStatus.OK
-                if step > 10:
+                if step > 15:
                     worst = np.maximum(worst, [np.linalg.norm(wrench[:3]),
                                                np.linalg.norm(wrench[3:])])
             if deadband is not NO_DEADBAND:
@@ -379,7 +382,7 @@ def test_pa10_untouched_handle_at_six_orientations_stays_near_the_noise():
     chain.advance(0.3)  # start-up bias at the nominal pose
     for q in PA10_POSTURES:
         chain.pose(q)
-        chain.advance(0.05)  # filter settles
+        chain.advance(0.075)  # filter settles (the posture's jump: see the test above)
         worst = np.zeros(2)
         for _ in range(20):
             wrench, status = chain.advance(0.005)

@@ -71,10 +71,10 @@ class SensorBench:
         forces[self.weld_index] = SpatialForce(-np.asarray(wrench_on_sensor, dtype=float))
         self.sensor.get_input_port().FixValue(self.context, AbstractValue.Make(forces))
 
-    def tick(self, count=1):
-        period = PERIOD
+    def tick(self, count=1, samples_per_event=1):
+        """``count`` events, ``samples_per_event`` sample periods apart."""
         for _ in range(count):
-            self.context.SetTime(self.context.get_time() + period)
+            self.context.SetTime(self.context.get_time() + samples_per_event * PERIOD)
             values = self.sensor.EvalUniquePeriodicDiscreteUpdate(self.context)
             self.context.SetDiscreteState(values)
         return self.volts()
@@ -145,7 +145,7 @@ def test_slow_noise_survives_averaging():
 def test_bias_drifts_at_the_configured_rate():
     rate = [0.0, 0.0, 1e-4, 0.0, 0.0, 0.2 / 60]
     bench = SensorBench(**{**QUIET, "drift_rate": rate})
-    samples = bench.context.get_mutable_discrete_state(1).get_mutable_value()
+    samples = bench.context.get_mutable_discrete_state(0).get_mutable_value()
     samples[6] = round(600.0 / PERIOD) - 1  # the next sample is the one at t = 600 s
     measured = mini45.wrench_from_voltages(bench.tick())
     np.testing.assert_array_less(np.abs(measured - np.array(rate) * 600.0),
@@ -191,7 +191,7 @@ def test_a_sample_depends_only_on_seed_and_index_across_noise_blocks():
     from_start = SensorBench()
     from_start.tick(4100)  # past the first 4096-sample block
     jumped = SensorBench()
-    jumped.context.get_mutable_discrete_state(1).get_mutable_value()[6] = 4099
+    jumped.context.get_mutable_discrete_state(0).get_mutable_value()[6] = 4099
     np.testing.assert_array_equal(jumped.tick(), from_start.volts())
 
 
@@ -284,3 +284,59 @@ def test_bad_faults_are_named():
         FTSensor(weld, faults=[fault])
     with pytest.raises(ValueError, match="SensorFaultParams.duration: expected "):
         SensorFaultParams(duration=0.0)
+
+
+# --- Many samples per event (the default: 1538 Hz samples, one event at 200 Hz) ---
+
+def ramp(n):
+    """A wrench on the sensor rising linearly with the sample number n from the end of the
+    first 8-sample window (held before it, as the first window reads it)."""
+    return np.array([0.01, -0.02, 0.005, 1.0, -2.0, 3.0]) + 0.05 * max(n, 8)
+
+
+def run_ramp(samples_per_event, events, **params):
+    bench = SensorBench(**params)
+    history = []
+    for k in range(1, events + 1):
+        bench.push(ramp(k * samples_per_event))
+        bench.tick(samples_per_event=samples_per_event)
+        history.append(bench.samples())
+    return bench, history
+
+
+@pytest.mark.parametrize("faults", [None, samples_3_and_4("nan"), samples_3_and_4("freeze"),
+                                    samples_3_and_4("saturation"),
+                                    samples_3_and_4("spike", wrench=[0, 0, 0, 0, 5.0, 0])])
+def test_a_window_of_samples_equals_the_samples_taken_one_by_one(faults):
+    """A force linear in time is what the window's interpolation assumes: then every sample
+    of the window equals the one a 1538 Hz event would have taken (sums within rounding)."""
+    one_by_one, singles = run_ramp(1, 40, seed=7, faults=faults)
+    windowed, windows = run_ramp(8, 5, seed=7, faults=faults)
+    np.testing.assert_array_equal(windows[-1][6:], singles[-1][6:])
+    np.testing.assert_allclose(windows[-1][:6], singles[-1][:6], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(windowed.volts(), one_by_one.volts())
+    for k, window in enumerate(windows):  # the same at every event in between
+        np.testing.assert_array_equal(window[6:], singles[8 * k + 7][6:])
+
+
+def test_the_first_window_holds_the_force_it_reads():
+    """No earlier force to interpolate from: all of the first window's samples read it."""
+    bench = SensorBench(**QUIET)
+    bench.push([0.0, 0.0, 0.0, 0.0, 0.0, 20.0])
+    bench.tick(samples_per_event=8)
+    mean = bench.samples()[:6] / bench.samples()[6]
+    assert bench.samples()[6] == 8
+    assert mini45.wrench_from_voltages(mean)[5] == pytest.approx(20.0, abs=QUANTISATION[5])
+
+
+def test_the_outputs_between_events_count_the_samples_up_to_now():
+    bench = SensorBench(**QUIET)
+    bench.tick(samples_per_event=8)
+    bench.context.SetTime(bench.context.get_time() + 3.5 * PERIOD)
+    assert bench.samples()[6] == 11  # 8 summed at the event, 3 more read on demand
+    assert np.isfinite(bench.volts()).all()
+
+
+def test_update_period_is_checked():
+    with pytest.raises(ValueError, match="update_period: expected a period >= sample_period"):
+        FTSensorParams(update_period=PERIOD / 2)

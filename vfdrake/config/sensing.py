@@ -50,6 +50,11 @@ class FTSensorParams(Checked):
     Args:
         sample_period: ADC sampling period, s, in [1e-5, 1] s; defaults to the PA10 servo
             rate, 1/1538 s.
+        update_period: how often the block's one event runs, s, in [sample_period, 1] s;
+            defaults to the controller's 200 Hz. Every sample is still modelled (noise,
+            drift, ADC, saturation per sample): the samples since the last event are
+            synthesised together, each from the reaction force interpolated linearly
+            between the last event and now (see FTSensor).
         seed: seed of the noise and of the initial bias, an integer in [0, 2**32 - 1];
             equal seeds give equal runs.
         noise_std: white noise per sample, 1 sigma, N*m and N (sheet, 2 kHz figures), each
@@ -67,6 +72,7 @@ class FTSensorParams(Checked):
     """
 
     sample_period: float = SERVO_PERIOD
+    update_period: float = CONTROLLER_PERIOD
     seed: int = 0
     noise_std: list[float] = dataclasses.field(default_factory=lambda: list(NOISE_STD))
     slow_noise_std: list[float] = dataclasses.field(default_factory=lambda: list(SLOW_NOISE_STD))
@@ -79,6 +85,10 @@ class FTSensorParams(Checked):
 
     def check(self, path):
         require_period(f"{path}.sample_period", self.sample_period)
+        require_period(f"{path}.update_period", self.update_period)
+        require(self.update_period >= self.sample_period * (1 - 1e-9),
+                f"{path}.update_period",
+                f"a period >= sample_period = {self.sample_period:.4g} s", self.update_period)
         require_int(f"{path}.seed", self.seed, 0, MAX_SEED)
         require(in_range(self.slow_noise_time_constant, self.sample_period, MAX_DURATION),
                 f"{path}.slow_noise_time_constant",

@@ -5,7 +5,7 @@ import math
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from vfdrake.config import FTSensorParams, validated
 from vfdrake.config.faults import SensorFaultParams
@@ -18,7 +18,14 @@ _NOISE_BLOCK = 4096
 _RAIL = min(-mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
 # Unrounded counts below this stay below the rail after rounding to the nearest count.
 _UNROUNDED_RAIL = _RAIL - 0.5
-_NAN_WRENCH = np.full(6, np.nan)
+# The memory state: the latest voltages, the time of the last event, the number of the last
+# sample synthesised, whether the reaction force then was finite, and that force.
+_M_VOLTS, _M_TIME, _M_NUMBER, _M_VALID, _M_REACTION = (
+    slice(0, 6), 6, 7, 8, slice(9, 15))
+_MEMORY_SIZE = 15
+# The window cache: counters (the ft_samples output), voltages, last sample number, reaction.
+_W_COUNTERS, _W_VOLTS, _W_NUMBER, _W_REACTION = slice(0, 9), slice(9, 15), 15, slice(16, 22)
+_WINDOW_SIZE = 22
 
 
 class FTSensor(LeafSystem):
@@ -26,7 +33,8 @@ class FTSensor(LeafSystem):
 
     The measured wrench is the wrench the tool exerts on the sensor: the negative of the
     plant's reaction force ``F_CJc_Jc`` at the weld (the force the parent side exerts on the
-    child). S, the sensor's measuring frame, is the weld's child frame Jc. Each sample:
+    child). S, the sensor's measuring frame, is the weld's child frame Jc. Each sample n, at
+    time n x ``sample_period`` (1538 Hz by default):
 
         v = C^-1 (w_S + bias0 + drift_rate * t + white + slow),  then a 16-bit ADC on +-10 V,
 
@@ -38,13 +46,19 @@ class FTSensor(LeafSystem):
     when the reaction force is NaN/inf (its voltages are then NaN and it is left out of the
     sum).
 
+    No Python runs per sample. The block has one periodic event, every ``update_period``
+    (200 Hz by default), and its outputs are computed when read: the samples taken since the
+    last event (times in (t_u, t]) are synthesised together, sample n from the reaction force
+    interpolated linearly between its value at the last event, ``w(t_u)``, and its value
+    now, ``w(t)`` (the first window, with no earlier value, holds ``w(t)``). Each sample
+    keeps its own noise, drift, quantisation and saturation test; only the 1538 Hz variation
+    of the force inside one window is replaced by the line through its ends. A consumer
+    ticking with the event (the FTPreprocessor) reads exactly the samples of its tick.
+
     ``faults`` (SensorFaultParams) inject NaN, saturated, frozen or spiking samples at given
     times, for rehearsing a fault: see :class:`vfdrake.config.faults.SensorFaultParams`. A
     sample's time is its sample number x period; after a freeze the noise sequence resumes
     where it stopped (the sample index counts samples taken).
-
-    One Python event per sample (default 1538 Hz). The outputs are discrete state, so a
-    downstream block can average all samples since its last tick without its own fast event.
 
     .. pydrake_system::
 
@@ -84,6 +98,7 @@ class FTSensor(LeafSystem):
             raise ValueError("calibration must be a finite 6x6 array (wrench = C @ volts)")
         self._joint_index = int(sensor_weld.index())
         self._params = params
+        self._period = params.sample_period
         self._gauge_from_wrench = np.linalg.solve(calibration, np.eye(6))
         self._range = np.array(params.calibration_range)
         bias_rng = np.random.default_rng([params.seed, 0])
@@ -99,36 +114,90 @@ class FTSensor(LeafSystem):
         self._offset_block_index = -1
         self._offset_block = None
         self._inverse_lsb = 1.0 / mini45.ADC_LSB
-        # One matrix-vector product per sample gives both the gauge counts (rows 0-5, minus
-        # the offsets) and the wrench in units of the calibration range (rows 6-11, scaled to
+        # One matrix product per window gives both the gauge counts (columns 0-5, minus the
+        # offsets) and the wrench in units of the calibration range (columns 6-11, scaled to
         # the counts' rail), so that one reduction tests the rail and the range together.
-        self._checked_from_wrench = np.vstack([
+        self._wrench_to_checked = np.vstack([
             self._gauge_from_wrench * self._inverse_lsb,
-            np.diag(-_UNROUNDED_RAIL / self._range)])
+            np.diag(-_UNROUNDED_RAIL / self._range)]).T.copy()
 
         self._fault_windows = _fault_windows(faults, params.sample_period)
 
         self._reaction = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
-        self._voltages = self.DeclareDiscreteState(6)
-        self._samples = self.DeclareDiscreteState(9)
-        self.DeclareStateOutputPort("voltages", self._voltages)
-        self.DeclareStateOutputPort("ft_samples", self._samples)
-        # First sample one period in: a discrete plant's sampled reaction forces are zero
+        self._counters = self.DeclareDiscreteState(9)
+        self._memory = self.DeclareDiscreteState(_MEMORY_SIZE)
+        self._window = self.DeclareCacheEntry(
+            "the samples since the last event", ValueProducer(
+                allocate=AbstractValue.Make(np.zeros(_WINDOW_SIZE)).Clone,
+                calc=self._calc_window),
+            {self.time_ticket(), self.xd_ticket(), self._reaction.ticket()})
+        for name, part in (("voltages", _W_VOLTS), ("ft_samples", _W_COUNTERS)):
+            self.DeclareVectorOutputPort(name, part.stop - part.start, self._output(part),
+                                         {self._window.ticket()})
+        # The first event one period in: a discrete plant's sampled reaction forces are zero
         # until its first step.
-        # Without faults the event is the plain sample: no schedule check on the hot path.
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            params.sample_period, params.sample_period,
-            self._sample_with_faults if self._fault_windows else self._sample)
+        self.DeclarePeriodicDiscreteUpdateEvent(params.update_period, params.update_period,
+                                                self._update)
 
-    def _offsets(self, sample_index):
-        """Returns the gauge offset (bias + drift + noise) of one sample, in ADC counts,
-        followed by six zeros (the range rows of ``_checked_from_wrench``)."""
-        block, row = divmod(sample_index, _NOISE_BLOCK)
+    def _output(self, part):
+        def calc(context, output):
+            output.SetFromVector(self._window.Eval(context)[part])
+        return calc
+
+    def _update(self, context, discrete_state):
+        window = self._window.Eval(context)
+        discrete_state.set_value(self._counters, window[_W_COUNTERS])
+        memory = discrete_state.get_mutable_value(self._memory)
+        memory[_M_VOLTS] = window[_W_VOLTS]
+        memory[_M_TIME] = context.get_time()
+        memory[_M_NUMBER] = window[_W_NUMBER]
+        reaction = window[_W_REACTION]
+        memory[_M_VALID] = float(np.isfinite(reaction).all())
+        memory[_M_REACTION] = reaction
+
+    def _calc_window(self, context, abstract_value):
+        """The counters and latest voltages with the samples up to now, the last sample's
+        number and the reaction force now."""
+        result = abstract_value.get_mutable_value()
+        memory = context.get_discrete_state(self._memory).value()
+        result[_W_COUNTERS] = context.get_discrete_state(self._counters).value()
+        result[_W_VOLTS] = memory[_M_VOLTS]
+        reaction = self._reaction.Eval(context)[self._joint_index].get_coeffs()
+        result[_W_REACTION] = reaction
+        t = context.get_time()
+        first = int(memory[_M_NUMBER]) + 1
+        end = math.floor(t / self._period + 1e-6) + 1  # samples n * period <= t
+        result[_W_NUMBER] = max(first, end) - 1
+        if end <= first:
+            return
+        numbers = np.arange(first, end)
+        if memory[_M_VALID]:
+            t_u = memory[_M_TIME]
+            fraction = (numbers * self._period - t_u) / (t - t_u)
+            start = memory[_M_REACTION]
+            wrenches = start + fraction[:, None] * (reaction - start)
+        else:
+            wrenches = np.tile(reaction, (len(numbers), 1))
+        if self._fault_windows:
+            self._measure_with_faults(result, numbers, wrenches)
+        else:
+            self._measure(result, wrenches)
+
+    def _offset_rows(self, first_index, count):
+        """The gauge offsets (bias + drift + noise) of samples first_index.. first_index +
+        count - 1, in ADC counts, each row followed by six zeros (the range columns)."""
+        block, row = divmod(first_index, _NOISE_BLOCK)
+        if row + count <= _NOISE_BLOCK:
+            return self._offsets_of_block(block)[row:row + count]
+        head = self._offsets_of_block(block)[row:]
+        return np.vstack([head, self._offsets_of_block(block + 1)[:count - len(head)]])
+
+    def _offsets_of_block(self, block):
         if block != self._offset_block_index:
             self._offset_block = self._draw_offset_block(block)
             self._offset_block_index = block
-        return self._offset_block[row]
+        return self._offset_block
 
     def _draw_offset_block(self, block):
         while block not in self._slow_start:  # chain the slow noise from the last known block
@@ -145,52 +214,51 @@ class FTSensor(LeafSystem):
                  + white + slow)
         return np.hstack([volts * self._inverse_lsb, np.zeros_like(volts)])
 
-    def _sample(self, context, discrete_state):
-        # The hot path, one call per sample: kept to a dozen numpy calls.
-        self._measure(discrete_state,
-                      self._reaction.Eval(context)[self._joint_index].get_coeffs())
+    def _measure_with_faults(self, result, numbers, wrenches):
+        """_measure for the samples ``numbers`` with the fault windows applied: frozen
+        samples are not taken, NaN ones measured as a non-finite force, spikes added, and
+        scheduled saturation puts the gauges at the rail."""
+        taken = np.ones(len(numbers), dtype=bool)
+        rail = np.zeros(len(numbers), dtype=bool)
+        for window in self._fault_windows:
+            inside = (numbers >= window.first) & (numbers < window.end)
+            if window.kind == "freeze":
+                taken &= ~inside
+            elif window.kind == "nan":
+                wrenches[inside] = np.nan
+            elif window.kind == "spike":  # the reaction is minus the measured wrench
+                wrenches[inside] -= window.wrench
+            else:
+                rail |= inside
+        if taken.any():
+            self._measure(result, wrenches[taken], rail[taken])
 
-    def _sample_with_faults(self, context, discrete_state):
-        number = round(context.get_time() / self._params.sample_period)  # the first is 1
-        active = [window for window in self._fault_windows
-                  if window.first <= number < window.end]
-        if not active:
-            return self._sample(context, discrete_state)
-        kinds = {window.kind for window in active}
-        if "freeze" in kinds:
-            return  # no sample: counters and outputs keep their values
-        if "nan" in kinds:  # measured as a non-finite reaction force is
-            return self._measure(discrete_state, _NAN_WRENCH)
-        wrench = self._reaction.Eval(context)[self._joint_index].get_coeffs()
-        for window in active:
-            if window.kind == "spike":  # the reaction is minus the measured wrench
-                wrench = wrench - window.wrench
-        self._measure(discrete_state, wrench, saturate="saturation" in kinds)
-
-    def _measure(self, discrete_state, wrench, saturate=False):
-        """Takes one sample of the reaction force ``wrench`` (the sensor on the tool, [tau; f]
-        at S in S); ``saturate`` puts every gauge at the ADC's rail on its own side."""
-        samples = discrete_state.get_mutable_value(self._samples)
-        index = int(samples[6])
-        samples[6] = index + 1.0
+    def _measure(self, result, wrenches, rail=None):
+        """Takes one sample per row of ``wrenches`` (reaction forces, [tau; f] at S in S),
+        adding them to the counters in ``result`` and leaving the last one's voltages there;
+        rows where ``rail`` is set have every gauge at the ADC's rail on its own side."""
+        count = len(wrenches)
+        index = int(result[6])
         # -wrench: the tool on the sensor is minus the sensor on the tool.
-        checked = self._offsets(index) - self._checked_from_wrench @ wrench
-        if saturate and np.all(np.isfinite(checked)):
-            samples[7] += 1.0
-            volts = np.where(checked[:6] < 0, mini45.ADC_MIN_COUNT,
-                             mini45.ADC_MAX_COUNT) * mini45.ADC_LSB
-        elif np.abs(checked).max() < _UNROUNDED_RAIL:  # NaN fails this test too
-            volts = np.rint(checked[:6]) * mini45.ADC_LSB
-        elif not np.all(np.isfinite(wrench)):
-            samples[8] += 1.0
-            discrete_state.set_value(self._voltages, np.full(6, np.nan))
+        checked = self._offset_rows(index, count) - wrenches @ self._wrench_to_checked
+        result[6] = index + count
+        if rail is None and np.abs(checked).max() < _UNROUNDED_RAIL:  # the hot path
+            volts = np.rint(checked[:, :6]) * mini45.ADC_LSB  # (NaN fails the test above)
+            result[:6] += volts.sum(axis=0)
+            result[_W_VOLTS] = volts[-1]
             return
-        else:
-            samples[7] += 1.0
-            volts = np.clip(np.rint(checked[:6]), mini45.ADC_MIN_COUNT,
-                            mini45.ADC_MAX_COUNT) * mini45.ADC_LSB
-        samples[:6] += volts
-        discrete_state.set_value(self._voltages, volts)
+        finite = np.isfinite(wrenches).all(axis=1)
+        counts = np.clip(np.rint(checked[:, :6]), mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
+        if rail is not None:
+            counts[rail] = np.where(checked[rail, :6] < 0, mini45.ADC_MIN_COUNT,
+                                    mini45.ADC_MAX_COUNT)
+        in_range = np.abs(checked).max(axis=1) < _UNROUNDED_RAIL
+        saturated = finite & (~in_range | (rail if rail is not None else False))
+        volts = counts * mini45.ADC_LSB
+        result[:6] += volts[finite].sum(axis=0)
+        result[7] += saturated.sum()
+        result[8] += count - finite.sum()
+        result[_W_VOLTS] = volts[-1] if finite[-1] else np.nan
 
 
 class _FaultWindow:
