@@ -340,3 +340,17 @@ def test_the_outputs_between_events_count_the_samples_up_to_now():
 def test_update_period_is_checked():
     with pytest.raises(ValueError, match="update_period: expected a period >= sample_period"):
         FTSensorParams(update_period=PERIOD / 2)
+
+
+def test_a_long_read_between_events_spans_noise_blocks():
+    """Outputs read long after the last event (here 9000 samples, three 4096-sample noise
+    blocks) still give every sample its own offset."""
+    push = [0.05, 0.0, -0.02, 3.0, 1.0, -8.0]
+    one_by_one, windowed = SensorBench(seed=2), SensorBench(seed=2)
+    for bench in (one_by_one, windowed):
+        bench.push(push)
+    one_by_one.tick(9000)
+    windowed.context.SetTime(9000 * PERIOD)
+    np.testing.assert_array_equal(windowed.samples()[6:], one_by_one.samples()[6:])
+    np.testing.assert_allclose(windowed.samples()[:6], one_by_one.samples()[:6], rtol=1e-12)
+    np.testing.assert_array_equal(windowed.volts(), one_by_one.volts())

@@ -188,10 +188,15 @@ class FTSensor(LeafSystem):
         """The gauge offsets (bias + drift + noise) of samples first_index.. first_index +
         count - 1, in ADC counts, each row followed by six zeros (the range columns)."""
         block, row = divmod(first_index, _NOISE_BLOCK)
-        if row + count <= _NOISE_BLOCK:
+        if row + count <= _NOISE_BLOCK:  # the common case: one block
             return self._offsets_of_block(block)[row:row + count]
-        head = self._offsets_of_block(block)[row:]
-        return np.vstack([head, self._offsets_of_block(block + 1)[:count - len(head)]])
+        parts = []
+        while count > 0:
+            part = self._offsets_of_block(block)[row:row + count]
+            parts.append(part)
+            count -= len(part)
+            block, row = block + 1, 0
+        return np.vstack(parts)
 
     def _offsets_of_block(self, block):
         if block != self._offset_block_index:
