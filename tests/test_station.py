@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
 from vfdrake.sim.scenario import ParseScenario
@@ -40,8 +41,29 @@ def test_start_configuration_puts_the_tcp_on_the_target():
 def test_named_outputs_have_their_documented_sizes(pushed):
     station, context = pushed
     sizes = {name: station.GetOutputPort(name).size() for name in STATION_OUTPUTS}
-    assert sizes == {"robot_state": 12, "e": 6, "e_V": 6, "V_WC_command": 6, "v_command": 6,
-                     "wrench": 6, "status": 1, "fault": 1, "F_H_W": 6}
+    assert sizes == {"robot_state": 12, "e": 6, "e_V": 6, "V_WC_command": 6,
+                     "V_WC_limited": 6, "v_command": 6, "wrench": 6, "status": 1, "fault": 1,
+                     "F_H_W": 6}
+    X_WC = station.GetOutputPort("X_WC").Eval(context)
+    q = station.GetOutputPort("robot_state").Eval(context)[:6]
+    np.testing.assert_allclose(X_WC.GetAsMatrix34(), station.X_WC(q).GetAsMatrix34(), atol=1e-12)
+    assert station.GetInputPort("rearm").size() == 1
+
+
+def test_a_station_given_meshcat_draws_its_own_scene_graph():
+    meshcat = Meshcat()
+    station = MakePA10Station(ParseScenario(PUSH_ALONG_Y), meshcat=meshcat)
+    simulator = Simulator(station)
+    station.InitializeContext(simulator.get_mutable_context())
+    simulator.AdvanceTo(0.05)
+    assert meshcat.HasPath("/drake/visualizer")
+    query = station.GetOutputPort("query_object").Eval(simulator.get_context())
+    assert query.inspector().num_geometries() > 0
+
+
+def test_bad_meshcat_is_a_clear_error():
+    with pytest.raises(TypeError, match="meshcat: expected a pydrake.geometry.Meshcat"):
+        MakePA10Station(ParseScenario(PUSH_ALONG_Y), meshcat="http://localhost:7000")
 
 
 def test_the_sensor_chain_measures_the_hands_push(pushed):

@@ -31,6 +31,11 @@ MAX_TRAIL_POINTS = 1_000_000
 """VisualizationParams.trail_max_points' upper bound."""
 
 
+CAMERA_OFFSET = (1.05, -1.1, 0.55)
+"""m, in W: where the default camera sits relative to the TCP, which it looks at (in front of
+the tool, to its left and above it, so the fixture's lines and the arm are in view)."""
+
+
 @dataclasses.dataclass
 class VisualizationParams(Checked):
     """How a run is drawn in Meshcat (SI units).

@@ -10,11 +10,13 @@ weld's reaction force and the servo feels it, as on the real robot.
 import dataclasses
 
 import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate
+from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
+from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
 from vfdrake.robots.pa10 import (
     TOOL_TIP_X_EC,
     AddPA10,
@@ -30,9 +32,10 @@ from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 from vfdrake.systems.sensing.ft_preprocessing import FTPreprocessor
 from vfdrake.systems.sensing.ft_sensor import FTSensor
 
-STATION_OUTPUTS = ("robot_state", "e", "e_V", "V_WC_command", "v_command", "wrench", "status",
-                   "fault", "F_H_W")
+STATION_OUTPUTS = ("robot_state", "e", "e_V", "V_WC_command", "V_WC_limited", "v_command",
+                   "wrench", "status", "fault", "F_H_W")
 """The station's vector output ports, all worth logging (see PA10Station)."""
+
 
 
 class PA10Station(Diagram):
@@ -45,9 +48,15 @@ class PA10Station(Diagram):
         v_command (6): the controller's joint velocity command, rad/s.
         wrench (6): the F/T chain's [tau; f] of the hand at C, N*m and N.
         status (1): the F/T chain's WrenchStatus code; fault (1): the controller's latch.
+        V_WC_limited (6): the twist of C the joint command makes, after every limit.
         F_H_W (6): the true hand wrench [tau; f] at the grasp point, N*m and N.
-    Plus ``X_WT`` (abstract RigidTransform), the target, and the plant's ``body_poses``
-    (for Meshcat or replays).
+    Abstract outputs: ``X_WT`` (RigidTransform), the target; ``X_WC`` (RigidTransform),
+    the controller's TCP pose; the plant's ``body_poses``; ``query_object``, the
+    SceneGraph's, for drawing the real scene (``MeshcatVisualizer.AddToBuilder(builder,
+    station.GetOutputPort("query_object"), meshcat)``) or geometry queries.
+
+    Input port (optional): ``rearm`` (1), the controller's: a rising edge above 0.5 re-arms
+    a latched fault (see AddCooperativeController); unconnected, nothing is re-armed.
 
     Attributes:
         scenario: the Scenario it was built from.
@@ -56,15 +65,29 @@ class PA10Station(Diagram):
         servo: the JointVelocityServo.
         q0: the start configuration (rad), the plant's default positions.
         X_WC0: the TCP's start pose.
+        meshcat: the Meshcat the station draws its scene in, or None.
+
+    Args:
+        scenario: the Scenario.
+        meshcat: a pydrake Meshcat to draw the scene graph in (the real one: any robot);
+            None draws nothing. The camera is set to frame the tool (``SetDefaultCamera``).
+        visualization: VisualizationParams (its ``publish_period``, 30 Hz by default).
     """
 
-    def __init__(self, scenario):
+    def __init__(self, scenario: Scenario, meshcat: Meshcat | None = None,
+                 visualization: VisualizationParams | None = None):
         super().__init__()
         if not isinstance(scenario, Scenario):
             raise TypeError(
                 f"scenario: expected a vfdrake.Scenario, got {type(scenario).__name__}")
         validate(scenario, "")
+        if meshcat is not None and not isinstance(meshcat, Meshcat):
+            raise TypeError(f"meshcat: expected a pydrake.geometry.Meshcat or None, "
+                            f"got {type(meshcat).__name__}")
+        visualization = validated(VisualizationParams() if visualization is None
+                                  else visualization, VisualizationParams, "visualization")
         self.scenario = scenario
+        self.meshcat = meshcat
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
         model = AddPA10(plant, TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else None)
@@ -116,7 +139,20 @@ class PA10Station(Diagram):
         builder.ExportOutput(surgeon.GetOutputPort("F_H_W"), "F_H_W")
         builder.ExportOutput(target.GetOutputPort("X_WT"), "X_WT")
         builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+        for name in ("X_WC", "V_WC_limited"):
+            builder.ExportOutput(controller.GetOutputPort(name), name)
+        builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+        builder.ExportInput(controller.GetInputPort("rearm"), "rearm")
+        if meshcat is not None:
+            MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(
+                publish_period=visualization.publish_period))
+            self.SetDefaultCamera(meshcat)
         builder.BuildInto(self)
+
+    def SetDefaultCamera(self, meshcat: Meshcat) -> None:
+        """Points ``meshcat``'s camera at the TCP's start position from ``CAMERA_OFFSET``."""
+        p_WC0 = self.X_WC0.translation()
+        meshcat.SetCameraPose(p_WC0 + np.asarray(CAMERA_OFFSET), p_WC0)
 
     def _make_surgeon(self):
         """The hand, grasping the tool handle ``grasp_offset`` beyond S, its target moving
@@ -155,6 +191,8 @@ def _tool_params(plant, model):
                       p_SScm=list(X_BS.inverse() @ p_BScm))
 
 
-def MakePA10Station(scenario):
-    """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario)."""
-    return PA10Station(scenario)
+def MakePA10Station(scenario: Scenario, meshcat: Meshcat | None = None,
+                    visualization: VisualizationParams | None = None) -> PA10Station:
+    """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario),
+    drawing its scene graph in ``meshcat`` if given (see PA10Station)."""
+    return PA10Station(scenario, meshcat, visualization)

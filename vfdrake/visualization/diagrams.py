@@ -3,6 +3,7 @@ the fixture scene (FixtureVisualizer), both publishing at ``params.publish_perio
 
 import typing
 
+import numpy as np
 from pydrake.geometry import (
     Meshcat,
     MeshcatVisualizer,
@@ -12,12 +13,9 @@ from pydrake.geometry import (
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
-from vfdrake.config.visualization import VisualizationParams
+from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
 from vfdrake.core.fixtures import VirtualFixture
-from vfdrake.robots.pa10 import AddPA10
-from vfdrake.visualization.drawing import CAMERA_POSITION, CAMERA_TARGET
 from vfdrake.visualization.fixture_visualizer import FixtureVisualizer
 
 if typing.TYPE_CHECKING:
@@ -60,41 +58,39 @@ def AddStationVisualization(builder: DiagramBuilder, station: "PA10Station", mes
                             ) -> tuple[MeshcatVisualizer, FixtureVisualizer]:
     """Draws a PA10Station (``vfdrake.sim.station``) already added to ``builder`` in Meshcat.
 
-    The station keeps its SceneGraph inside, so the robot is drawn from a geometry-only mirror
-    of the PA10 (a MultibodyPlant that is never simulated) posed from the station's
-    ``robot_state`` at each publish. The FixtureVisualizer reads ``X_WT``, ``robot_state``
-    and ``wrench`` (the F/T chain's estimate of the hand's wrench [tau; f] at C, in W).
+    The robot is drawn from the station's own scene graph (its ``query_object`` output), so
+    any robot the station simulates is drawn as it is. The FixtureVisualizer reads ``X_WT``,
+    ``robot_state`` and ``wrench`` (the F/T chain's estimate of the hand's wrench [tau; f]
+    at C, in W). The camera frames the tool (``PA10Station.SetDefaultCamera``). A station
+    built with a ``meshcat`` draws the robot itself: then only the fixture scene is added.
 
     Returns:
-        (MeshcatVisualizer, FixtureVisualizer)
+        (MeshcatVisualizer or None if the station draws the robot itself, FixtureVisualizer)
     """
-    scene_graph = builder.AddNamedSystem("visual_scene_graph", SceneGraph())
-    mirror = MultibodyPlant(0.0)  # kept alive by MultibodyPositionToGeometryPose
-    mirror.RegisterAsSourceForSceneGraph(scene_graph)
-    AddPA10(mirror)
-    mirror.Finalize()
-    to_pose = builder.AddNamedSystem(
-        "visual_pa10_pose", MultibodyPositionToGeometryPose(mirror, input_multibody_state=True))
-    builder.Connect(station.GetOutputPort("robot_state"), to_pose.get_input_port())
-    builder.Connect(to_pose.get_output_port(),
-                    scene_graph.get_source_pose_port(mirror.get_source_id()))
-    config = station.scenario.fixture
-    fixture = VirtualFixture(linear=config.linear, angular=config.angular, frame=config.frame)
-    robot, scene = _add_visualizers(builder, scene_graph, station.plant, station.model.C,
-                                    fixture, meshcat, params, "fixture_visualizer")
+    params = params or VisualizationParams()
+    scene = FixtureVisualizer(meshcat, station.plant, station.model.C,
+                              station.scenario.fixture.to_fixture(), params)
+    robot = None
+    if station.meshcat is not meshcat:
+        robot = MeshcatVisualizer.AddToBuilder(
+            builder, station.GetOutputPort("query_object"), meshcat,
+            MeshcatVisualizerParams(publish_period=params.publish_period))
+    builder.AddNamedSystem("fixture_visualizer", scene)
     for name in ("robot_state", "X_WT", "wrench"):
         builder.Connect(station.GetOutputPort(name), scene.GetInputPort(name))
+    station.SetDefaultCamera(meshcat)
     return robot, scene
 
 
 def _add_visualizers(builder, scene_graph, plant, frame_C, fixture, meshcat, params, name):
-    """Adds both visualizers (the FixtureVisualizer validates ``params`` first) and sets the
-    camera."""
+    """Adds both visualizers (the FixtureVisualizer validates ``params`` first) and points the
+    camera at the TCP at the plant's default positions."""
     params = params or VisualizationParams()
     scene = FixtureVisualizer(meshcat, plant, frame_C, fixture, params)
     robot = MeshcatVisualizer.AddToBuilder(
         builder, scene_graph, meshcat,
         MeshcatVisualizerParams(publish_period=params.publish_period))
     builder.AddNamedSystem(name, scene)
-    meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
+    p_WC = frame_C.CalcPoseInWorld(plant.CreateDefaultContext()).translation()
+    meshcat.SetCameraPose(p_WC + np.asarray(CAMERA_OFFSET), p_WC)
     return robot, scene

@@ -38,8 +38,6 @@ DEVIATION_RGBA = {
     "bad": Rgba(0.9, 0.1, 0.1, 0.9),
 }
 DEVIATION_LEVELS = ("ok", "warn", "bad")
-CAMERA_POSITION = [1.5, -1.1, 1.1]  # m, in W: front-left of the PA10, above its workspace
-CAMERA_TARGET = [0.45, 0.0, 0.55]  # m, in W: near the paper's target T
 
 
 def add_triad(meshcat: Meshcat, path: str, length: float, radius: float | None = None,
