@@ -310,8 +310,9 @@ def simulate_once(name, scenario, seconds):
 
 def print_header(scenario, rounds, load_start):
     print(f"bench_station: {TRANSLATIONAL.name} (compensation {scenario.compensation}), Meshcat "
-          f"off, no loggers; plant, servo and F/T sensor at {1 / PA10_SERVO_PERIOD:.0f} Hz, "
-          f"hand, F/T preprocessor and controller at {TICKS_PER_SECOND:.0f} Hz")
+          f"off, no loggers; plant, servo and the mini45's samples at "
+          f"{1 / PA10_SERVO_PERIOD:.0f} Hz; hand, F/T sensor event, F/T preprocessor and "
+          f"controller at {TICKS_PER_SECOND:.0f} Hz")
     print(f"date: {datetime.datetime.now().astimezone():%Y-%m-%d %H:%M %Z}; "
           f"{rounds} interleaved rounds, CPU time")
     print("\n".join(harness.machine()))
