@@ -28,11 +28,17 @@ class CompensatorBase(LeafSystem):
         that DifferentialIK can cap it (vfdrake.core.safety.cap_correction).
 
     Subclasses implement ``_twists(context, gamma, P_U, P_V, e_V, R_WC)`` returning
-    ``(V_WC_command, V_WC_correction)``; both outputs share one computation per context.
+    ``(V_WC_command, V_WC_correction)``; both outputs share one computation per context. A
+    subclass whose correction is always zero sets ``ZERO_CORRECTION = True``: then
+    ``V_WC_correction`` is computed once and ``V_WC_command`` straight from the law (one
+    Python call per tick instead of three).
 
     Args:
         params: AdmittanceParams (None: the defaults).
     """
+
+    ZERO_CORRECTION = False
+    """Whether V_WC_correction is always zero (the robot never moves on its own)."""
 
     def __init__(self, params=None):
         super().__init__()
@@ -43,6 +49,12 @@ class CompensatorBase(LeafSystem):
         self._P_V = self.DeclareVectorInputPort("P_V", 36)
         self._e_V = self.DeclareVectorInputPort("e_V", 6)
         self._X_WC = self.DeclareAbstractInputPort("X_WC", AbstractValue.Make(RigidTransform()))
+        if self.ZERO_CORRECTION:
+            self.DeclareVectorOutputPort("V_WC_command", 6, self._calc_command)
+            self.DeclareVectorOutputPort(
+                "V_WC_correction", 6, lambda context, output: output.SetFromVector(NO_CORRECTION),
+                {self.nothing_ticket()})
+            return
         self._results = self.DeclareCacheEntry(
             "V_WC_command, V_WC_correction",
             ValueProducer(allocate=AbstractValue.Make(np.zeros(12)).Clone,
@@ -63,6 +75,9 @@ class CompensatorBase(LeafSystem):
         return (self._wrench.Eval(context), self._P_U.Eval(context).reshape(6, 6),
                 self._P_V.Eval(context).reshape(6, 6), self._e_V.Eval(context),
                 self._rotation_if_needed(context))
+
+    def _calc_command(self, context, output):
+        output.SetFromVector(self._twists(context, *self._inputs(context))[0])
 
     def _calc_twists(self, context, abstract_value):
         results = abstract_value.get_mutable_value()

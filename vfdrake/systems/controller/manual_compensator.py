@@ -36,5 +36,7 @@ class ManualCompensator(CompensatorBase):
         params: AdmittanceParams (None: the defaults).
     """
 
+    ZERO_CORRECTION = True
+
     def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
         return self._law.manual(gamma, P_U, e_V, R_WC), NO_CORRECTION
