@@ -76,4 +76,13 @@
     <origin xyz="0 0 0.08"/><axis xyz="0 0 1"/>
     <limit lower="-2.9671" upper="2.9671" velocity="3.0" effort="100"/>
   </joint>
+  <!-- One actuator per joint (effort limits from the joints' <limit effort>), so the
+       arm can be simulated with a driver; as a controller model nothing changes. -->
+  <transmission name="joint1_transmission"><type>transmission_interface/SimpleTransmission</type><joint name="joint1"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name="joint1_motor"/></transmission>
+  <transmission name="joint2_transmission"><type>transmission_interface/SimpleTransmission</type><joint name="joint2"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name="joint2_motor"/></transmission>
+  <transmission name="joint3_transmission"><type>transmission_interface/SimpleTransmission</type><joint name="joint3"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name="joint3_motor"/></transmission>
+  <transmission name="joint4_transmission"><type>transmission_interface/SimpleTransmission</type><joint name="joint4"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name="joint4_motor"/></transmission>
+  <transmission name="joint5_transmission"><type>transmission_interface/SimpleTransmission</type><joint name="joint5"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name="joint5_motor"/></transmission>
+  <transmission name="joint6_transmission"><type>transmission_interface/SimpleTransmission</type><joint name="joint6"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name="joint6_motor"/></transmission>
+  <transmission name="joint7_transmission"><type>transmission_interface/SimpleTransmission</type><joint name="joint7"><hardwareInterface>EffortJointInterface</hardwareInterface></joint><actuator name="joint7_motor"/></transmission>
 </robot>

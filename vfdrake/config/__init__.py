@@ -3,6 +3,8 @@ one walk (``validate(obj, path)``, see ``vfdrake.config.checked``).
 
 - ``controller``: AdmittanceParams, DifferentialIKParams, SafetyParams, PlaneWall, BoxWall.
 - ``sensing``: FTSensorParams (the mini45), FTPreprocessorParams, ToolParams.
+- ``observer``: ExternalWrenchObserverParams (the wrench from joint torques).
+- ``robot``: RobotParams, a scenario's arm (imports pydrake for its poses; not re-exported).
 - ``drivers``: JointVelocityServoParams.
 - ``faults``: SensorFaultParams (a scheduled sensor fault, for rehearsing one).
 - ``sim``: HandParams, MotionParams, FixtureParams (a scenario's actors).
@@ -25,6 +27,7 @@ from vfdrake.config.controller import (
 )
 from vfdrake.config.drivers import JointVelocityServoParams
 from vfdrake.config.faults import SensorFaultParams
+from vfdrake.config.observer import ExternalWrenchObserverParams
 from vfdrake.config.sensing import FTPreprocessorParams, FTSensorParams, ToolParams
 from vfdrake.config.sim import MOTION_KINDS, FixtureParams, HandParams, MotionParams
 from vfdrake.config.timing import CONTROLLER_PERIOD, SERVO_PERIOD
@@ -39,6 +42,7 @@ __all__ = [
     "BoxWall",
     "Checked",
     "DifferentialIKParams",
+    "ExternalWrenchObserverParams",
     "FTPreprocessorParams",
     "FTSensorParams",
     "FixtureParams",

@@ -19,6 +19,7 @@ _EXPORTS = {
     # sensing/: the F/T chain
     "FTSensor": "vfdrake.systems.sensing.ft_sensor",
     "FTPreprocessor": "vfdrake.systems.sensing.ft_preprocessing",
+    "ExternalWrenchObserver": "vfdrake.systems.sensing.external_wrench_observer",
     # drivers/: joint velocity control
     "JointVelocityServo": "vfdrake.systems.drivers.joint_velocity_servo",
     # the trial's actors and drawing, kept here for code written against the flat layout
