@@ -60,7 +60,10 @@ TOOL_TIP_X_EC = RigidTransform([0.0, 0.0, 0.0157 + 0.140])
 PA10_NOMINAL_Q = np.array([0.0, 0.26, 1.75, 0.0, -0.44, -1.57])
 """A nominal working pose (rad): the paper's start pose rounded (S2 15 deg, E1 100 deg, W1 -25
 deg, W2 -90 deg), flange horizontal and forward. Used to derive the servo gains and as the
-default IK guess."""
+default IK guess, for a plant of the PA10 alone (``NominalPositions``)."""
+
+PA10_MODEL_NAME = "pa10_6c"
+"""The model instance name of the PA10 (the URDF's robot name)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,6 +128,19 @@ def AddPA10(plant, X_EC=None):
     return PA10Model(instance=instance, E=E, S=S, C=C, sensor_weld=sensor_weld)
 
 
+def IsPA10Plant(plant: MultibodyPlant) -> bool:
+    """True when ``plant`` holds the PA10 alone: its model instance and its 6 positions."""
+    return (plant.num_positions() == len(PA10_NOMINAL_Q)
+            and plant.HasModelInstanceNamed(PA10_MODEL_NAME))
+
+
+def NominalPositions(plant: MultibodyPlant) -> np.ndarray:
+    """A plant's nominal pose q (rad): ``PA10_NOMINAL_Q`` for a plant of the PA10 alone, else
+    the plant's default positions (for an arm built by ``vfdrake.robots.arm.AddRobot``, its
+    ``home_positions``). What the servo's gains and the start-pose IK start from."""
+    return PA10_NOMINAL_Q.copy() if IsPA10Plant(plant) else plant.GetDefaultPositions()
+
+
 def MakePA10PlantConfig(time_step=PA10_SERVO_PERIOD):
     """The PA10 plant's MultibodyPlantConfig (see the module docstring): discrete at
     ``time_step`` s with SAP; pass it to ``AddMultibodyPlant``."""
@@ -158,8 +174,9 @@ def SolveStartConfiguration(plant, frame_C, X_WC_desired, q_guess=None, toleranc
         plant: a finalized MultibodyPlant containing ``frame_C``.
         frame_C: the frame to place (e.g. ``PA10Model.C``).
         X_WC_desired: the desired pose of frame_C in the world (RigidTransform).
-        q_guess: initial guess, shape (plant.num_positions(),); default PA10_NOMINAL_Q when
-            the plant holds only the PA10, else the plant's default positions.
+        q_guess: initial guess, shape (plant.num_positions(),); default
+            ``NominalPositions(plant)`` (PA10_NOMINAL_Q when the plant holds only the PA10,
+            else the plant's default positions).
         tolerance: accepted position error (m) and orientation error (rad).
 
     Returns:
@@ -227,7 +244,7 @@ def _weld_pose(weld):
 def _initial_guess(plant, q_guess):
     n = plant.num_positions()
     if q_guess is None:
-        return PA10_NOMINAL_Q.copy() if n == len(PA10_NOMINAL_Q) else plant.GetDefaultPositions()
+        return NominalPositions(plant)
     q_guess = np.asarray(q_guess, dtype=float)
     if q_guess.shape != (n,) or not np.all(np.isfinite(q_guess)):
         raise ValueError(f"q_guess must be a finite vector of shape ({n},), got {q_guess!r}")

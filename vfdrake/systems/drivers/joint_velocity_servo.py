@@ -1,8 +1,11 @@
 """The PA10 servo driver's joint velocity loop (1538 Hz), as one Diagram of Drake C++ blocks."""
 
 
+from collections.abc import Sequence
+
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Joint
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
@@ -14,7 +17,7 @@ from pydrake.systems.primitives import (
 )
 
 from vfdrake.config import JointVelocityServoParams, validated
-from vfdrake.robots.pa10 import PA10_NOMINAL_Q
+from vfdrake.robots.pa10 import NominalPositions
 
 # -3 dB bandwidth of T(s) = (a s + b) / (s^2 + a s + b) with b = a^2 / 4, in units of a
 # (the root of k^4 - 1.5 k^2 - 1/16 = 0; see JointVelocityServo).
@@ -33,11 +36,19 @@ class JointVelocityServo(Diagram):
         output_ports:
         - torque
 
-    - ``v_command`` (n): commanded joint velocities v_c (rad/s), joint order of the plant's v.
-    - ``robot_state`` (2n): the plant's state [q; v] (rad, rad/s), from its state output port.
-    - ``torque`` (n): joint torques (N·m) for the plant's actuation input: the driver's
-      torque, within the effort limits and delayed by ``dead_time_cycles`` periods, plus the
-      joint friction (if any).
+    - ``v_command`` (m): commanded velocities v_c (rad/s, or m/s for a prismatic joint) of
+      the controlled ``joints``, in that order (by default every actuated joint, in the
+      order of the plant's v: for the PA10, the plant's v).
+    - ``robot_state`` (nq + nv): the plant's state [q; v] (rad, rad/s), from its state
+      output port.
+    - ``torque`` (nu): actuator torques (N·m, or N) for the plant's actuation input, in
+      actuator order: the driver's torque, within the effort limits and delayed by
+      ``dead_time_cycles`` periods, plus the joint friction (if any).
+
+    Extra actuated joints (a gripper's fingers on the same plant) that are not among the
+    controlled ``joints`` run the same loop with v_c = 0: they are held where they are
+    (the integral holds them against gravity; with an integral leak they creep as the arm's
+    joints do).
 
     The law, per joint with e = v_c - v, integral state x and period h:
         u = sat(K_p e + x),   x[k+1] = x - (h / T_l) x + h K_i e + (h / T_t) (u - K_p e - x)
@@ -51,45 +62,63 @@ class JointVelocityServo(Diagram):
     Adder, Saturation and DiscreteTimeDelay do the rest; no Python runs per step.
 
     Gains: with J the joint's diagonal of the mass matrix (link plus reflected rotor inertia)
-    at the nominal pose, the loop J dv/dt = u is closed with K_p = J a, K_i = J a^2 / 4, which
-    gives T(s) = (a s + b) / (s + a/2)^2 with b = a^2/4: a critically damped pair, no ringing,
-    and a -3 dB bandwidth of 1.241 a, so a = 2 pi bandwidth_hz / 1.241. One cycle of dead
-    time costs 6.7 deg of phase at 30 Hz. Off-diagonal inertia, gravity and damping are left
-    to the integral action.
+    at the nominal pose (``nominal_positions``; by default ``PA10_NOMINAL_Q`` for the PA10,
+    else the plant's default positions), the loop J dv/dt = u is closed with K_p = J a,
+    K_i = J a^2 / 4, which gives T(s) = (a s + b) / (s + a/2)^2 with b = a^2/4: a critically
+    damped pair, no ringing, and a -3 dB bandwidth of 1.241 a, so a = 2 pi bandwidth_hz /
+    1.241. One cycle of dead time costs 6.7 deg of phase at 30 Hz. Off-diagonal inertia,
+    gravity and damping are left to the integral action.
 
-    The plant must be fully actuated with actuators in velocity order (true for the PA10).
+    Every actuator must drive one 1-DOF joint (revolute or prismatic).
 
     Attributes:
-        kp: proportional gains (N·m·s/rad), shape (n,).
-        ki: integral gains (N·m/rad), shape (n,).
-        torque_limits: symmetric torque limits (N·m), the plant's effort limits, shape (n,).
-        coulomb_friction: Coulomb friction torques f_c (N·m), shape (n,).
+        kp: proportional gains (N·m·s/rad), shape (nu,), actuator order.
+        ki: integral gains (N·m/rad), shape (nu,).
+        torque_limits: symmetric torque limits (N·m), the plant's effort limits, shape (nu,).
+        coulomb_friction: Coulomb friction torques f_c (N·m), shape (nu,).
+        joints: the controlled joints, in the order of ``v_command``.
     """
 
-    def __init__(self, plant: MultibodyPlant, params: JointVelocityServoParams | None = None):
+    def __init__(self, plant: MultibodyPlant, params: JointVelocityServoParams | None = None,
+                 joints: Sequence[Joint] | None = None):
+        """
+        Args:
+            plant: the finalized MultibodyPlant it drives (also its model for the gains).
+            params: JointVelocityServoParams (None: the defaults).
+            joints: the plant's actuated 1-DOF joints whose velocities ``v_command``
+                carries, in that order; None: every actuated joint, in velocity order.
+        """
         super().__init__()
         params = validated(JointVelocityServoParams() if params is None else params,
                            JointVelocityServoParams, "JointVelocityServo.params")
-        n = _check_plant(plant)
-        self.kp, self.ki = _gains(plant, params)
+        actuated = _actuated_velocities(plant)
+        self.joints = _controlled_joints(plant, joints)
+        self.kp, self.ki = _gains(plant, params, actuated)
         self.torque_limits = plant.GetEffortUpperLimits()
         self.coulomb_friction = params.coulomb_friction_fraction * self.torque_limits
-        _check_friction_regularisation(self.coulomb_friction, plant, params)
-        self._integrator, self._delay = self._build(n, params)
+        _check_friction_regularisation(self.coulomb_friction, plant, params, actuated)
+        self._integrator, self._delay = self._build(
+            _command_selection(actuated, self.joints), plant.MakeActuationMatrix().T,
+            plant.num_positions(), params)
 
-    def _build(self, n, params):
+    def _build(self, select_command, select_velocity, nq, params):
+        """The loop in actuator coordinates: e = select_command v_c - select_velocity v
+        (select_velocity = B^T, each actuator's joint velocity out of v)."""
+        n, m = select_command.shape
         h, T_t = params.period, params.tracking_time_constant
         T_l = params.integral_leak_time_constant
-        select_e = np.hstack([np.eye(n), np.zeros((n, n)), -np.eye(n)])  # [v_c; q; v] -> e
+        select_e = np.hstack([select_command, np.zeros((n, nq)), -select_velocity])  # -> e
         builder = DiagramBuilder()
-        inputs = builder.AddNamedSystem("inputs", Multiplexer([n, 2 * n]))
+        inputs = builder.AddNamedSystem("inputs", Multiplexer(
+            [m, nq + select_velocity.shape[1]]))
         proportional = builder.AddNamedSystem(
             "proportional", MatrixGain(np.diag(self.kp) @ select_e))
         integrator = builder.AddNamedSystem("integrator", LinearSystem(
             A=(1 - h / T_t - h / T_l) * np.eye(n),
             B=np.hstack([h * np.diag(self.ki - self.kp / T_t) @ select_e, (h / T_t) * np.eye(n)]),
-            C=np.eye(n), D=np.zeros((n, 4 * n)), time_period=h))
-        integrator_inputs = builder.AddNamedSystem("integrator_inputs", Multiplexer([3 * n, n]))
+            C=np.eye(n), D=np.zeros((n, select_e.shape[1] + n)), time_period=h))
+        integrator_inputs = builder.AddNamedSystem("integrator_inputs", Multiplexer(
+            [select_e.shape[1], n]))
         sum_pi = builder.AddNamedSystem("sum_pi", Adder(2, n))
         saturation = builder.AddNamedSystem(
             "saturation", Saturation(-self.torque_limits, self.torque_limits))
@@ -107,16 +136,17 @@ class JointVelocityServo(Diagram):
             builder.Connect(torque, delay.get_input_port())
             torque = delay.get_output_port()
         if np.any(self.coulomb_friction > 0):
-            torque = self._add_friction(builder, inputs, torque, n, params)
+            select_v = np.hstack([np.zeros((n, m + nq)), select_velocity])  # [v_c; q; v] -> v
+            torque = self._add_friction(builder, inputs, torque, select_v, params)
         builder.ExportInput(inputs.get_input_port(0), "v_command")
         builder.ExportInput(inputs.get_input_port(1), "robot_state")
         builder.ExportOutput(torque, "torque")
         builder.BuildInto(self)
         return integrator, delay
 
-    def _add_friction(self, builder, inputs, motor_torque, n, params):
+    def _add_friction(self, builder, inputs, motor_torque, select_v, params):
         """Adds -f_c sat(v / v_s) to motor_torque; returns the sum's output port."""
-        select_v = np.hstack([np.zeros((n, 2 * n)), np.eye(n)])  # [v_c; q; v] -> v
+        n = select_v.shape[0]
         friction = self.coulomb_friction
         linear = builder.AddNamedSystem("friction_linear", MatrixGain(
             np.diag(-friction / params.friction_velocity_scale) @ select_v))
@@ -129,9 +159,11 @@ class JointVelocityServo(Diagram):
         return total.get_output_port()
 
     def SetInitialTorque(self, root_context, torque):
-        """Starts the servo as if it had been holding ``torque`` (N·m, shape (n,)), e.g. the
-        gravity torque -plant.CalcGravityGeneralizedForces(), so that the arm does not sag
-        while the integral builds up: sets the integral and fills the dead-time buffer.
+        """Starts the servo as if it had been holding ``torque`` (N·m, shape (nu,), actuator
+        order), e.g. the gravity torque ``-plant.CalcGravityGeneralizedForces()`` of a fully
+        actuated arm (for others, ``plant.MakeActuationMatrix().T`` times it), so
+        that the arm does not sag while the integral builds up: sets the integral and fills
+        the dead-time buffer.
 
         Args:
             root_context: the root context of this servo or of a Diagram that contains it.
@@ -150,33 +182,69 @@ class JointVelocityServo(Diagram):
             delay_context.SetDiscreteState(np.tile(held, buffer_size // held.size))
 
 
-def _check_plant(plant):
-    """Returns n, after checking that plant is finalized and fully actuated in velocity order."""
+def _actuated_velocities(plant):
+    """The velocity index of each actuator's joint (actuator order), after checking that the
+    plant is finalized and each actuator drives one 1-DOF joint."""
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
         raise ValueError("plant must be a finalized MultibodyPlant")
-    n = plant.num_velocities()
-    if plant.num_actuators() != n or not np.array_equal(plant.MakeActuationMatrix(), np.eye(n)):
-        raise ValueError("plant must be fully actuated with one actuator per velocity, in "
-                         "velocity order (the JointVelocityServo drives every joint)")
-    return n
+    indices = []
+    for index in plant.GetJointActuatorIndices():
+        joint = plant.get_joint_actuator(index).joint()
+        if joint.num_velocities() != 1:
+            raise ValueError(f"actuator {plant.get_joint_actuator(index).name()!r} drives joint "
+                             f"{joint.name()!r} with {joint.num_velocities()} velocities; the "
+                             "JointVelocityServo drives 1-DOF joints only")
+        indices.append(joint.velocity_start())
+    if not indices:
+        raise ValueError("plant has no actuators; the JointVelocityServo needs one per joint")
+    return np.array(indices)
 
 
-def _nominal_inertia(plant, params):
-    """The mass-matrix diagonal (kg·m²) at the nominal pose."""
-    q = np.asarray(params.nominal_positions or PA10_NOMINAL_Q, dtype=float)
+def _controlled_joints(plant, joints):
+    """The controlled joints (default: every actuated joint in velocity order), checked to be
+    distinct actuated joints of ``plant``."""
+    actuated = {plant.get_joint_actuator(i).joint().index(): plant.get_joint_actuator(i).joint()
+                for i in plant.GetJointActuatorIndices()}
+    if joints is None:
+        return tuple(sorted(actuated.values(), key=lambda joint: joint.velocity_start()))
+    joints = tuple(joints)
+    for joint in joints:
+        if not isinstance(joint, Joint) or actuated.get(joint.index()) is None or (
+                actuated[joint.index()].name() != joint.name()):
+            name = joint.name() if isinstance(joint, Joint) else repr(joint)
+            raise ValueError(f"joints: {name} is not an actuated joint of the plant; expected "
+                             f"some of {sorted(j.name() for j in actuated.values())}")
+    if len({joint.index() for joint in joints}) != len(joints) or not joints:
+        raise ValueError(f"joints: expected distinct joints, at least one, got "
+                         f"{[joint.name() for joint in joints]}")
+    return joints
+
+
+def _command_selection(actuated, joints):
+    """(nu, m): 1 where actuator a drives the i-th controlled joint (v_command -> v_c)."""
+    selection = np.zeros((len(actuated), len(joints)))
+    for i, joint in enumerate(joints):
+        selection[np.flatnonzero(actuated == joint.velocity_start()), i] = 1.0
+    return selection
+
+
+def _nominal_inertia(plant, params, actuated):
+    """Each actuated joint's mass-matrix diagonal (kg·m²) at the nominal pose."""
+    q = (np.asarray(params.nominal_positions, dtype=float) if params.nominal_positions
+         else NominalPositions(plant))
     if q.shape != (plant.num_positions(),):
         raise ValueError(f"nominal_positions must have {plant.num_positions()} entries "
                          f"(rad), got {q.tolist()}")
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q)
-    return plant.CalcMassMatrix(context).diagonal()
+    return plant.CalcMassMatrix(context).diagonal()[actuated]
 
 
-def _check_friction_regularisation(friction, plant, params):
+def _check_friction_regularisation(friction, plant, params, actuated):
     """Raises ValueError if the friction's linear part, f_c / v_s, would make a joint's
     explicit friction step overshoot (h f_c / v_s > nominal inertia)."""
     ratio = params.period * friction / params.friction_velocity_scale / _nominal_inertia(
-        plant, params)
+        plant, params, actuated)
     if np.any(ratio > 1.0):
         needed = params.friction_velocity_scale * ratio.max()
         raise ValueError(f"friction_velocity_scale must be at least {needed:.3g} rad/s for "
@@ -184,8 +252,8 @@ def _check_friction_regularisation(friction, plant, params):
                          f"overshoot in one period), got {params.friction_velocity_scale!r}")
 
 
-def _gains(plant, params):
+def _gains(plant, params, actuated):
     """(kp, ki) from the mass-matrix diagonal at the nominal pose; see JointVelocityServo."""
-    inertia = _nominal_inertia(plant, params)
+    inertia = _nominal_inertia(plant, params, actuated)
     a = 2 * np.pi * params.bandwidth_hz / _BANDWIDTH_PER_A
     return inertia * a, inertia * a**2 / 4
