@@ -1,5 +1,6 @@
 """JointVelocityServo: parameters, ports, gains, step/sine bandwidth, hold under gravity,
-torque limits and anti-windup, integral leak and joint friction, on the PA10 plant at 1538 Hz."""
+torque limits and anti-windup, integral leak and joint friction, on the PA10 plant at 1538 Hz;
+gains from another arm's own pose and a subset of joints, on the test arms."""
 
 import dataclasses
 import math
@@ -7,15 +8,18 @@ import math
 import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
 
+from vfdrake.robots.arm import AddRobot
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PA10_SERVO_PERIOD, MakePA10Plant
 from vfdrake.systems.drivers.joint_velocity_servo import (
     JointVelocityServo,
     JointVelocityServoParams,
 )
+from vfdrake.testing import TestArmParams
 
 N = 6
 
@@ -236,3 +240,62 @@ def test_joint_friction_is_coulomb_above_the_velocity_scale_linear_below(plant):
     torque = servo.GetOutputPort("torque").Eval(simulator.get_context())
     f_c = servo.coulomb_friction
     np.testing.assert_allclose(torque, [-f_c[0], f_c[1], -0.5 * f_c[2], 0.5 * f_c[3], -f_c[4], 0])
+
+
+def _test_arm_plant(dof):
+    """The test arm on a discrete plant (1538 Hz, as the PA10's), home at Q_START[dof]."""
+    plant = MultibodyPlant(PA10_SERVO_PERIOD)
+    AddRobot(plant, TestArmParams(dof))
+    plant.Finalize()
+    return plant
+
+
+@pytest.mark.parametrize("dof", [6, 7])
+def test_gains_of_another_arm_come_from_its_own_default_pose_never_the_pa10s(dof):
+    """A 6-DOF arm that is not the PA10 gets its gains at its default positions (before,
+    any 6-joint plant took PA10_NOMINAL_Q; a 7-joint one failed)."""
+    plant = _test_arm_plant(dof)
+    servo = JointVelocityServo(plant)
+    context = plant.CreateDefaultContext()  # at the default (home) positions Q_START[dof]
+    inertia = plant.CalcMassMatrix(context).diagonal()
+    np.testing.assert_allclose(servo.kp / inertia, servo.kp[0] / inertia[0])  # one a for all
+    plant.SetPositions(context, PA10_NOMINAL_Q if dof == 6 else np.zeros(7))
+    assert not np.allclose(servo.kp / plant.CalcMassMatrix(context).diagonal(),
+                           servo.kp[0] / inertia[0])
+
+
+def test_a_subset_of_joints_is_commanded_and_the_others_are_held_still():
+    """The 7-DOF test arm with joints 1-6 controlled: v_command has 6 entries, the torque 7;
+    the six follow a 0.1 rad/s command (within 5 %), joint 7 (not commanded) stays within
+    1e-4 rad."""
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(_test_arm_plant(7))
+    joints = [plant.GetJointByName(f"joint{i}") for i in range(1, 7)]
+    servo = builder.AddSystem(JointVelocityServo(plant, joints=joints))
+    assert servo.GetInputPort("v_command").size() == 6
+    assert servo.GetOutputPort("torque").size() == 7
+    assert [joint.name() for joint in servo.joints] == [f"joint{i}" for i in range(1, 7)]
+    command = builder.AddSystem(ConstantVectorSource(np.full(6, 0.1)))
+    builder.Connect(command.get_output_port(), servo.GetInputPort("v_command"))
+    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
+    builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+    simulator = Simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyContextFromRoot(context)
+    q0 = plant.GetPositions(plant_context)
+    servo.SetInitialTorque(context, -plant.CalcGravityGeneralizedForces(plant_context))
+    simulator.AdvanceTo(0.5)
+    v = plant.GetVelocities(plant_context)
+    np.testing.assert_allclose(v[:6], 0.1, atol=5e-3)
+    assert abs(plant.GetPositions(plant_context)[6] - q0[6]) < 1e-4
+
+
+def test_joints_must_be_distinct_actuated_joints_of_the_plant():
+    plant = _test_arm_plant(7)
+    other = _test_arm_plant(6)
+    with pytest.raises(ValueError, match="joints: expected distinct joints"):
+        JointVelocityServo(plant, joints=[plant.GetJointByName("joint1")] * 2)
+    with pytest.raises(ValueError, match="joints: 'a' is not an actuated joint of the plant"):
+        JointVelocityServo(plant, joints=["a"])
+    with pytest.raises(ValueError, match="joints: joint7 is not an actuated joint of the plant"):
+        JointVelocityServo(other, joints=[plant.GetJointByName("joint7")])  # another plant's

@@ -36,6 +36,8 @@ _EXPORTS = {
     "FTSensorParams": "vfdrake.config",
     "FTPreprocessorParams": "vfdrake.config",
     "SensorFaultParams": "vfdrake.config",
+    "ExternalWrenchObserverParams": "vfdrake.config",
+    "RobotParams": "vfdrake.config.robot",
     "ToolParams": "vfdrake.config",
     "JointVelocityServoParams": "vfdrake.config",
     "HandParams": "vfdrake.config",
@@ -51,6 +53,8 @@ _EXPORTS = {
     "PAPER_X_WT": "vfdrake.robots.pa10",
     "SolveStartConfiguration": "vfdrake.robots.pa10",
     "identify_tool": "vfdrake.robots.tool_identification",
+    "AddRobot": "vfdrake.robots.arm",
+    "RobotModel": "vfdrake.robots.arm",
     # systems
     "AddCooperativeController": "vfdrake.systems.controller.cooperative_controller",
     "register_compensation": "vfdrake.systems.controller.compensations",

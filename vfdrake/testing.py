@@ -3,6 +3,7 @@ the closed loop of both with AddCooperativeController."""
 
 
 import numpy as np
+from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
@@ -11,6 +12,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 
 from vfdrake.config import CONTROLLER_PERIOD
+from vfdrake.config.robot import RobotParams
 from vfdrake.core.status import WrenchStatus
 from vfdrake.resources import MODELS_DIR
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
@@ -23,6 +25,16 @@ Q_START = {
     6: np.array([0.1, 0.5, 1.0, 0.2, 0.8, 0.1]),
     7: np.array([0.1, 0.5, 0.1, -1.2, 0.1, 0.9, 0.1]),
 }
+
+
+def TestArmParams(dof, **fields) -> RobotParams:
+    """RobotParams of the 6- or 7-DOF test arm as a scenario's robot: from
+    ``package://vfdrake/test_arms/``, the TCP TOOL_LENGTH beyond the flange, home at
+    Q_START[dof]; ``fields`` override any of them."""
+    defaults = dict(model=f"package://vfdrake/test_arms/test_arm{dof}.urdf",
+                    X_EC=Transform(RigidTransform([0.0, 0.0, TOOL_LENGTH])),
+                    home_positions=Q_START[dof].tolist())
+    return RobotParams(**(defaults | fields))
 
 
 def MakeTestArm(dof):
