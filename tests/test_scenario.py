@@ -28,6 +28,8 @@ from vfdrake.config import (
     validate,
 )
 from vfdrake.config.loading import MAX_MESSAGE
+from vfdrake.config.observer import ExternalWrenchObserverParams
+from vfdrake.config.robot import RobotParams
 from vfdrake.experiments.protocols import SCENARIO_DIR
 from vfdrake.sim.scenario import LoadScenario, ParseScenario, Scenario
 
@@ -222,7 +224,7 @@ def test_a_huge_value_is_quoted_short():
 CONFIG_CLASSES = [AdmittanceParams, DifferentialIKParams, SafetyParams, PlaneWall, BoxWall,
                   FTSensorParams, FTPreprocessorParams, ToolParams, JointVelocityServoParams,
                   HandParams, MotionParams, FixtureParams, VisualizationParams, SensorFaultParams,
-                  Scenario]
+                  ExternalWrenchObserverParams, RobotParams, Scenario]
 PROBES = {"nan": math.nan, "+inf": math.inf, "-inf": -math.inf, "1e-9": 1e-9, "1e9": 1e9,
           "string": "1.0", "bool": True, "huge int": 10**12, "-1": -1}
 TINY = {"1e-9"}
@@ -253,6 +255,9 @@ ADMITTED = {
     ("Scenario", "start_offset"): TINY | {"-1"},
     ("SensorFaultParams", "start"): TINY, ("SensorFaultParams", "duration"): TINY,
     ("SensorFaultParams", "wrench"): TINY | {"-1"},
+    **{("ExternalWrenchObserverParams", name): TINY for name in (
+        "deadband_force", "deadband_torque", "max_damping")},
+    # RobotParams' home/start positions: none is admitted for the default model, the PA10
 }
 
 

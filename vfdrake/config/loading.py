@@ -299,6 +299,8 @@ def _check_transform(value, path):
     if "rotation" not in value:
         return
     rotation, inner = value["rotation"], f"{path}.rotation"
+    if rotation == {}:  # the identity, as Drake's yaml_dump_typed writes it (untagged)
+        return
     tag = rotation.get("_tag") if isinstance(rotation, dict) else None
     if tag not in _ROTATION_KEYS:
         raise ValueError(f"{inner}: expected {ROTATION_FORMS}, got {quote(rotation)}")

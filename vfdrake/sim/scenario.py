@@ -26,6 +26,7 @@ from vfdrake.config.checked import field_path
 from vfdrake.config.faults import SensorFaultParams
 from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.loading import load_config, load_config_file
+from vfdrake.config.robot import RobotParams, is_identity
 from vfdrake.config.transform import check_transform
 from vfdrake.core.checks import (
     require,
@@ -57,8 +58,13 @@ class Scenario(Checked):
             ``!AngleAxis {angle_deg, axis}`` or ``!Identity {}``.
         start_offset: the TCP's start position minus the target's, in W, m, each in
             [-10, 10].
-        tcp: "flange" (C = E, as in 5.1 and 5.2.1) or "tool_tip" (C at the tool's tip,
-            ``vfdrake.robots.pa10.TOOL_TIP_X_EC``, as in 5.2.2).
+        robot: RobotParams, the arm: the built-in PA10 (default) or any arm by model URL,
+            its TCP, joints, start pose, driver and wrench source. (The station builds the
+            PA10 only, for now; ``vfdrake.robots.arm.AddRobot`` builds any.)
+        tcp: "flange" (C = E, as in 5.1 and 5.2.1; with ``robot.X_EC``, C = E X_EC) or
+            "tool_tip" (C at the F/T tool's tip, ``vfdrake.robots.pa10.TOOL_TIP_X_EC``, as in
+            5.2.2: for the PA10 or an arm with ``wrench_source: ft_sensor``, whose tool it
+            is; ``robot.X_EC`` must then stay identity).
         compensation: a registered compensation law: "none", "manual", "autonomous",
             "hybrid" or one added with ``vfdrake.register_compensation``.
         controller: AdmittanceParams of the cooperative controller.
@@ -79,6 +85,7 @@ class Scenario(Checked):
     duration: float = 10.0
     seed: int = 0
     X_WT: Transform = dataclasses.field(default_factory=Transform)
+    robot: RobotParams = dataclasses.field(default_factory=RobotParams)
     start_offset: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     tcp: str = "flange"
     compensation: str = "none"
@@ -102,9 +109,22 @@ class Scenario(Checked):
         require_vector(field_path(path, "start_offset"), self.start_offset, 3,
                        low=-MAX_POSITION, high=MAX_POSITION, unit="m")
         require_choice(field_path(path, "tcp"), self.tcp, TCP_CHOICES)
+        if self.tcp == "tool_tip":
+            self._check_tool_tip(path)
         require_choice(field_path(path, "compensation"), self.compensation,
                        compensation_names())
         require_number(field_path(path, "log_period"), self.log_period, *LOG_PERIOD_RANGE, "s")
+
+    def _check_tool_tip(self, path):
+        """``tcp: tool_tip`` needs the F/T tool (the PA10's, or one mounted for ft_sensor) and
+        leaves robot.X_EC to it."""
+        robot = self.robot
+        require(robot.is_pa10 or robot.wrench_source == "ft_sensor", field_path(path, "tcp"),
+                "'flange' for a robot without the F/T tool (wrench_source: observer; set "
+                "robot.X_EC for the TCP)", self.tcp)
+        require(is_identity(robot.X_EC), field_path(path, "robot.X_EC"),
+                "identity with tcp: tool_tip (the tool's tip sets the TCP)",
+                "a non-identity pose")
 
     def __reduce__(self):
         # Drake's schema.Transform does not pickle; the YAML round trip does (and validates).
