@@ -54,7 +54,7 @@ def _X_WC(plant, model, q=None):
     (dict(model="package://vfdrake/a.urdf", start_positions=[float("nan")]),
      r"^RobotParams.start_positions: expected a list of finite numbers"),
     (dict(driver="position"), r"^RobotParams.driver: expected one of \('joint_velocity_servo', "
-                              r"'inverse_dynamics', 'pd_actuators'\), got 'position'"),
+                              r"'inverse_dynamics'\), got 'position'"),
     (dict(wrench_source="mini45"), r"^RobotParams.wrench_source: expected one of"),
     (dict(model="package://vfdrake/a.dmd.yaml", base_frame="base"),
      r"^RobotParams.base_frame: expected '' for a model directives file"),

@@ -3,7 +3,7 @@
 # geometry, est inertias), offline: no drake_models needed. The F/T chain of the PA10
 # (mini45 + tool handle, wrench_source ft_sensor) is mounted on its flange. The station builds
 # this robot once it takes the robot: field (issue 14, phase 2); LoadScenario and AddRobot
-# accept it today. The other drivers: robot.driver inverse_dynamics or pd_actuators.
+# accept it today. The other driver: robot.driver inverse_dynamics.
 name: test_arm7_translational
 duration: 12.0
 X_WT:                      # the flange pointing down, 0.55 m out, 0.3 m up; start 75 mm to -y

@@ -21,7 +21,7 @@ MODEL_SCHEMES = ("package://", "file://")
 MODEL_SUFFIXES = (".urdf", ".sdf", ".dmd.yaml")
 """A model URL's schemes and file kinds: URDF, SDF, or Drake model directives."""
 
-DRIVERS = ("joint_velocity_servo", "inverse_dynamics", "pd_actuators")
+DRIVERS = ("joint_velocity_servo", "inverse_dynamics")
 """How the arm follows the controller's joint velocity command (RobotParams.driver)."""
 
 WRENCH_SOURCES = ("ft_sensor", "observer")
@@ -66,9 +66,10 @@ class RobotParams(Checked):
             controlled joint, each in [-10, 10].
         driver: how the arm follows ``v_command``: ``joint_velocity_servo`` (default; the
             PA10's PI velocity loop, ``vfdrake.systems.JointVelocityServo``, configured by the
-            scenario's ``servo``), ``inverse_dynamics`` (Drake's InverseDynamicsController
-            tracking the integrated command) or ``pd_actuators`` (the plant's own implicit PD
-            actuators tracking it, with gravity feed-forward).
+            scenario's ``servo``) or ``inverse_dynamics`` (``InverseDynamicsDriver``: Drake's
+            InverseDynamicsController tracking the integrated command, for torque-controlled
+            arms; ``servo.bandwidth_hz`` and ``period`` set it; the arm must be fully
+            actuated).
         wrench_source: ``ft_sensor`` (default: the simulated mini45 and F/T chain on a tool
             handle at E, as today) or ``observer`` (``ExternalWrenchObserver`` on the joint
             torques: arms with joint torque sensing, iiwa and Panda; no tool is mounted).

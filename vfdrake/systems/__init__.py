@@ -22,6 +22,7 @@ _EXPORTS = {
     "ExternalWrenchObserver": "vfdrake.systems.sensing.external_wrench_observer",
     # drivers/: joint velocity control
     "JointVelocityServo": "vfdrake.systems.drivers.joint_velocity_servo",
+    "InverseDynamicsDriver": "vfdrake.systems.drivers.inverse_dynamics_driver",
     # the trial's actors and drawing, kept here for code written against the flat layout
     "SimulatedSurgeon": "vfdrake.sim.surgeon",
     "TargetSource": "vfdrake.sim.targets",

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Joint
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
     DiscreteTimeDelay,
@@ -91,14 +91,15 @@ class JointVelocityServo(Diagram):
         super().__init__()
         params = validated(JointVelocityServoParams() if params is None else params,
                            JointVelocityServoParams, "JointVelocityServo.params")
-        actuated = _actuated_velocities(plant)
-        self.joints = _controlled_joints(plant, joints)
+        actuated = actuated_velocities(plant)
+        self.joints = controlled_joints(plant, joints)
+        self._plant, self._actuated = plant, actuated
         self.kp, self.ki = _gains(plant, params, actuated)
         self.torque_limits = plant.GetEffortUpperLimits()
         self.coulomb_friction = params.coulomb_friction_fraction * self.torque_limits
         _check_friction_regularisation(self.coulomb_friction, plant, params, actuated)
         self._integrator, self._delay = self._build(
-            _command_selection(actuated, self.joints), plant.MakeActuationMatrix().T,
+            command_selection(actuated, self.joints), plant.MakeActuationMatrix().T,
             plant.num_positions(), params)
 
     def _build(self, select_command, select_velocity, nq, params):
@@ -158,6 +159,13 @@ class JointVelocityServo(Diagram):
         builder.Connect(coulomb.get_output_port(), total.get_input_port(1))
         return total.get_output_port()
 
+    def Hold(self, root_context: Context, plant_context: Context) -> None:
+        """Starts the servo holding the arm's weight where ``plant_context`` has it (the
+        gravity torque of each actuated joint, ``SetInitialTorque``), so that it does not
+        sag while the integral builds up."""
+        gravity = self._plant.CalcGravityGeneralizedForces(plant_context)
+        self.SetInitialTorque(root_context, -gravity[self._actuated])
+
     def SetInitialTorque(self, root_context, torque):
         """Starts the servo as if it had been holding ``torque`` (N·m, shape (nu,), actuator
         order), e.g. the gravity torque ``-plant.CalcGravityGeneralizedForces()`` of a fully
@@ -182,7 +190,7 @@ class JointVelocityServo(Diagram):
             delay_context.SetDiscreteState(np.tile(held, buffer_size // held.size))
 
 
-def _actuated_velocities(plant):
+def actuated_velocities(plant: MultibodyPlant) -> np.ndarray:
     """The velocity index of each actuator's joint (actuator order), after checking that the
     plant is finalized and each actuator drives one 1-DOF joint."""
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
@@ -200,7 +208,7 @@ def _actuated_velocities(plant):
     return np.array(indices)
 
 
-def _controlled_joints(plant, joints):
+def controlled_joints(plant: MultibodyPlant, joints) -> tuple[Joint, ...]:
     """The controlled joints (default: every actuated joint in velocity order), checked to be
     distinct actuated joints of ``plant``."""
     actuated = {plant.get_joint_actuator(i).joint().index(): plant.get_joint_actuator(i).joint()
@@ -220,7 +228,7 @@ def _controlled_joints(plant, joints):
     return joints
 
 
-def _command_selection(actuated, joints):
+def command_selection(actuated: np.ndarray, joints) -> np.ndarray:
     """(nu, m): 1 where actuator a drives the i-th controlled joint (v_command -> v_c)."""
     selection = np.zeros((len(actuated), len(joints)))
     for i, joint in enumerate(joints):
