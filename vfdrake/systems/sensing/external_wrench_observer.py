@@ -1,5 +1,7 @@
 """The TCP wrench from joint torques, for arms with joint torque sensing and no wrist sensor."""
 
+import math
+
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
@@ -87,13 +89,14 @@ class ExternalWrenchObserver(LeafSystem):
             params: ExternalWrenchObserverParams (None: the defaults).
         """
         super().__init__()
+        n = _check_model(plant, tcp_frame)
         self._params = p = validated(
             ExternalWrenchObserverParams() if params is None else params,
             ExternalWrenchObserverParams, "ExternalWrenchObserver.params")
-        n = _check_model(plant, tcp_frame)
         self._plant, self._frame_C, self._n = plant, tcp_frame, n
         self._plant_context = plant.CreateDefaultContext()
-        self._B = plant.MakeActuationMatrix()
+        B = plant.MakeActuationMatrix()  # None when the identity (tau is then B tau)
+        self._B = None if np.array_equal(B, np.eye(n)) else B
         self._torque_limits = p.saturation_fraction * plant.GetEffortUpperLimits()
         self._damping = _joint_damping(plant)
         self._coefficient = filter_coefficient(p.gain, p.period)
@@ -116,7 +119,7 @@ class ExternalWrenchObserver(LeafSystem):
         s, n = self._slices, self._n
         x, tau = self._state.Eval(context), self._torque.Eval(context)
         counters = memory[s["counters"]]  # a view: written through
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(tau))):
+        if not math.isfinite(x.sum() + tau.sum()):  # a NaN or inf anywhere (one test)
             counters[_NON_FINITE] += 1
             counters[_SAMPLES] = 0  # restart from the next finite sample
             return
@@ -130,8 +133,8 @@ class ExternalWrenchObserver(LeafSystem):
         v = x[n:]
         if counters[_SAMPLES] > 0:
             sample = momentum_torque(memory[s["M"]].reshape(n, n), memory[s["v"]], v,
-                                     memory[s["bias"]], self._B @ tau, -self._damping * v,
-                                     self._params.period)
+                                     memory[s["bias"]], tau if self._B is None else self._B @ tau,
+                                     -self._damping * v, self._params.period)
             memory[s["r"]] = filter_step(memory[s["r"]], sample, self._coefficient)
         memory[s["v"]], memory[s["bias"]], memory[s["M"]] = v, bias, M.reshape(-1)
         counters[_SAMPLES] += 1
