@@ -326,3 +326,20 @@ def test_params_are_checked_by_validate_after_a_change():
     with pytest.raises(ValueError, match=r"observer.output_period: expected a period in "
                                          r"\[period = 0.5"):
         validate(params, "observer")
+
+
+PANDA = dict(model="package://drake_models/franka_description/urdf/panda_arm_hand.urdf",
+             flange_frame="panda_link8", joints=[f"panda_joint{i}" for i in range(1, 8)],
+             home_positions=[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
+             wrench_source="observer")
+
+
+@needs_drake_models
+def test_panda_with_its_fingers_on_the_plant_the_wrench_is_recovered():
+    """The observer works on the whole plant (9 joints: the arm's 7 and the two fingers the
+    servo holds); the arm tracks the sine; the same bounds as the test arms."""
+    rig = ArmRig(RobotParams(**PANDA), F_TRUE, source=_sine(7)).run(1.2)
+    assert rig.plant.num_velocities() == 9
+    t, wrench = rig.log(rig.wrench_log)
+    error = np.abs(wrench[t >= 0.1] - F_TRUE).max(axis=0)
+    assert error[:3].max() < 0.03 and error[3:].max() < 0.1, error
