@@ -80,6 +80,20 @@ def test_damper_resists_the_grasp_point_velocity_including_rotation():
                                    -20.0 * 0.07, 0.0, -20.0 * 0.1], atol=1e-6)
 
 
+def test_a_connected_live_target_replaces_the_motion():
+    X_WB = RigidTransform([0.5, 0.0, 0.5])
+    motion = VoluntaryMotion(HOLD, RigidTransform([0.51, -0.02, 0.57]))  # ignored
+    surgeon, context = make_surgeon(X_WB, motion=motion)
+    R_WH = RotationMatrix.MakeZRotation(0.1)
+    surgeon.GetInputPort("X_WH").FixValue(context, RigidTransform(R_WH, [0.5, 0.01, 0.57]))
+    F = settle(surgeon, context)  # V_WH unconnected: zero
+    np.testing.assert_allclose(F, [0, 0, 0.1 * QUIET_HAND.rotational_stiffness, 0, 3.0, 0],
+                               atol=1e-6)
+    surgeon.GetInputPort("V_WH").FixValue(context, [0, 0, 0, 0.0, 0.0, 0.1])
+    F = settle(surgeon, context)
+    assert F[5] == pytest.approx(QUIET_HAND.damping * 0.1, rel=1e-6)
+
+
 def test_applied_spatial_force_matches_logged_wrench():
     X_WB = RigidTransform(RollPitchYaw(0.3, -0.2, 0.1), [0.5, 0.1, 0.4])
     surgeon, context = make_surgeon(X_WB, config=HandParams(grasp_time=0.0), seed=3)

@@ -49,6 +49,11 @@ class PA10Station(Diagram):
     Plus ``X_WT`` (abstract RigidTransform), the target, and the plant's ``body_poses``
     (for Meshcat or replays).
 
+    Input ports (all optional; a batch run leaves them unconnected):
+        X_WH (abstract RigidTransform), V_WH (6): a live hand target and its twist
+            [rad/s; m/s] in W, replacing the scenario's motion (SimulatedSurgeon's inputs).
+        rearm (1): the controller's re-arm input (a rising edge clears a latched fault).
+
     Attributes:
         scenario: the Scenario it was built from.
         plant, scene_graph: the simulated MultibodyPlant and its SceneGraph.
@@ -56,9 +61,15 @@ class PA10Station(Diagram):
         servo: the JointVelocityServo.
         q0: the start configuration (rad), the plant's default positions.
         X_WC0: the TCP's start pose.
+        X_WH0: the hand target's start pose (the grasp frame's pose at q0).
+
+    Args:
+        scenario: the Scenario.
+        compensation: None (the scenario's), or a compensation for AddCooperativeController
+            in its place: a registered name or a CompensatorBase instance.
     """
 
-    def __init__(self, scenario):
+    def __init__(self, scenario, compensation=None):
         super().__init__()
         if not isinstance(scenario, Scenario):
             raise TypeError(
@@ -100,7 +111,8 @@ class PA10Station(Diagram):
                         plant.get_applied_spatial_force_input_port())
 
         controller = AddCooperativeController(
-            builder, plant, model.C, scenario.fixture.to_fixture(), scenario.compensation,
+            builder, plant, model.C, scenario.fixture.to_fixture(),
+            scenario.compensation if compensation is None else compensation,
             scenario.controller, period=CONTROLLER_PERIOD)
         builder.Connect(preprocessor.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(preprocessor.GetOutputPort("status"), controller.GetInputPort("status"))
@@ -116,6 +128,9 @@ class PA10Station(Diagram):
         builder.ExportOutput(surgeon.GetOutputPort("F_H_W"), "F_H_W")
         builder.ExportOutput(target.GetOutputPort("X_WT"), "X_WT")
         builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+        for name in ("X_WH", "V_WH"):
+            builder.ExportInput(surgeon.GetInputPort(name), name)
+        builder.ExportInput(controller.GetInputPort("rearm"), "rearm")
         builder.BuildInto(self)
 
     def _make_surgeon(self):
@@ -127,6 +142,7 @@ class PA10Station(Diagram):
         context = plant.CreateDefaultContext()
         X_WB = handle.EvalPoseInWorld(context)
         X_WG0 = RigidTransform(X_WB.rotation(), X_WB @ p_BG)
+        self.X_WH0 = X_WG0
         voluntary = VoluntaryMotion(scenario.motion, X_WG0, point_W=self.X_WC0.translation())
         return SimulatedSurgeon(handle.index(), p_BG, voluntary, scenario.hand, seed=scenario.seed)
 
@@ -155,6 +171,7 @@ def _tool_params(plant, model):
                       p_SScm=list(X_BS.inverse() @ p_BScm))
 
 
-def MakePA10Station(scenario):
-    """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario)."""
-    return PA10Station(scenario)
+def MakePA10Station(scenario, compensation=None):
+    """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario);
+    ``compensation``, if given, replaces the scenario's (see PA10Station)."""
+    return PA10Station(scenario, compensation)

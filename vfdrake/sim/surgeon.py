@@ -37,6 +37,8 @@ class SimulatedSurgeon(LeafSystem):
         input_ports:
         - body_poses
         - body_spatial_velocities
+        - X_WH (optional)
+        - V_WH (optional)
         output_ports:
         - applied_spatial_force
         - F_H_W
@@ -46,6 +48,11 @@ class SimulatedSurgeon(LeafSystem):
             (the plant's ``body_poses`` output), m.
         body_spatial_velocities: abstract std::vector<SpatialVelocity>, V_WB of every body
             (the plant's ``body_spatial_velocities`` output), [rad/s; m/s] in W.
+        X_WH: abstract RigidTransform, a live hand target H in W (m), e.g. moved by a user
+            (``vfdrake.sim.live_hand_target``). Optional: when connected it replaces
+            ``motion``; unconnected, the hand follows ``motion``.
+        V_WH: 6-vector, the live target's twist [w (rad/s); v (m/s)] in W, read with X_WH
+            (unconnected: zero).
 
     Output ports:
         applied_spatial_force: abstract std::vector<ExternallyAppliedSpatialForce>, one
@@ -89,6 +96,8 @@ class SimulatedSurgeon(LeafSystem):
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._velocities = self.DeclareAbstractInputPort(
             "body_spatial_velocities", AbstractValue.Make([SpatialVelocity.Zero()]))
+        self._X_WH = self.DeclareAbstractInputPort("X_WH", AbstractValue.Make(RigidTransform()))
+        self._V_WH = self.DeclareVectorInputPort("V_WH", 6)
         self._spring_state = self.DeclareDiscreteState(6)
         self._wrench_state = self.DeclareDiscreteState(6)
         self.DeclarePeriodicDiscreteUpdateEvent(cfg.period, 0.0, self._update)
@@ -109,13 +118,22 @@ class SimulatedSurgeon(LeafSystem):
         p_BG_W = R_WB @ self._p_BG
         w_WB = V_WB.rotational()
         V_WG = np.concatenate([w_WB, V_WB.translational() + cross3(w_WB, p_BG_W)])
-        R_WH, p_WH, V_WH = self._motion.pose_and_twist(t)
+        R_WH, p_WH, V_WH = self._hand_target(context, t)
         spring = self._gains.wrench(R_WH, p_WH, V_WH, R_WB, X_WB.translation() + p_BG_W, V_WG)
         lowpassed = context.get_discrete_state(self._spring_state).value()
         lowpassed = lowpassed + self._lag * (spring - lowpassed)
         discrete_state.set_value(self._spring_state, lowpassed)
         discrete_state.set_value(self._wrench_state,
                                  lowpassed + self._noise(t))
+
+    def _hand_target(self, context, t):
+        """(R_WH, p_WH, V_WH) at trial time t: the X_WH / V_WH inputs if X_WH is connected,
+        else ``motion``'s."""
+        if not self._X_WH.HasValue(context):
+            return self._motion.pose_and_twist(t)
+        X_WH = self._X_WH.Eval(context)
+        V_WH = self._V_WH.Eval(context) if self._V_WH.HasValue(context) else np.zeros(6)
+        return X_WH.rotation().matrix(), X_WH.translation(), np.asarray(V_WH)
 
     def _calc_applied_force(self, context, output):
         F = context.get_discrete_state(self._wrench_state).value()
