@@ -1,13 +1,19 @@
 """vfdrake.visualization: geometry, FixtureVisualizer's scene contents, diagrams, replay export."""
 
+import base64
+import logging
 import math
+import os
+import pathlib
+import re
 
+import msgpack
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.geometry import Meshcat
+from pydrake.geometry import Meshcat, Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
@@ -15,9 +21,10 @@ from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake.config.visualization import VisualizationParams
 from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.experiments.executors import WorkerPool
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, PAPER_X_WT, AddPA10, MakePA10Plant
 from vfdrake.testing import ALONG_Y_SCENARIO
-from vfdrake.visualization import geometry
+from vfdrake.visualization import geometry, replay
 from vfdrake.visualization.diagrams import AddRunVisualization
 from vfdrake.visualization.drawing import ARROW_RGBA, DEVIATION_LEVELS
 from vfdrake.visualization.fixture_visualizer import FixtureVisualizer
@@ -333,3 +340,86 @@ def test_simulate_rejects_a_run_that_ends_before_the_grasp():
 
     with pytest.raises(ValueError, match=r"duration: .*> hand.grasp_time \(0.02 s"):
         simulate(ParseScenario(STATION_YAML), duration=0.01)
+
+
+# ---------------------------------------------------------------- batch replays stay quiet
+
+UUID = re.compile(r"^[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}$")
+
+
+def replay_contents(path):
+    """A replay HTML's page and its scene messages (msgpack), each object UUID replaced by
+    its rank of appearance (a Meshcat numbers its objects from one sequence)."""
+    text = pathlib.Path(path).read_text(encoding="utf-8")
+    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", text)
+    ranks = {}
+
+    def canonical(value):
+        if isinstance(value, dict):
+            return {key: canonical(item) for key, item in value.items()}
+        if isinstance(value, list):
+            return [canonical(item) for item in value]
+        if isinstance(value, str) and UUID.match(value):
+            return ranks.setdefault(value, len(ranks))
+        return value
+
+    messages = [canonical(msgpack.unpackb(base64.b64decode(blob), strict_map_key=False))
+                for blob in blobs]
+    return re.sub(r"base64,[A-Za-z0-9+/=]+", "", text), messages
+
+
+class _Records(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.INFO)
+        self.messages = []
+
+    def emit(self, record):
+        self.messages.append(record.getMessage())
+
+
+def _replay_trial(path):
+    """A short trial with a replay (in a worker process): (that process's pid, what the
+    ``drake`` logger said at INFO and above meanwhile)."""
+    from vfdrake.experiments.runner import simulate
+    from vfdrake.sim.scenario import ParseScenario
+
+    logger, records = logging.getLogger("drake"), _Records()
+    level = logger.level
+    logger.addHandler(records)
+    logger.setLevel(logging.INFO)
+    try:
+        simulate(ParseScenario(STATION_YAML), replay_path=path)
+    finally:
+        logger.removeHandler(records)
+        logger.setLevel(level)
+    return os.getpid(), records.messages
+
+
+def test_replay_meshcat_starts_once_per_process_without_drakes_info_line(monkeypatch,
+                                                                         caplog):
+    monkeypatch.setattr(replay, "_REPLAY_MESHCATS", {})
+    with caplog.at_level(logging.INFO, logger="drake"):
+        first = replay.replay_meshcat()
+        first.SetObject("/vfdrake/fixture/linear", Sphere(0.1))
+        again = replay.replay_meshcat()
+        assert logging.getLogger("drake").level == logging.INFO  # restored
+        Meshcat()  # a Meshcat for someone to open still says where it listens
+    assert again is first and not again.HasPath("/vfdrake/fixture/linear")
+    listening = [r.getMessage() for r in caplog.records if "Meshcat listening" in r.getMessage()]
+    assert len(listening) == 1
+
+
+@pytest.mark.slow
+def test_batch_workers_record_replays_quietly_each_in_its_own_meshcat(tmp_path):
+    replay.replay_meshcat()  # this process has one: each forked worker must start its own
+    paths = [tmp_path / f"trial{i}.html" for i in range(4)]
+    with WorkerPool(2) as pool:
+        results = [future.result() for future in [pool.submit(_replay_trial, str(p))
+                                                  for p in paths]]
+    pids = [pid for pid, _ in results]
+    assert len(set(pids)) <= 2 < len(pids)  # some worker ran two trials in its Meshcat
+    assert not [line for _, said in results for line in said if "Meshcat listening" in line]
+    first = replay_contents(paths[0])
+    assert len(first[1]) > 10
+    for path in paths[1:]:  # fresh or reused, the same replay (up to object UUIDs)
+        assert replay_contents(path) == first

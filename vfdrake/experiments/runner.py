@@ -20,8 +20,11 @@ if TYPE_CHECKING:
     import os
 
     from pydrake.geometry import Meshcat
+    from pydrake.systems.framework import Context, DiagramBuilder
+    from pydrake.systems.primitives import VectorLogSink
 
     from vfdrake.sim.scenario import Scenario
+    from vfdrake.sim.station import PA10Station
 
 
 @dataclasses.dataclass
@@ -89,23 +92,17 @@ def simulate(scenario: Scenario, meshcat: Meshcat | None = None, realtime_rate: 
         duration: simulated seconds, > scenario.hand.grasp_time; None: scenario.duration.
         replay_path: if given, the run is recorded (not drawn live) and written there as an
             offline Meshcat replay HTML (``vfdrake.visualization.replay.export_replay``);
-            with no ``meshcat``, one is started (skipped with a note on stderr if that fails).
+            with no ``meshcat``, this process's replay Meshcat draws it (started once,
+            quietly, ``replay.replay_meshcat``; skipped with a note on stderr if that fails).
     """
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import LogVectorOutput
-
-    from vfdrake.sim.station import MakePA10Station
 
     duration = _checked_duration(scenario, duration)
-    if not (isinstance(realtime_rate, (int, float)) and realtime_rate >= 0):
-        raise ValueError(f"realtime_rate: expected a number >= 0 (0: as fast as possible), "
-                         f"got {realtime_rate!r}")
+    check_realtime_rate(realtime_rate)
     start = time.perf_counter()
     builder = DiagramBuilder()
-    station = builder.AddNamedSystem("station", MakePA10Station(scenario))
-    loggers = {name: LogVectorOutput(station.GetOutputPort(name), builder, scenario.log_period)
-               for name in (*LOGGED_OUTPUTS, "fault")}
+    station, loggers = add_logged_station(builder, scenario)
     meshcat = _add_meshcat(builder, station, meshcat, replay_path)
     simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
@@ -119,8 +116,38 @@ def simulate(scenario: Scenario, meshcat: Meshcat | None = None, realtime_rate: 
     simulator.AdvanceTo(duration)
     if recording:
         export_replay(meshcat, replay_path)
+    return logged_result(scenario, station, loggers, context, time.perf_counter() - start)
+
+
+def add_logged_station(builder: DiagramBuilder, scenario: Scenario, compensation=None,
+                       ) -> tuple[PA10Station, dict[str, VectorLogSink]]:
+    """Adds the station of ``scenario`` (named "station"; ``compensation`` as in
+    MakePA10Station) to ``builder``, with a logger (every scenario.log_period) on each of
+    LOGGED_OUTPUTS and ``fault``; returns (station, {output name: its VectorLogSink})."""
+    from pydrake.systems.primitives import LogVectorOutput
+
+    from vfdrake.sim.station import MakePA10Station
+
+    station = builder.AddNamedSystem("station", MakePA10Station(scenario, compensation))
+    loggers = {name: LogVectorOutput(station.GetOutputPort(name), builder, scenario.log_period)
+               for name in (*LOGGED_OUTPUTS, "fault")}
+    return station, loggers
+
+
+def logged_result(scenario: Scenario, station: PA10Station, loggers: dict[str, VectorLogSink],
+                  context: Context, wall_seconds: float) -> TrialResult:
+    """The TrialResult of a run of ``add_logged_station``'s diagram, from its root
+    ``context`` (simulated up to its time) and the run's wall time (s)."""
     logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
-    return _trial_result(scenario, station, logs, duration, time.perf_counter() - start)
+    return _trial_result(scenario, station, logs, context.get_time(), wall_seconds)
+
+
+def check_realtime_rate(realtime_rate: float) -> None:
+    """ValueError naming ``realtime_rate`` unless it is a number >= 0."""
+    if isinstance(realtime_rate, bool) or not (
+            isinstance(realtime_rate, (int, float)) and realtime_rate >= 0):
+        raise ValueError(f"realtime_rate: expected a number >= 0 (0: as fast as possible), "
+                         f"got {realtime_rate!r}")
 
 
 def _checked_duration(scenario, duration):
@@ -134,13 +161,14 @@ def _checked_duration(scenario, duration):
 
 
 def _add_meshcat(builder, station, meshcat, replay_path):
-    """Draws the station in ``meshcat``, started here for a replay when None; returns it."""
+    """Draws the station in ``meshcat`` (None, for a replay: this process's replay Meshcat,
+    ``replay.replay_meshcat``); returns it."""
     if meshcat is None and replay_path is None:
         return None
     if meshcat is None:
         try:
-            from pydrake.geometry import Meshcat
-            meshcat = Meshcat()
+            from vfdrake.visualization.replay import replay_meshcat
+            meshcat = replay_meshcat()
         except RuntimeError as error:
             print(f"vfdrake: no Meshcat replay ({error})", file=sys.stderr)
             return None

@@ -1,17 +1,54 @@
-"""Replay files of a run: record a Meshcat animation and export it as one offline HTML."""
+"""Replay files of a run: record a Meshcat animation and export it as one offline HTML.
 
+A batch run (``vfdrake reproduce``, a sweep) records its replays in one Meshcat per process,
+``replay_meshcat()``, started quietly: Drake's "Meshcat listening for connections" line is
+for someone who will open the URL, and nobody watches a batch run's Meshcat.
+"""
+
+import contextlib
+import logging
 import os
 import pathlib
 
 from pydrake.geometry import Meshcat
 
 from vfdrake.files import write_atomically
+from vfdrake.visualization.drawing import ROOT
+
+_REPLAY_MESHCATS: dict[int, Meshcat] = {}
+"""Process id -> that process's replay Meshcat. Keyed by pid so that a forked worker starts
+its own (the parent's, inherited without its server thread, is kept, never destroyed)."""
 
 
-def start_replay_recording(meshcat: Meshcat) -> None:
-    """Starts recording a replay: later publishes go to the animation only, not live."""
+def start_replay_recording(meshcat: Meshcat, live: bool = False) -> None:
+    """Starts recording a replay: later publishes go to the animation only, not live
+    (``live``: drawn live too, as in an interactive session)."""
     meshcat.DeleteRecording()
-    meshcat.StartRecording(set_visualizations_while_recording=False)
+    meshcat.StartRecording(set_visualizations_while_recording=live)
+
+
+def replay_meshcat() -> Meshcat:
+    """This process's Meshcat for recording replays, its drawings deleted (the robot's,
+    ``/drake``, and the fixture scene's, ``drawing.ROOT``): started on the first call with
+    Drake's INFO line muted (``quiet_meshcat``), then reused by every later trial of the
+    process, so a batch run starts one Meshcat per worker process, not one per trial."""
+    meshcat = _REPLAY_MESHCATS.get(os.getpid())
+    if meshcat is None:
+        meshcat = _REPLAY_MESHCATS[os.getpid()] = quiet_meshcat()
+    meshcat.Delete()  # /drake, where MeshcatVisualizer draws
+    meshcat.Delete(ROOT)
+    return meshcat
+
+
+def quiet_meshcat() -> Meshcat:
+    """A new Meshcat, started without Drake's "Meshcat listening for connections at ..."
+    INFO line (the ``drake`` logger is raised to WARNING while it starts, so warnings still
+    show)."""
+    logger = logging.getLogger("drake")
+    with contextlib.ExitStack() as restore:
+        restore.callback(logger.setLevel, logger.level)
+        logger.setLevel(max(logger.getEffectiveLevel(), logging.WARNING))
+        return Meshcat()
 
 
 def export_replay(meshcat: Meshcat, path: str | os.PathLike) -> pathlib.Path:
