@@ -83,6 +83,11 @@ def _add_run(commands):
     parser.add_argument("--meshcat", action="store_true",
                         help="show the run live in Meshcat at real-time rate (prints the URL); "
                              "--out then gets metrics.json only, no replay")
+    parser.add_argument("--interactive", action="store_true",
+                        help="with --meshcat: be the surgeon, moving the hand target with keys, "
+                             "sliders or a gamepad and switching the compensation and its gains "
+                             "live (README, 'Try it yourself'), until Stop (Esc); --out then "
+                             "gets metrics.json and the session's replay")
     parser.set_defaults(func=_run)
 
 
@@ -148,15 +153,23 @@ def _reproduce(args):
 
 
 def _run(args):
-    from vfdrake.experiments import runner
+    from vfdrake.experiments import interactive, runner
     from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
     from vfdrake.sim.scenario import LoadScenario
 
+    if args.interactive and not args.meshcat:
+        raise _Exit(EXIT_USAGE, "error: --interactive needs --meshcat (the session is shown "
+                                "and driven in Meshcat)")
     scenario = LoadScenario(args.scenario)
+    if args.interactive:
+        interactive.check_scenario(scenario)
     out = prepare_output_dir(args.out) if args.out else None
-    replay = out / f"{safe_file_name(scenario.name)}.html" if out and not args.meshcat else None
+    recorded = args.interactive or not args.meshcat
+    replay = out / f"{safe_file_name(scenario.name)}.html" if out and recorded else None
     try:
-        if args.meshcat:  # drawn live: no replay (recording one would stop the live view)
+        if args.interactive:  # drawn live and recorded
+            trial = interactive.run_interactive(scenario, replay_path=replay)
+        elif args.meshcat:  # drawn live: no replay (recording one would stop the live view)
             trial = runner.run_live(scenario)
         else:
             trial = runner.simulate(scenario, replay_path=replay)
