@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
+from vfdrake import resources
 from vfdrake.cli import main
 from vfdrake.experiments import interactive
 from vfdrake.experiments.interactive import InteractiveSession
 from vfdrake.sim.live_hand_target import LiveHandTarget
-from vfdrake.sim.scenario import ParseScenario
+from vfdrake.sim.scenario import LoadScenario, ParseScenario
 from vfdrake.testing import ALONG_Y_SCENARIO
 from vfdrake.visualization import teleop
 from vfdrake.visualization.hand_target_visualizer import HAND_PATH
@@ -66,8 +67,9 @@ def meshcat():
 # ---------------------------------------------------------------- LiveHandTarget
 
 
-def hand_after(command, ticks, max_linear_speed=0.1, max_angular_speed=1.0):
-    hand = LiveHandTarget(X_WH0, PERIOD, max_linear_speed, max_angular_speed)
+def hand_after(command, ticks, p_WP=None, max_linear_speed=0.1, max_angular_speed=1.0):
+    hand = LiveHandTarget(X_WH0, PERIOD, p_WP, max_linear_speed=max_linear_speed,
+                          max_angular_speed=max_angular_speed)
     context = hand.CreateDefaultContext()
     if command is not None:
         hand.GetInputPort("offset").FixValue(context, command)
@@ -98,13 +100,28 @@ def test_the_hand_target_moves_straight_to_the_command_at_bounded_speed():
     np.testing.assert_array_equal(path[-1][2], 0.0)  # arrived: at rest
 
 
-def test_the_hand_target_twist_is_its_turning_rate():
-    _, _, path = hand_after([0.3, -0.2, 0.4, 0, 0, 0], 20, max_angular_speed=2.0)
+def test_the_hand_target_turns_about_the_pivot_point_carried_by_the_translation():
+    p_WP = np.array([0.7, 0.1, 0.4])  # e.g. the TCP's start
+    hand, context, _ = hand_after([0, 0, math.pi / 2, 0.0, 0.0, 0.05], 500, p_WP=p_WP)
+    X_WH = hand.GetOutputPort("X_WH").Eval(context)
+    R = RotationMatrix.MakeZRotation(math.pi / 2)
+    np.testing.assert_allclose(X_WH.translation(),
+                               p_WP + [0, 0, 0.05] + R @ (X_WH0.translation() - p_WP),
+                               atol=1e-12)
+    np.testing.assert_allclose(X_WH.rotation().matrix(), (R @ X_WH0.rotation()).matrix(),
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize("p_WP", [None, [0.7, 0.1, 0.4]])
+def test_the_hand_target_twist_is_its_rate_of_motion(p_WP):
+    _, _, path = hand_after([0.3, -0.2, 0.4, 0.01, 0, 0], 20, p_WP, max_angular_speed=2.0)
     before, after, V = path[10]
     R_delta = after.rotation() @ before.rotation().inverse()
     w = RollPitchYaw(R_delta).vector() / PERIOD  # small rotation: ~ its rotation vector
     np.testing.assert_allclose(V[:3], w, rtol=2e-2)
     assert np.linalg.norm(V[:3]) > 1.9  # turns at its cap, 2 rad/s
+    v = (after.translation() - before.translation()) / PERIOD
+    np.testing.assert_allclose(V[3:], v, atol=2e-2 * np.linalg.norm(v) + 1e-12)
 
 
 @pytest.mark.parametrize("command", [None, [0, 0, 0, np.nan, 0, 0]])
@@ -117,6 +134,7 @@ def test_the_hand_target_holds_without_a_command_or_with_a_non_finite_one(comman
     ({"X_WH0": [0.6, 0, 0.5]}, "LiveHandTarget.X_WH0: expected a RigidTransform"),
     ({"period": 0.0}, "LiveHandTarget.period"),
     ({"max_linear_speed": -1.0}, "LiveHandTarget.max_linear_speed"),
+    ({"p_WP": [0.1, 0.2]}, "LiveHandTarget.p_WP: expected a list of 3 finite numbers"),
 ])
 def test_bad_hand_target_arguments_name_the_field(kwargs, message):
     with pytest.raises(ValueError, match=message):
@@ -323,6 +341,23 @@ def test_stop_gives_the_session_since_the_reset_and_its_replay(session_run):
     assert trial.fault_code == 0 and 0.0 < trial.metrics["mean_position_error_mm"] < 6.5
     assert replay.read_text().startswith("<!DOCTYPE html>")
     assert shots["after_reset"]["drawn"]  # the hand target beside the fixture scene
+
+
+@pytest.mark.slow
+def test_in_the_pivot_scenario_turning_the_hand_pivots_the_tool_about_its_tip(meshcat):
+    scenario = LoadScenario(resources.MODELS_DIR / "scenarios" / "rotational.yaml")
+    session = InteractiveSession(scenario, meshcat, realtime_rate=0.0)
+    advance(session, 0.5)
+    press(meshcat, "KeyJ", 30)  # +30 deg of yaw, about world z through the tool tip
+    advance(session, 3.0)
+    station = session.station.GetMyContextFromRoot(session.simulator.get_context())
+    X_WC = session.station.X_WC(session.station.GetOutputPort("robot_state").Eval(station)[:6])
+    X_WC0 = session.station.X_WC0
+    turn = RollPitchYaw(X_WC.rotation() @ X_WC0.rotation().inverse()).vector()
+    assert math.degrees(turn[2]) == pytest.approx(30.0, abs=2.0)
+    np.testing.assert_allclose(turn[:2], 0.0, atol=math.radians(0.5))
+    np.testing.assert_allclose(X_WC.translation(), X_WC0.translation(), atol=1e-3)  # the tip
+    session.finish()
 
 
 def test_a_session_needs_a_live_compensation(meshcat):

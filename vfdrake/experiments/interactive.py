@@ -115,14 +115,14 @@ class InteractiveSession:
         builder = DiagramBuilder()
         self.station, self._loggers = runner.add_logged_station(builder, scenario,
                                                                 self.compensator)
-        self.hand = builder.AddNamedSystem(
-            "live_hand_target", LiveHandTarget(self.station.X_WH0, scenario.hand.period))
+        p_WC0 = self.station.X_WC0.translation()
+        self.hand = builder.AddNamedSystem("live_hand_target", LiveHandTarget(
+            self.station.X_WH0, scenario.hand.period, p_WP=p_WC0))  # turns about the TCP
         for name in ("X_WH", "V_WH"):
             builder.Connect(self.hand.GetOutputPort(name), self.station.GetInputPort(name))
         AddStationVisualization(builder, self.station, meshcat)
         drawing = builder.AddNamedSystem("hand_target_visualizer", HandTargetVisualizer(meshcat))
         builder.Connect(self.hand.GetOutputPort("X_WH"), drawing.GetInputPort("X_WH"))
-        p_WC0 = self.station.X_WC0.translation()
         meshcat.SetCameraPose(p_WC0 + CAMERA_OFFSET, p_WC0)
         return builder.Build()
 

@@ -5,7 +5,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from vfdrake.core.checks import require, require_period, require_positive
+from vfdrake.core.checks import require, require_period, require_positive, require_vector
+from vfdrake.core.spatial import cross3
 
 DEFAULT_MAX_LINEAR_SPEED = 0.1
 """m/s: how fast the live target moves toward a commanded position (a calm hand)."""
@@ -16,10 +17,12 @@ DEFAULT_MAX_ANGULAR_SPEED = 1.0
 class LiveHandTarget(LeafSystem):
     """The hand target H of an interactive session, for SimulatedSurgeon's X_WH and V_WH.
 
-    The command (input ``offset``) is H's pose relative to its start pose X_WH0, as
-    ``[roll, pitch, yaw; x, y, z]``: ``R_WH = R(roll, pitch, yaw) R_WH0`` (Drake's
-    RollPitchYaw, so H turns about W's axes through its own origin) and
-    ``p_WH = p_WH0 + [x, y, z]`` (in W). Every ``period`` the target moves straight toward
+    The command (input ``offset``) is a rigid motion of H from its start pose X_WH0, as
+    ``[roll, pitch, yaw; x, y, z]``: a turn ``R = R(roll, pitch, yaw)`` (Drake's
+    RollPitchYaw, about W's axes) about the point P, then a translation ``p = [x, y, z]``
+    (in W): ``R_WH = R R_WH0``, ``p_WH = p_WP + p + R (p_WH0 - p_WP)``. With P the TCP's
+    start point, turning the hand turns the tool about its tip, as a surgeon pivots it;
+    P moves with the translation. Every ``period`` the target moves straight toward
     the command, by at most ``max_linear_speed * period`` in position and
     ``max_angular_speed * period`` in the (roll, pitch, yaw) norm, so a jump in the command
     (a slider dragged, a reset) becomes a motion a hand could make. The hand's own
@@ -41,17 +44,20 @@ class LiveHandTarget(LeafSystem):
 
     Output ports:
         X_WH: abstract RigidTransform, the target's pose in W (m).
-        V_WH: 6, its twist [w (rad/s); v (m/s)] in W over the last period (discrete state).
+        V_WH: 6, its twist [w (rad/s); v (m/s)] in W (v of H's origin) over the last period
+            (discrete state).
         offset: 6, where the target is, in the command's form (discrete state).
 
     Args:
         X_WH0: RigidTransform, the start pose (PA10Station.X_WH0: the grasp at q0).
         period: s, the update period (the hand's, HandParams.period, shares its instants).
+        p_WP: the point P the hand turns about at the start, in W (m), a 3-vector; None:
+            H's own origin.
         max_linear_speed: m/s, > 0.
         max_angular_speed: rad/s, > 0.
     """
 
-    def __init__(self, X_WH0: RigidTransform, period: float,
+    def __init__(self, X_WH0: RigidTransform, period: float, p_WP=None,
                  max_linear_speed: float = DEFAULT_MAX_LINEAR_SPEED,
                  max_angular_speed: float = DEFAULT_MAX_ANGULAR_SPEED):
         super().__init__()
@@ -61,7 +67,9 @@ class LiveHandTarget(LeafSystem):
         require_positive("LiveHandTarget.max_linear_speed", max_linear_speed)
         require_positive("LiveHandTarget.max_angular_speed", max_angular_speed)
         self._R_WH0 = X_WH0.rotation()
-        self._p_WH0 = X_WH0.translation()
+        self._p_WP = (X_WH0.translation() if p_WP is None
+                      else require_vector("LiveHandTarget.p_WP", p_WP, 3, unit="m"))
+        self._p_PH0 = X_WH0.translation() - self._p_WP
         self._period = float(period)
         self._max_steps = (max_angular_speed * period, max_linear_speed * period)
         self._command = self.DeclareVectorInputPort("offset", 6)
@@ -76,8 +84,8 @@ class LiveHandTarget(LeafSystem):
 
     def pose(self, offset) -> RigidTransform:
         """X_WH at ``offset`` ([roll, pitch, yaw (rad); x, y, z (m)] from X_WH0, in W)."""
-        R = RotationMatrix(RollPitchYaw(offset[:3])) @ self._R_WH0
-        return RigidTransform(R, self._p_WH0 + offset[3:])
+        R = RotationMatrix(RollPitchYaw(offset[:3]))
+        return RigidTransform(R @ self._R_WH0, self._p_WP + offset[3:] + R @ self._p_PH0)
 
     def _update(self, context, discrete_state):
         offset = context.get_discrete_state(self._offset).value()
@@ -89,10 +97,12 @@ class LiveHandTarget(LeafSystem):
             if length > max_step:
                 step[block] *= max_step / length
         new = offset + step
-        rpy_rate = step[:3] / self._period
-        w_WH = RollPitchYaw(new[:3]).CalcAngularVelocityInParentFromRpyDt(rpy_rate)
+        rpy = RollPitchYaw(new[:3])
+        w_WH = rpy.CalcAngularVelocityInParentFromRpyDt(step[:3] / self._period)
+        p_PH = RotationMatrix(rpy) @ self._p_PH0  # H's origin from P (P moved by new[3:])
         discrete_state.set_value(self._offset, new)
-        discrete_state.set_value(self._twist, np.concatenate([w_WH, step[3:] / self._period]))
+        discrete_state.set_value(self._twist, np.concatenate(
+            [w_WH, step[3:] / self._period + cross3(w_WH, p_PH)]))
 
     def _calc_X_WH(self, context, output):
         output.set_value(self.pose(context.get_discrete_state(self._offset).value()))

@@ -7,10 +7,11 @@ nothing itself: ``vfdrake.experiments.interactive`` applies what it reads to the
 Every key below is a Meshcat key binding (a JavaScript ``KeyboardEvent.code``), active while
 the Meshcat page has the focus; holding a key repeats it.
 
-The hand target's sliders hold its pose relative to the start (mm and degrees, in W;
-roll, pitch, yaw are Drake's RollPitchYaw about W's axes through the hand); a key moves its
-slider one step (1 mm or 1 deg), and a connected gamepad (standard mapping) moves them at
-``GAMEPAD_SPEED`` full stick.
+The hand target's sliders hold its motion from the start (mm and degrees, in W; roll,
+pitch, yaw are Drake's RollPitchYaw about W's axes through the TCP's start point, carried
+along by the translation: ``vfdrake.sim.live_hand_target``); a key moves its slider one step
+(1 mm or 1 deg), and a connected gamepad (standard mapping) moves them at ``GAMEPAD_SPEED``
+full stick.
 """
 
 import dataclasses
