@@ -55,8 +55,11 @@ class PA10Station(Diagram):
     SceneGraph's, for drawing the real scene (``MeshcatVisualizer.AddToBuilder(builder,
     station.GetOutputPort("query_object"), meshcat)``) or geometry queries.
 
-    Input port (optional): ``rearm`` (1), the controller's: a rising edge above 0.5 re-arms
-    a latched fault (see AddCooperativeController); unconnected, nothing is re-armed.
+    Input ports (all optional; a batch run leaves them unconnected):
+        X_WH (abstract RigidTransform), V_WH (6): a live hand target and its twist
+            [rad/s; m/s] in W, replacing the scenario's motion (SimulatedSurgeon's inputs).
+        rearm (1): the controller's: a rising edge above 0.5 re-arms a latched fault (see
+            AddCooperativeController); unconnected, nothing is re-armed.
 
     Attributes:
         scenario: the Scenario it was built from.
@@ -65,6 +68,7 @@ class PA10Station(Diagram):
         servo: the JointVelocityServo.
         q0: the start configuration (rad), the plant's default positions.
         X_WC0: the TCP's start pose.
+        X_WH0: the hand target's start pose (the grasp frame's pose at q0).
         meshcat: the Meshcat the station draws its scene in, or None.
 
     Args:
@@ -72,10 +76,12 @@ class PA10Station(Diagram):
         meshcat: a pydrake Meshcat to draw the scene graph in (the real one: any robot);
             None draws nothing. The camera is set to frame the tool (``SetDefaultCamera``).
         visualization: VisualizationParams (its ``publish_period``, 30 Hz by default).
+        compensation: None (the scenario's), or a compensation for AddCooperativeController
+            in its place: a registered name or a CompensatorBase instance.
     """
 
     def __init__(self, scenario: Scenario, meshcat: Meshcat | None = None,
-                 visualization: VisualizationParams | None = None):
+                 visualization: VisualizationParams | None = None, compensation=None):
         super().__init__()
         if not isinstance(scenario, Scenario):
             raise TypeError(
@@ -123,7 +129,8 @@ class PA10Station(Diagram):
                         plant.get_applied_spatial_force_input_port())
 
         controller = AddCooperativeController(
-            builder, plant, model.C, scenario.fixture.to_fixture(), scenario.compensation,
+            builder, plant, model.C, scenario.fixture.to_fixture(),
+            scenario.compensation if compensation is None else compensation,
             scenario.controller, period=CONTROLLER_PERIOD)
         builder.Connect(preprocessor.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(preprocessor.GetOutputPort("status"), controller.GetInputPort("status"))
@@ -142,6 +149,8 @@ class PA10Station(Diagram):
         for name in ("X_WC", "V_WC_limited"):
             builder.ExportOutput(controller.GetOutputPort(name), name)
         builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+        for name in ("X_WH", "V_WH"):
+            builder.ExportInput(surgeon.GetInputPort(name), name)
         builder.ExportInput(controller.GetInputPort("rearm"), "rearm")
         if meshcat is not None:
             MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(
@@ -163,6 +172,7 @@ class PA10Station(Diagram):
         context = plant.CreateDefaultContext()
         X_WB = handle.EvalPoseInWorld(context)
         X_WG0 = RigidTransform(X_WB.rotation(), X_WB @ p_BG)
+        self.X_WH0 = X_WG0
         voluntary = VoluntaryMotion(scenario.motion, X_WG0, point_W=self.X_WC0.translation())
         return SimulatedSurgeon(handle.index(), p_BG, voluntary, scenario.hand, seed=scenario.seed)
 
@@ -192,7 +202,9 @@ def _tool_params(plant, model):
 
 
 def MakePA10Station(scenario: Scenario, meshcat: Meshcat | None = None,
-                    visualization: VisualizationParams | None = None) -> PA10Station:
+                    visualization: VisualizationParams | None = None,
+                    compensation=None) -> PA10Station:
     """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario),
-    drawing its scene graph in ``meshcat`` if given (see PA10Station)."""
-    return PA10Station(scenario, meshcat, visualization)
+    drawing its scene graph in ``meshcat`` if given; ``compensation``, if given, replaces the
+    scenario's (see PA10Station)."""
+    return PA10Station(scenario, meshcat, visualization, compensation)
