@@ -21,5 +21,11 @@ compensation: manual
 controller: { c_U: 1.0, c_V: 0.0, k_d: 0.9, k_V: 5.0, manual_coupling: per_type }
 fixture: { linear: [[0.0, 1.0, 0.0]], frame: world }
 motion: { kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.15, period: 10.0 }   # m, s (est)
-# The servo's defaults (a pure PI, no friction): the PA10's integral leak and friction were
-# set for the PA10 alone.
+# The servo: a pure PI without friction (the PA10's integral leak and friction were set for
+# the PA10 alone), at 20 Hz instead of the default 30 Hz. This light arm has no rotor
+# inertia, so its mass matrix is far from diagonal (joints 1 and 3: M13 = 0.53 against
+# M11 = 0.91, M33 = 0.39 kg m^2 at the start) and the servo's per-joint gains, set on the
+# diagonal, act up to 13 times faster on the coupled mode (the largest eigenvalue of
+# M^-1 diag(M)): at 30 Hz with one cycle of dead time the loop's discrete spectral radius is
+# 1.15 (measured: it latches SATURATED at 0.15 s), at 20 Hz 0.987.
+servo: { bandwidth_hz: 20.0 }

@@ -59,8 +59,8 @@ class Scenario(Checked):
         start_offset: the TCP's start position minus the target's, in W, m, each in
             [-10, 10].
         robot: RobotParams, the arm: the built-in PA10 (default) or any arm by model URL,
-            its TCP, joints, start pose, driver and wrench source. (The station builds the
-            PA10 only, for now; ``vfdrake.robots.arm.AddRobot`` builds any.)
+            its TCP, joints, start pose, driver and wrench source; the station
+            (``vfdrake.sim.station``) builds it with ``vfdrake.robots.arm.AddRobot``.
         tcp: "flange" (C = E, as in 5.1 and 5.2.1; with ``robot.X_EC``, C = E X_EC) or
             "tool_tip" (C at the F/T tool's tip, ``vfdrake.robots.pa10.TOOL_TIP_X_EC``, as in
             5.2.2: for the PA10 or an arm with ``wrench_source: ft_sensor``, whose tool it
@@ -72,11 +72,14 @@ class Scenario(Checked):
         motion: the hand target's voluntary motion.
         hand: the hand.
         sensor: FTSensorParams of the simulated mini45 (its ``seed`` is replaced by
-            ``seed``).
-        preprocessing: FTPreprocessorParams of the 200 Hz F/T chain.
-        faults: SensorFaultParams, sensor faults injected at given times (NaN, saturation,
-            freeze, spike) to rehearse them; none by default.
-        servo: JointVelocityServoParams of the PA10's joint velocity loop.
+            ``seed``); used with the F/T sensor (``robot.wrench_source: ft_sensor``).
+        preprocessing: FTPreprocessorParams of the 200 Hz F/T chain; with the F/T sensor.
+        faults: SensorFaultParams, sensor faults injected into the simulated mini45 at given
+            times (NaN, saturation, freeze, spike) to rehearse them; none by default. Needs
+            the F/T sensor: empty with ``robot.wrench_source: observer``.
+        servo: JointVelocityServoParams of the robot's joint velocity driver
+            (``robot.driver``; the inverse-dynamics driver uses its ``bandwidth_hz`` and
+            ``period`` only).
         log_period: period of the logged signals, s, in [1e-4, 1] (faster than the plant's
             1538 Hz step it logs nothing new).
     """
@@ -113,6 +116,9 @@ class Scenario(Checked):
             self._check_tool_tip(path)
         require_choice(field_path(path, "compensation"), self.compensation,
                        compensation_names())
+        require(self.robot.wrench_source == "ft_sensor" or not self.faults,
+                field_path(path, "faults"), "[] with robot.wrench_source: observer (the "
+                "faults are injected into the simulated F/T sensor)", "a list of faults")
         require_number(field_path(path, "log_period"), self.log_period, *LOG_PERIOD_RANGE, "s")
 
     def _check_tool_tip(self, path):

@@ -1,10 +1,16 @@
-"""MakePA10Station(scenario): the simulated hands-on PA10 as one Diagram.
+"""MakePA10Station(scenario): the simulated hands-on robot of a scenario as one Diagram.
 
-Plant (discrete, 1538 Hz) + JointVelocityServo (1538 Hz) + FTSensor (mini45, 1538 Hz) +
-FTPreprocessor (200 Hz) + TargetSource + SimulatedSurgeon (hand, 250 Hz) + the cooperative
-controller (200 Hz), wired as DESIGN's data flow. The hand's wrench acts on the tool handle
-through the plant's ``applied_spatial_force`` input, so the sensor measures it through the
-weld's reaction force and the servo feels it, as on the real robot.
+Plant (discrete, 1538 Hz) + the joint velocity driver (1538 Hz) + the wrench source +
+TargetSource + SimulatedSurgeon (hand, 250 Hz) + the cooperative controller (200 Hz), wired as
+DESIGN's data flow, for the scenario's ``robot:`` (the paper's PA10 by default, or any arm,
+``vfdrake.robots.arm.AddRobot``). The driver is the scenario's ``robot.driver``
+(JointVelocityServo or InverseDynamicsDriver); the wrench source its ``robot.wrench_source``:
+FTSensor (mini45, 1538 Hz) + FTPreprocessor (200 Hz) on the tool handle, or
+ExternalWrenchObserver on the joint torques. The hand's wrench acts on the handle through the
+plant's ``applied_spatial_force`` input, so the sensor measures it through the weld's
+reaction force (or the observer through the joint torques) and the driver feels it, as on the
+real robot. ``MakeStation`` and ``Station`` are the same as ``MakePA10Station`` and
+``PA10Station`` (DESIGN's names, from the paper's robot).
 """
 
 import dataclasses
@@ -17,18 +23,16 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
-from vfdrake.robots.pa10 import (
-    TOOL_TIP_X_EC,
-    AddPA10,
-    MakePA10PlantConfig,
-    SolveStartConfiguration,
-)
+from vfdrake.robots.arm import AddRobot, SolveRobotStart
+from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
 from vfdrake.sim.hand_motion import VoluntaryMotion
 from vfdrake.sim.scenario import Scenario
 from vfdrake.sim.surgeon import SimulatedSurgeon
 from vfdrake.sim.targets import TargetSource
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.systems.drivers.inverse_dynamics_driver import InverseDynamicsDriver
 from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
+from vfdrake.systems.sensing.external_wrench_observer import ExternalWrenchObserver
 from vfdrake.systems.sensing.ft_preprocessing import FTPreprocessor
 from vfdrake.systems.sensing.ft_sensor import FTSensor
 
@@ -36,18 +40,24 @@ STATION_OUTPUTS = ("robot_state", "e", "e_V", "V_WC_command", "V_WC_limited", "v
                    "wrench", "status", "fault", "F_H_W")
 """The station's vector output ports, all worth logging (see PA10Station)."""
 
+DRIVERS = {"joint_velocity_servo": JointVelocityServo, "inverse_dynamics": InverseDynamicsDriver}
+"""RobotParams.driver -> the driver class (both take plant, JointVelocityServoParams, joints)."""
 
 
 class PA10Station(Diagram):
-    """The simulated modiCAS station of a Scenario.
+    """The simulated hands-on station of a Scenario: the paper's modiCAS PA10, or the arm of
+    its ``robot:`` field.
 
     Output ports (vectors; Drake order, SI units, in W):
-        robot_state (12): the plant's [q (rad); v (rad/s)]; X_WC follows with ``X_WC(q)``.
+        robot_state (nq + nv; 12 for the PA10): the plant's [q (rad); v (rad/s)], every
+            joint (a gripper's too); X_WC follows with ``X_WC(q)``.
         e (6), e_V (6): the controller's pose and deviation errors [rad; m].
         V_WC_command (6): the compensator's twist of C [rad/s; m/s].
-        v_command (6): the controller's joint velocity command, rad/s.
-        wrench (6): the F/T chain's [tau; f] of the hand at C, N*m and N.
-        status (1): the F/T chain's WrenchStatus code; fault (1): the controller's latch.
+        v_command (m): the controller's joint velocity command, rad/s, for the m controlled
+            joints (``model.joints``, the robot's ``joints``; 6 for the PA10).
+        wrench (6): the wrench source's [tau; f] of the hand at C, N*m and N: the F/T
+            chain's (``wrench_source: ft_sensor``) or the ExternalWrenchObserver's.
+        status (1): the wrench source's WrenchStatus code; fault (1): the controller's latch.
         V_WC_limited (6): the twist of C the joint command makes, after every limit.
         F_H_W (6): the true hand wrench [tau; f] at the grasp point, N*m and N.
     Abstract outputs: ``X_WT`` (RigidTransform), the target; ``X_WC`` (RigidTransform),
@@ -61,10 +71,14 @@ class PA10Station(Diagram):
     Attributes:
         scenario: the Scenario it was built from.
         plant, scene_graph: the simulated MultibodyPlant and its SceneGraph.
-        model: vfdrake.robots.pa10.PA10Model (frames E, S, C, the sensor weld).
-        servo: the JointVelocityServo.
+        model: vfdrake.robots.arm.RobotModel (frames E, C, and S with the sensor weld when
+            the F/T tool is mounted; the controlled joints).
+        servo: the joint velocity driver, a JointVelocityServo or an InverseDynamicsDriver
+            (``robot.driver``), on the controlled joints; it holds every other actuated
+            joint (a gripper's fingers) where it starts.
         q0: the start configuration (rad), the plant's default positions.
-        X_WC0: the TCP's start pose.
+        X_WC0: the TCP's start pose (the target plus ``start_offset``, or where
+            ``robot.start_positions`` put it).
         meshcat: the Meshcat the station draws its scene in, or None.
 
     Args:
@@ -90,29 +104,22 @@ class PA10Station(Diagram):
         self.meshcat = meshcat
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
-        model = AddPA10(plant, TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else None)
+        model = AddRobot(plant, scenario.robot,
+                         TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else None)
         plant.Finalize()
-        X_WT = scenario.X_WT.GetDeterministicValue()
-        self.X_WC0 = RigidTransform(X_WT.rotation(),
-                                    X_WT.translation() + np.asarray(scenario.start_offset))
-        self.q0 = SolveStartConfiguration(plant, model.C, self.X_WC0)
-        plant.SetDefaultPositions(self.q0)
         self.plant, self.scene_graph, self.model = plant, scene_graph, model
         self._kinematics_context = plant.CreateDefaultContext()
+        # The driver's gains and the start IK's guess are the home pose (the plant's default
+        # positions until q0 replaces them; the PA10's PA10_NOMINAL_Q).
+        driver = DRIVERS[scenario.robot.driver](plant, scenario.servo, joints=model.joints)
+        X_WT = scenario.X_WT.GetDeterministicValue()
+        self.q0, self.X_WC0 = self._solve_start(X_WT)
+        plant.SetDefaultPositions(self.q0)
 
-        self.servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo))
+        self.servo = builder.AddNamedSystem("servo", driver)
         builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("robot_state"))
         builder.Connect(self.servo.GetOutputPort("torque"), plant.get_actuation_input_port())
-
-        sensor = builder.AddNamedSystem("ft_sensor", FTSensor(
-            model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed),
-            faults=scenario.faults))
-        builder.Connect(plant.get_reaction_forces_output_port(),
-                        sensor.GetInputPort("reaction_forces"))
-        preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
-            plant, model.S, model.C, scenario.preprocessing, tool=_tool_params(plant, model)))
-        builder.Connect(sensor.GetOutputPort("ft_samples"), preprocessor.GetInputPort("ft_samples"))
-        builder.Connect(plant.get_state_output_port(), preprocessor.GetInputPort("robot_state"))
+        wrench_source = self._add_wrench_source(builder)
 
         target = builder.AddNamedSystem("target", TargetSource(X_WT))
         surgeon = builder.AddNamedSystem("surgeon", self._make_surgeon())
@@ -124,9 +131,9 @@ class PA10Station(Diagram):
 
         controller = AddCooperativeController(
             builder, plant, model.C, scenario.fixture.to_fixture(), scenario.compensation,
-            scenario.controller, period=CONTROLLER_PERIOD)
-        builder.Connect(preprocessor.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
-        builder.Connect(preprocessor.GetOutputPort("status"), controller.GetInputPort("status"))
+            scenario.controller, period=CONTROLLER_PERIOD, joints=model.joints)
+        builder.Connect(wrench_source.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
+        builder.Connect(wrench_source.GetOutputPort("status"), controller.GetInputPort("status"))
         builder.Connect(target.GetOutputPort("X_WT"), controller.GetInputPort("X_WT"))
         builder.Connect(plant.get_state_output_port(), controller.GetInputPort("robot_state"))
         builder.Connect(controller.GetOutputPort("v_command"), self.servo.GetInputPort("v_command"))
@@ -135,7 +142,7 @@ class PA10Station(Diagram):
         for name in ("e", "e_V", "V_WC_command", "v_command", "fault"):
             builder.ExportOutput(controller.GetOutputPort(name), name)
         for name in ("wrench", "status"):
-            builder.ExportOutput(preprocessor.GetOutputPort(name), name)
+            builder.ExportOutput(wrench_source.GetOutputPort(name), name)
         builder.ExportOutput(surgeon.GetOutputPort("F_H_W"), "F_H_W")
         builder.ExportOutput(target.GetOutputPort("X_WT"), "X_WT")
         builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
@@ -149,17 +156,54 @@ class PA10Station(Diagram):
             self.SetDefaultCamera(meshcat)
         builder.BuildInto(self)
 
+    def _solve_start(self, X_WT):
+        """(q0, X_WC0): the start configuration and the TCP's pose there (the target plus
+        ``start_offset``, unless ``robot.start_positions`` fix q0)."""
+        scenario = self.scenario
+        X_WC0 = RigidTransform(X_WT.rotation(),
+                               X_WT.translation() + np.asarray(scenario.start_offset))
+        q0 = SolveRobotStart(self.plant, self.model, X_WC0)
+        if scenario.robot.start_positions:
+            X_WC0 = self.X_WC(q0)
+        return q0, X_WC0
+
+    def _add_wrench_source(self, builder):
+        """The wrench source (``robot.wrench_source``) added to ``builder``: a system with
+        the outputs ``wrench`` (6) and ``status`` (1), the F/T chain's preprocessor or the
+        ExternalWrenchObserver."""
+        scenario, plant, model = self.scenario, self.plant, self.model
+        state = plant.get_state_output_port()
+        if scenario.robot.wrench_source == "observer":
+            observer = builder.AddNamedSystem("wrench_observer", ExternalWrenchObserver(
+                plant, model.C, scenario.robot.observer))
+            builder.Connect(state, observer.GetInputPort("robot_state"))
+            builder.Connect(plant.get_net_actuation_output_port(),
+                            observer.GetInputPort("torque_measured"))
+            return observer
+        sensor = builder.AddNamedSystem("ft_sensor", FTSensor(
+            model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed),
+            faults=scenario.faults))
+        builder.Connect(plant.get_reaction_forces_output_port(),
+                        sensor.GetInputPort("reaction_forces"))
+        preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
+            plant, model.S, model.C, scenario.preprocessing, tool=_tool_params(plant, model)))
+        builder.Connect(sensor.GetOutputPort("ft_samples"), preprocessor.GetInputPort("ft_samples"))
+        builder.Connect(state, preprocessor.GetInputPort("robot_state"))
+        return preprocessor
+
     def SetDefaultCamera(self, meshcat: Meshcat) -> None:
         """Points ``meshcat``'s camera at the TCP's start position from ``CAMERA_OFFSET``."""
         p_WC0 = self.X_WC0.translation()
         meshcat.SetCameraPose(p_WC0 + np.asarray(CAMERA_OFFSET), p_WC0)
 
     def _make_surgeon(self):
-        """The hand, grasping the tool handle ``grasp_offset`` beyond S, its target moving
-        from the grasp pose at q0 with the scenario's motion."""
+        """The hand, grasping the tool handle ``grasp_offset`` beyond S (without the F/T
+        tool: beyond the flange E, on the TCP's body), its target moving from the grasp pose
+        at q0 with the scenario's motion."""
         scenario, plant, model = self.scenario, self.plant, self.model
-        handle = model.S.body()
-        p_BG = model.S.GetFixedPoseInBodyFrame() @ np.array([0.0, 0.0, scenario.hand.grasp_offset])
+        frame = model.S if model.S is not None else model.E
+        handle = frame.body()
+        p_BG = frame.GetFixedPoseInBodyFrame() @ np.array([0.0, 0.0, scenario.hand.grasp_offset])
         context = plant.CreateDefaultContext()
         X_WB = handle.EvalPoseInWorld(context)
         X_WG0 = RigidTransform(X_WB.rotation(), X_WB @ p_BG)
@@ -172,12 +216,11 @@ class PA10Station(Diagram):
         return self.model.C.CalcPoseInWorld(self._kinematics_context)
 
     def InitializeContext(self, root_context):
-        """Starts the servo holding the arm's weight at q0 (so the arm does not sag at the
-        start), in ``root_context``: the root context of this station or of a Diagram that
-        contains it, at its default state."""
-        plant_context = self.plant.GetMyContextFromRoot(root_context)
-        self.servo.SetInitialTorque(root_context,
-                                    -self.plant.CalcGravityGeneralizedForces(plant_context))
+        """Starts the driver holding the arm at q0 (its ``Hold``: the servo's integral at the
+        gravity torque, the inverse-dynamics driver's desired positions at q0, so the arm does
+        not sag at the start), in ``root_context``: the root context of this station or of a
+        Diagram that contains it, at its default state."""
+        self.servo.Hold(root_context, self.plant.GetMyContextFromRoot(root_context))
 
 
 def _tool_params(plant, model):
@@ -196,3 +239,9 @@ def MakePA10Station(scenario: Scenario, meshcat: Meshcat | None = None,
     """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario),
     drawing its scene graph in ``meshcat`` if given (see PA10Station)."""
     return PA10Station(scenario, meshcat, visualization)
+
+
+Station = PA10Station
+"""The station of any robot: the same class as PA10Station (DESIGN's name)."""
+MakeStation = MakePA10Station
+"""Returns the station of any robot's scenario: the same function as MakePA10Station."""

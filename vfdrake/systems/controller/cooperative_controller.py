@@ -1,7 +1,9 @@
 """AddCooperativeController: the 200 Hz virtual-fixture admittance controller as one Diagram."""
 
+from collections.abc import Sequence
+
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Frame
+from pydrake.multibody.tree import Frame, Joint
 from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, validated
@@ -9,17 +11,20 @@ from vfdrake.core.checks import require_period
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.systems.controller.compensations import make_compensator
 from vfdrake.systems.controller.diff_ik import DifferentialIK
+from vfdrake.systems.controller.joint_selection import MIN_CONTROLLED_JOINTS, JointSelection
 from vfdrake.systems.controller.tcp_pose import TcpPose
 from vfdrake.systems.controller.vf_projector import VFProjector
 
 
-def _validate(plant, tcp_frame, fixture, params, period):
+def _validate(plant, tcp_frame, fixture, params, period, joints):
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
         raise ValueError("plant: expected a finalized MultibodyPlant (the controller's model)")
-    if plant.num_positions() != plant.num_velocities() or plant.num_velocities() < 6:
+    if plant.num_positions() != plant.num_velocities() or (
+            joints is None and plant.num_velocities() < MIN_CONTROLLED_JOINTS):
         raise ValueError(
             "plant: expected an arm with nq == nv >= 6 (no floating bodies), got "
             f"nq={plant.num_positions()}, nv={plant.num_velocities()}")
+    JointSelection(plant, joints, "AddCooperativeController")  # raises naming the joints
     if not isinstance(tcp_frame, Frame) or not plant.HasFrameNamed(
             tcp_frame.name(), tcp_frame.model_instance()) or plant.GetFrameByName(
             tcp_frame.name(), tcp_frame.model_instance()).index() != tcp_frame.index():
@@ -33,7 +38,8 @@ def _validate(plant, tcp_frame, fixture, params, period):
 def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp_frame: Frame,
                              fixture: VirtualFixture, compensation,
                              params: AdmittanceParams | None = None,
-                             period: float = CONTROLLER_PERIOD, name: str = "controller"):
+                             period: float = CONTROLLER_PERIOD, name: str = "controller",
+                             joints: Sequence[Joint] | None = None):
     """Adds the cooperative virtual-fixture controller (paper Fig. 3) to ``builder``.
 
     TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
@@ -46,7 +52,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     Input ports:
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W.
       - ``X_WT`` (abstract RigidTransform): target pose in W (the fixture moves with it).
-      - ``robot_state`` (nq + nv): the model plant's [q; v].
+      - ``robot_state`` (nq + nv): the model plant's [q; v] (every joint, the controlled
+        ones and any other).
       - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
         latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
         checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
@@ -55,7 +62,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
         every check keeps running); may stay unconnected. A latch is logged once, as a
         WARNING of Drake's logger ``logging.getLogger("drake")``.
     Output ports:
-      - ``v_command`` (nv): joint velocities, rad/s, changing only at controller ticks.
+      - ``v_command`` (m): the controlled ``joints``' velocities (rad/s, m/s for prismatic
+        joints), in their order, changing only at controller ticks; m = nv by default.
       - ``V_WC_command`` (6): compensator's twist of C in W [rad/s; m/s] (before limits).
       - ``V_WC_limited`` (6): the twist the joint command makes, after every limit
         (J_WC v_command) [rad/s; m/s].
@@ -79,21 +87,25 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
         params: AdmittanceParams (None: the defaults); "none" ignores k_V.
         period: s, the controller tick (0.005: the paper's 200 Hz).
         name: the name of the added Diagram.
+        joints: the joints the controller acts on (at least six distinct 1-DOF joints of
+            ``plant``, in the order of ``v_command``): an arm's joints on a plant that also
+            holds a gripper; the others are not moved by the controller (its driver holds
+            them) and only their q enters the kinematics. None (default): every joint.
 
     Returns:
         The controller Diagram, already added to ``builder``.
     """
     params = AdmittanceParams() if params is None else params
-    _validate(plant, tcp_frame, fixture, params, period)
+    _validate(plant, tcp_frame, fixture, params, period, joints)
     compensator = make_compensator(compensation, params, period)
     inner = DiagramBuilder()
-    tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame))
+    tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame, joints))
     projector = inner.AddNamedSystem("vf_projector", VFProjector(fixture))
     compensator = inner.AddNamedSystem(
         f"{compensation}_compensator" if isinstance(compensation, str) else "compensator",
         compensator)
     diff_ik = inner.AddNamedSystem(
-        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety))
+        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety, joints))
 
     X_WC = tcp.GetOutputPort("X_WC")
     inner.Connect(X_WC, projector.GetInputPort("X_WC"))

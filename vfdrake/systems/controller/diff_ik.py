@@ -13,6 +13,7 @@ from vfdrake.core.checks import require_period
 from vfdrake.core.safety import ControllerFault, SafetyGovernor, latch_message
 from vfdrake.core.status import WrenchStatus
 from vfdrake.core.velocity_solver import JointVelocitySolver
+from vfdrake.systems.controller.joint_selection import JointSelection
 
 # WrenchStatus codes as floats: reading an IntEnum member costs microseconds per tick.
 _OK = float(WrenchStatus.OK)
@@ -46,8 +47,10 @@ class DifferentialIK(LeafSystem):
 
     Ports (twists and wrenches at C in W, Drake order, rotation first):
       - ``V_WC_command`` (6): the compensator's twist of C in W, [w (rad/s); v (m/s)].
-      - ``J_WC`` (6 nv): Jacobian of C in W, 6 x nv row-major (from TcpPose).
-      - ``robot_state`` (nq + nv): the model plant's [q; v]; q for the joint limits.
+      - ``J_WC`` (6 m): Jacobian of C in W, 6 x m row-major, the columns of the m
+        controlled ``joints`` (from TcpPose with the same joints).
+      - ``robot_state`` (nq + nv): the model plant's [q; v]; the controlled joints' q for
+        the joint limits (the whole state is checked for NaN).
       - ``status`` (1): WrenchStatus code of the measured wrench; unconnected means OK.
       - ``rearm`` (1): edge-triggered: a rising edge (> 0.5 at a tick, not at the one
         before) while status is OK clears a latched fault, once; holding it high changes
@@ -59,8 +62,9 @@ class DifferentialIK(LeafSystem):
         saturation, staleness and jumps; unconnected means not checked.
       - ``e`` (6): pose error [rad; m]; a non-finite value means a non-finite target;
         unconnected means not checked.
-      - ``v_command`` (nv): joint velocities, rad/s (m/s for prismatic joints); discrete
-        state, so it changes only at ticks and is held in between.
+      - ``v_command`` (m): the controlled joints' velocities, rad/s (m/s for prismatic
+        joints), in the order of ``joints``; discrete state, so it changes only at ticks and
+        is held in between.
       - ``fault`` (1): the latched reason, a vfdrake.core.safety.ControllerFault code (0 = OK,
         armed; 1-4 are the WrenchStatus codes).
       - ``V_WC_limited`` (6): the twist of C the command makes, J_WC v_command [rad/s; m/s].
@@ -80,15 +84,18 @@ class DifferentialIK(LeafSystem):
     (vfdrake.core.safety.latch_message); none while armed or while it stays latched.
 
     Args:
-        plant: the finalized model MultibodyPlant (nq == nv >= 6); its position and
-            velocity limits are used.
+        plant: the finalized model MultibodyPlant (nq == nv); the controlled joints'
+            position and velocity limits are used.
         params: DifferentialIKParams (None: the defaults).
         period: s, the controller tick (0.005: 200 Hz).
         safety: SafetyParams (None: the defaults).
+        joints: the controlled 1-DOF joints of ``plant``, at least six, in the order of
+            ``v_command``; None: every velocity of the plant (then nv >= 6).
     """
 
     def __init__(self, plant, params: DifferentialIKParams | None = None,
-                 period: float = CONTROLLER_PERIOD, safety: SafetyParams | None = None):
+                 period: float = CONTROLLER_PERIOD, safety: SafetyParams | None = None,
+                 joints=None):
         super().__init__()
         params = validated(DifferentialIKParams() if params is None else params,
                            DifferentialIKParams, "DifferentialIK.params")
@@ -99,16 +106,19 @@ class DifferentialIK(LeafSystem):
             raise ValueError(f"DifferentialIK.plant: expected nq == nv (revolute or prismatic "
                              f"joints only), got nq={plant.num_positions()}, nv={nv}")
         require_period("DifferentialIK.period", period)
+        selection = JointSelection(plant, joints, "DifferentialIK")
         self._nq = nv
-        q_lower, q_upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
-        v_limit = params.velocity_limit_scale * plant.GetVelocityUpperLimits()
-        self._solver = JointVelocitySolver(q_lower, q_upper, plant.GetVelocityUpperLimits(),
-                                           params, period)
+        self._q_indices = None if selection.every else selection.positions.tolist()
+        q_lower = plant.GetPositionLowerLimits()[selection.positions]
+        q_upper = plant.GetPositionUpperLimits()[selection.positions]
+        v_upper = plant.GetVelocityUpperLimits()[selection.velocities]
+        v_limit = params.velocity_limit_scale * v_upper
+        self._solver = JointVelocitySolver(q_lower, q_upper, v_upper, params, period)
         margin = params.joint_limit_margin  # slow down to rest where the solver would freeze
         self._governor = SafetyGovernor(safety, period, q_lower + margin, q_upper - margin,
                                         v_limit)
         self._V = self.DeclareVectorInputPort("V_WC_command", 6)
-        self._J = self.DeclareVectorInputPort("J_WC", 6 * nv)
+        self._J = self.DeclareVectorInputPort("J_WC", 6 * selection.size)
         self._state = self.DeclareVectorInputPort("robot_state", self._nq + nv)
         self._status = self.DeclareVectorInputPort("status", 1)
         self._rearm = self.DeclareVectorInputPort("rearm", 1)
@@ -118,7 +128,7 @@ class DifferentialIK(LeafSystem):
         self._e = self.DeclareVectorInputPort("e", 6)
         # The governor's memory, split so that its outputs are state output ports:
         # [fault | twist | history | v_command] (see SafetyGovernor).
-        sizes = SafetyGovernor.memory_groups(nv)
+        sizes = SafetyGovernor.memory_groups(selection.size)
         self._fault, self._V_limited, self._history, self._v_command = (
             self.DeclareDiscreteState(size) for size in sizes)
         self._groups = (self._fault, self._V_limited, self._history, self._v_command)
@@ -186,7 +196,8 @@ class DifferentialIK(LeafSystem):
         wrench = self._optional(self._wrench, context, None)
         x = x.tolist()
         if self._governor.detect(memory, status, wrench, e, x) == _ARMED:
-            self._command(context, memory, x[:self._nq])
+            self._command(context, memory, x[:self._nq] if self._q_indices is None
+                          else [x[i] for i in self._q_indices])
         if not was_latched and SafetyGovernor.is_latched(memory):
             self._log_latch(context, memory)
         self._store(memory, discrete_state)

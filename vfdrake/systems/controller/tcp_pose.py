@@ -6,6 +6,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
+from vfdrake.systems.controller.joint_selection import JointSelection
+
 _NAN_POSE = RigidTransform(np.full((3, 4), np.nan))
 
 
@@ -24,8 +26,9 @@ class TcpPose(LeafSystem):
     Ports:
       - ``robot_state`` (nq + nv): the model plant's [q (rad or m); v (rad/s or m/s)].
       - ``X_WC`` (abstract RigidTransform): pose of ``tcp_frame`` C in the world W, m.
-      - ``J_WC`` (6 nv): J_WC with V_WC = J_WC v, rows [w; v] in W, 6 x nv row-major
-        (rad/s and m/s per unit joint velocity).
+      - ``J_WC`` (6 m): J_WC with V_WC = J_WC v_c, rows [w; v] in W, 6 x m row-major, the
+        columns of the m controlled ``joints`` (rad/s and m/s per unit joint velocity; m = nv
+        by default).
 
     The system owns a context of the model plant; both outputs come from it, set to the
     input's q once per change of q (compared by value), so the second output reuses the
@@ -36,9 +39,11 @@ class TcpPose(LeafSystem):
     Args:
         plant: a finalized MultibodyPlant, the controller's model of the arm.
         tcp_frame: a Frame of ``plant``, the TCP C.
+        joints: the controlled 1-DOF joints of ``plant`` (J_WC's columns, in that order);
+            None: every velocity of the plant.
     """
 
-    def __init__(self, plant, tcp_frame):
+    def __init__(self, plant, tcp_frame, joints=None):
         super().__init__()
         self._plant = plant
         self._frame = tcp_frame
@@ -47,13 +52,15 @@ class TcpPose(LeafSystem):
         self._world = plant.world_frame()
         self._origin = np.zeros(3)
         self._nq = plant.num_positions()
-        self._nv = plant.num_velocities()
+        selection = JointSelection(plant, joints, "TcpPose")
+        self._columns = None if selection.every else selection.velocities
+        self._m = selection.size
         self._state = self.DeclareVectorInputPort(
             "robot_state", self._nq + plant.num_velocities())
         self.DeclareAbstractOutputPort(
             "X_WC", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose,
             {self._state.ticket()})
-        self.DeclareVectorOutputPort("J_WC", 6 * plant.num_velocities(), self._calc_jacobian,
+        self.DeclareVectorOutputPort("J_WC", 6 * self._m, self._calc_jacobian,
                                      {self._state.ticket()})
 
     def _set_positions(self, context):
@@ -73,8 +80,9 @@ class TcpPose(LeafSystem):
 
     def _calc_jacobian(self, context, output):
         if not self._set_positions(context):
-            output.SetFromVector(np.full(6 * self._nv, np.nan))
+            output.SetFromVector(np.full(6 * self._m, np.nan))
             return
-        output.SetFromVector(self._plant.CalcJacobianSpatialVelocity(
+        J = self._plant.CalcJacobianSpatialVelocity(
             self._plant_context, JacobianWrtVariable.kV, self._frame, self._origin, self._world,
-            self._world).ravel())
+            self._world)
+        output.SetFromVector((J if self._columns is None else J[:, self._columns]).ravel())
