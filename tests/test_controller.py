@@ -5,13 +5,16 @@ import pytest
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake.config import AdmittanceParams
 from vfdrake.core.fixtures import VirtualFixture, deviation_error
 from vfdrake.core.status import WrenchStatus
+from vfdrake.robots.arm import AddRobot
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
-from vfdrake.testing import ControllerLoop, MakeTestArm
+from vfdrake.testing import ControllerLoop, MakeTestArm, TestArmParams
 
 ALONG_Y = VirtualFixture(linear=[[0, 1, 0]])  # the paper's translational fixture (sec. 5.1)
 # A 6-DOF offset of the target from the start pose: rotation (rad) and translation (m).
@@ -119,6 +122,58 @@ def test_bad_arguments_raise_clear_errors():
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", params={"k_V": 1})
     with pytest.raises(ValueError, match=r"period: expected a period in \[1e-05, 1\] s"):
         AddCooperativeController(builder, plant, tcp, ALONG_Y, "none", period=0.0)
+
+
+def _finger_arm():
+    """The 7-DOF test arm with the one-finger test gripper on its flange (8 joints, the
+    finger's last) as a controller model, and its RobotModel."""
+    plant = MultibodyPlant(0.0)
+    model = AddRobot(plant, TestArmParams(
+        7, model="package://vfdrake/test_arms/test_arm7_finger.dmd.yaml",
+        model_instance="test_arm7", wrench_source="observer"))
+    plant.Finalize()
+    return plant, model
+
+
+def test_the_controller_acts_on_the_given_joints_only():
+    plant, model = _finger_arm()
+    assert plant.num_velocities() == 8 and len(model.joints) == 7
+    builder = DiagramBuilder()
+    controller = AddCooperativeController(builder, plant, model.C, VirtualFixture(),
+                                          "autonomous", joints=model.joints)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = controller.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    q = plant.GetDefaultPositions()
+    q[7] = 0.01  # the finger, m
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, q)
+    X_WC = model.C.CalcPoseInWorld(plant_context)
+    controller.GetInputPort("X_WT").FixValue(context, RigidTransform(
+        X_WC.rotation(), X_WC.translation() + [0.0, 0.0, 0.01]))
+    controller.GetInputPort("robot_state").FixValue(context, np.concatenate([q, np.zeros(8)]))
+    controller.GetInputPort("wrench").FixValue(context, np.zeros(6))
+    simulator.AdvanceTo(0.006)  # two ticks
+    v = controller.GetOutputPort("v_command").Eval(context)
+    assert v.shape == (7,) and np.linalg.norm(v) > 1e-4  # moving toward the target
+    J = plant.CalcJacobianSpatialVelocity(plant_context, JacobianWrtVariable.kV, model.C,
+                                          np.zeros(3), plant.world_frame(), plant.world_frame())
+    np.testing.assert_allclose(controller.GetOutputPort("V_WC_limited").Eval(context),
+                               J[:, :7] @ v, atol=1e-12)
+    assert J[:, 7] @ J[:, 7] == 0.0  # (the finger does not move C)
+
+
+def test_bad_joint_selections_are_clear_errors():
+    plant, model = _finger_arm()
+    builder = DiagramBuilder()
+    arm = list(model.joints)
+    for joints, message in [
+            (arm[:5], r"AddCooperativeController.joints: expected at least 6 distinct joints"),
+            (arm[:6] + arm[:1], r"expected at least 6 distinct joints"),
+            (arm[:6] + ["joint7"], r"AddCooperativeController.joints: 'joint7' is not a joint "
+                                   r"of the model plant")]:
+        with pytest.raises(ValueError, match=message):
+            AddCooperativeController(builder, plant, model.C, ALONG_Y, "none", joints=joints)
 
 
 def test_a_bad_yaml_loaded_config_is_rejected_naming_the_field():

@@ -2,7 +2,6 @@
 directives, Drake's iiwa14 / Panda / UR3e (DRAKE_MODELS), bad input named by its field, and
 every scenario file: it loads, its robot builds, its start pose is reachable."""
 
-import os
 import pathlib
 
 import numpy as np
@@ -16,12 +15,15 @@ from vfdrake.experiments.protocols import SCENARIO_DIR
 from vfdrake.robots.arm import DRAKE_MODELS_ENV, AddRobot, SolveRobotStart
 from vfdrake.robots.pa10 import PA10_SERVO_PERIOD, TOOL_TIP_X_EC, MakePA10Plant
 from vfdrake.sim.scenario import LoadScenario, ParseScenario
-from vfdrake.testing import TOOL_LENGTH, TestArmParams
+from vfdrake.testing import (
+    DRAKE_MODELS_SKIP_REASON,
+    TOOL_LENGTH,
+    TestArmParams,
+    have_drake_models,
+)
 
-HAVE_DRAKE_MODELS = bool(os.environ.get(DRAKE_MODELS_ENV))
-SKIP_REASON = (f"{DRAKE_MODELS_ENV} is not set: Drake's models (iiwa14, Panda, UR3e) come from a "
-               "local checkout of https://github.com/RobotLocomotion/models; the tests never "
-               "download")
+HAVE_DRAKE_MODELS = have_drake_models()
+SKIP_REASON = DRAKE_MODELS_SKIP_REASON
 needs_drake_models = pytest.mark.skipif(not HAVE_DRAKE_MODELS, reason=SKIP_REASON)
 
 

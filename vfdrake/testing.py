@@ -1,6 +1,7 @@
 """Test rigs: an ideal kinematic robot, the test arms under models/test_arms/, and
 the closed loop of both with AddCooperativeController."""
 
+import os
 
 import numpy as np
 from pydrake.common.schema import Transform
@@ -15,9 +16,14 @@ from vfdrake.config import CONTROLLER_PERIOD
 from vfdrake.config.robot import RobotParams
 from vfdrake.core.status import WrenchStatus
 from vfdrake.resources import MODELS_DIR
+from vfdrake.robots.arm import DRAKE_MODELS_ENV
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 
 MODELS = MODELS_DIR / "test_arms"
+DRAKE_MODELS_SKIP_REASON = (
+    f"{DRAKE_MODELS_ENV} is not set: Drake's models (iiwa14, Panda, UR3e) come from a local "
+    "checkout of https://github.com/RobotLocomotion/models; the tests never download")
+"""Why a test that needs ``package://drake_models`` is skipped (``have_drake_models``)."""
 ROBOT_PERIOD = 0.001  # s; the controller's 5 ms divides it, so the integration is exact
 TOOL_LENGTH = 0.1  # m, TCP beyond the flange along its z axis
 # Regular start configurations (rad), away from singularities and limits.
@@ -25,6 +31,11 @@ Q_START = {
     6: np.array([0.1, 0.5, 1.0, 0.2, 0.8, 0.1]),
     7: np.array([0.1, 0.5, 0.1, -1.2, 0.1, 0.9, 0.1]),
 }
+
+
+def have_drake_models() -> bool:
+    """Whether a local checkout of Drake's models is registered (``DRAKE_MODELS`` set)."""
+    return bool(os.environ.get(DRAKE_MODELS_ENV))
 
 
 def TestArmParams(dof, **fields) -> RobotParams:

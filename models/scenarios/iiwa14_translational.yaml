@@ -2,8 +2,7 @@
 # (package://drake_models: online, or a local checkout named by DRAKE_MODELS). The iiwa has
 # joint torque sensors and no wrist sensor: the wrench comes from ExternalWrenchObserver; its
 # drive is torque-controlled, so the driver is Drake's InverseDynamicsController tracking the
-# integrated velocity command. The station builds this robot once it takes the robot: field
-# (issue 14, phase 2).
+# integrated velocity command.
 name: iiwa14_translational
 duration: 12.0
 X_WT:                      # the flange pointing down, 0.6 m out, 0.4 m up; start 75 mm to -y

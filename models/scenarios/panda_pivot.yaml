@@ -3,7 +3,8 @@
 # The Panda's joint ranges allow 270 deg of the cone from this start (a sweep of inverse-
 # kinematics poses stops at 310 deg), not 360: the pivot turns 270 deg out and back. Fingers
 # held by the driver, wrench from ExternalWrenchObserver, InverseDynamicsController. The
-# station builds this robot once it takes the robot: field (issue 14, phase 2).
+# closed loop follows the whole 270 deg (measured: 267.5 deg reached, the joints keep at least
+# 18.6 deg from their limits, no fault, with none, manual and autonomous).
 name: panda_pivot
 duration: 23.0   # the 0.5 s grasp, then one out-and-back pivot
 X_WT:

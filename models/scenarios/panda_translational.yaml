@@ -3,8 +3,7 @@
 # hand's two finger joints are on the same plant: the controller drives the seven arm joints
 # only (robot.joints) and the driver holds the fingers where they are. Joint torque sensing,
 # no wrist sensor: the wrench comes from ExternalWrenchObserver; torque-controlled drive:
-# Drake's InverseDynamicsController. The station builds this robot once it takes the robot:
-# field (issue 14, phase 2).
+# Drake's InverseDynamicsController.
 name: panda_translational
 duration: 12.0
 X_WT:                      # the flange pointing down, 0.4 m out, 0.4 m up; start 75 mm to -y

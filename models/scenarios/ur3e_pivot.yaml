@@ -1,8 +1,9 @@
 # The rotational experiment (paper sec. 5.2.2) on a UR3e from Drake's models: a pivot about
 # world z through the F/T tool's tip (tcp: tool_tip, 155.7 mm beyond the flange), the tool
 # 45 deg from the axis. The small UR3e (0.5 m reach) turns 90 deg of the cone from this start
-# (a sweep of inverse-kinematics poses stops at 130 deg), out and back. The station builds
-# this robot once it takes the robot: field (issue 14, phase 2).
+# (a sweep of inverse-kinematics poses stops at 130 deg), out and back; the closed loop
+# follows 80-86 deg of it (the hand lags), the joints at least 11 deg from their limits, no
+# fault (measured, none, manual and autonomous).
 name: ur3e_pivot
 duration: 8.0   # the 0.5 s grasp, then one out-and-back pivot
 X_WT:

@@ -2,8 +2,7 @@
 # models (package://drake_models: online, or a local checkout named by DRAKE_MODELS). The UR's
 # e-series has a force/torque sensor at its flange: wrench_source ft_sensor (the mini45 chain
 # on a tool handle at the flange stands for it); its controller takes joint velocities
-# (speedj): the JointVelocityServo. The station builds this robot once it takes the robot:
-# field (issue 14, phase 2).
+# (speedj): the JointVelocityServo.
 name: ur3e_translational
 duration: 12.0
 X_WT:                      # the flange pointing down, 0.3 m out, 0.3 m up; start 50 mm to +y
