@@ -66,6 +66,8 @@ _EXPORTS = {
     "ParseScenario": "vfdrake.sim.scenario",
     "MakePA10Station": "vfdrake.sim.station",
     "PA10Station": "vfdrake.sim.station",
+    "MakeStation": "vfdrake.sim.station",
+    "Station": "vfdrake.sim.station",
     # visualization
     "AddRunVisualization": "vfdrake.visualization.diagrams",
     "AddStationVisualization": "vfdrake.visualization.diagrams",

@@ -56,13 +56,15 @@ def AddRunVisualization(builder: DiagramBuilder, scene_graph: SceneGraph, plant:
 def AddStationVisualization(builder: DiagramBuilder, station: "PA10Station", meshcat: Meshcat,
                             params: VisualizationParams | None = None,
                             ) -> tuple[MeshcatVisualizer, FixtureVisualizer]:
-    """Draws a PA10Station (``vfdrake.sim.station``) already added to ``builder`` in Meshcat.
+    """Draws a station (``vfdrake.sim.station.PA10Station``, of any scenario's robot) already
+    added to ``builder`` in Meshcat.
 
     The robot is drawn from the station's own scene graph (its ``query_object`` output), so
     any robot the station simulates is drawn as it is. The FixtureVisualizer reads ``X_WT``,
-    ``robot_state`` and ``wrench`` (the F/T chain's estimate of the hand's wrench [tau; f]
-    at C, in W). The camera frames the tool (``PA10Station.SetDefaultCamera``). A station
-    built with a ``meshcat`` draws the robot itself: then only the fixture scene is added.
+    ``robot_state`` and ``wrench`` (the wrench source's estimate of the hand's wrench
+    [tau; f] at C, in W: the F/T chain's or the observer's). The camera frames the tool
+    (``PA10Station.SetDefaultCamera``). A station built with a ``meshcat`` draws the robot
+    itself: then only the fixture scene is added.
 
     Returns:
         (MeshcatVisualizer or None if the station draws the robot itself, FixtureVisualizer)
