@@ -100,6 +100,16 @@ def test_an_extra_gripper_joint_is_held_and_the_controller_drives_the_arm_only(d
     assert along > 3.0 and across < 0.6  # mm
 
 
+def test_start_positions_set_the_start_and_the_tcp_pose_follows():
+    start = [0.1, 0.7, 0.0, 1.6, 0.0, 0.8, 0.0]
+    station = MakePA10Station(_arm7(start_positions=start))
+    np.testing.assert_array_equal(station.q0, start)
+    np.testing.assert_array_equal(station.plant.GetDefaultPositions(), start)
+    np.testing.assert_allclose(station.X_WC0.GetAsMatrix34(),
+                               station.X_WC(start).GetAsMatrix34(), atol=1e-15)
+    assert np.linalg.norm(station.X_WC0.translation() - [0.55, -0.075, 0.3]) > 0.01
+
+
 def test_replays_draw_the_arm_the_scenario_names():
     meshcat = Meshcat()
     simulate(_arm7(duration=0.6), meshcat)
