@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from vfdrake.core.metrics import trial_metrics
+from vfdrake.core.metrics import projected_deviation, reading_metrics, trial_metrics
 
 if TYPE_CHECKING:
     import os
@@ -31,7 +31,9 @@ class TrialResult:
     (6, N), the pose and deviation errors [e_r; e_p] in W [rad; m]; p_WC (3, N) m and
     rpy_WC (3, N) rad, the TCP pose; F_H_W and wrench (6, N), the true hand wrench at the
     grasp and the F/T chain's estimate at C [N*m; N]. ``metrics``: ``trial_metrics``
-    (eq. 19) over the trial proper, from the hand's grasp on, then the three fault fields.
+    (eq. 19) and ``reading_metrics`` (the orientation error under each reading of eqs.
+    12-14, vfdrake.core.metrics) over the trial proper, from the hand's grasp on, then the
+    three fault fields.
 
     The controller's fault latch (its ``fault`` output, a vfdrake.core.safety.ControllerFault
     code, logged over the whole run): ``fault`` (N,) the code at each sample; ``fault_code``
@@ -161,12 +163,23 @@ def _trial_result(scenario, station, logs, duration, wall_seconds):
     poses = [station.X_WC(q[:, i]) for i in range(q.shape[1])]
     trial = _from_grasp(times, scenario.hand.grasp_time)
     metrics = trial_metrics(times[trial], data["e_V"][:, trial])  # inf: never settles
+    metrics.update(reading_metrics(data["e_V"][:, trial], _literal_deviation(
+        scenario, [X for X, keep in zip(poses, trial) if keep], data["e"][:, trial])))
     return TrialResult(
         name=scenario.name, times=times, **data,
         p_WC=np.column_stack([X.translation() for X in poses]),
         rpy_WC=np.column_stack([RollPitchYaw(X.rotation()).vector() for X in poses]),
         metrics={**metrics, **fault}, sim_seconds=duration, wall_seconds=wall_seconds,
         **fault, fault=fault_log.astype(int))
+
+
+def _literal_deviation(scenario, poses, e):
+    """Eq. 14 read literally, ``P_V e`` (6, N), at each logged pose X_WC of ``poses`` (the
+    target is the scenario's fixed X_WT)."""
+    fixture = scenario.fixture.to_fixture()
+    X_WT = scenario.X_WT.GetDeterministicValue()
+    P_V = np.array([np.eye(6) - fixture.projection(X_WT, X_WC) for X_WC in poses])
+    return projected_deviation(e, P_V.reshape(-1, 6, 6))
 
 
 def fault_summary(times, codes) -> dict:
