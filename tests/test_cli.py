@@ -5,6 +5,7 @@ and its outputs: the --out folder checked first, names made safe, every file ato
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -134,6 +135,7 @@ def test_reproduce_writes_replays_unless_quick(monkeypatch, tmp_path, argv, repl
 
 
 FAILING_TRIAL = "translational_manual"
+"""The trial (every seed of it: names without their ``_seed<n>``) that raises DIVERGED."""
 DIVERGED = RuntimeError("solver diverged\nat t = 3 s")
 LATCHED_TRIAL = None
 SATURATED = {"fault_code": 1, "fault_name": "SATURATED", "fault_time_s": 0.02}
@@ -142,23 +144,29 @@ SATURATED = {"fault_code": 1, "fault_name": "SATURATED", "fault_time_s": 0.02}
 def _fake_simulate(scenario, replay_path=None):
     """A stand-in for runner.simulate (module level: worker processes unpickle it): a
     constant 1 mm deviation per trial; FAILING_TRIAL raises DIVERGED; LATCHED_TRIAL ends
-    with the controller's fault latched (SATURATED)."""
+    with the controller's fault latched (SATURATED); both match every seed of a trial."""
     from vfdrake.core.metrics import trial_metrics
 
-    if scenario.name == FAILING_TRIAL:
+    name = re.sub(r"_seed\d+$", "", scenario.name)
+    if name == FAILING_TRIAL:
         raise DIVERGED
     times = np.linspace(0.0, 1.0, 11)
     e_V = np.zeros((6, 11))
     e_V[5] = 0.001
     zeros = np.zeros((6, 11))
-    fault = SATURATED if scenario.name == LATCHED_TRIAL else {}
+    fault = SATURATED if name == LATCHED_TRIAL else {}
     return runner.TrialResult(scenario.name, times, np.zeros((12, 11)), zeros, e_V, zeros[:3],
                               zeros[:3], zeros, zeros, {**trial_metrics(times, e_V), **fault},
                               1.0, 0.01, **fault)
 
 
 def _quick_trial_names():
-    return [scenario.name for _, _, scenario in protocols.protocol_scenarios(quick=True)]
+    return [trial.scenario.name for trial in protocols.seeded_trials(quick=True)]
+
+
+def _seeds_of(name):
+    """The quick run's trial names of every seed of ``name``."""
+    return [f"{name}_seed{seed}" for seed in range(protocols.QUICK_SEEDS)]
 
 
 def _reproduce_quick(out, workers=1):
@@ -180,14 +188,13 @@ def test_a_failing_trial_leaves_the_others_results_on_disk(monkeypatch, tmp_path
     monkeypatch.setattr(runner, "simulate", _fake_simulate)
     assert _reproduce_quick(tmp_path, workers) == 1
     err = capsys.readouterr().err.strip().splitlines()[-1]
-    assert err.startswith(f"vfdrake reproduce: error: 1 of {len(_quick_trial_names())} trials "
-                          "failed (first: translational_manual: RuntimeError: solver diverged "
-                          "at t = 3 s)")
+    assert err.startswith(f"vfdrake reproduce: error: {protocols.QUICK_SEEDS} of "
+                          f"{len(_quick_trial_names())} trials failed (first: "
+                          "translational_manual_seed0: RuntimeError: solver diverged at t = 3 s)")
     results = _finished_before_the_failing_trial(tmp_path)
-    assert set(results["rotational"]) == {  # the rest still ran
-        "none", "manual", "autonomous", protocols.MANUAL_JOINT}
-    assert results["meta"]["failed"] == {
-        "translational_manual": "RuntimeError: solver diverged at t = 3 s"}
+    assert set(results["rotational"]) == set(protocols.GROUP_ROWS["rotational"])  # still ran
+    assert results["meta"]["failed"] == dict.fromkeys(
+        _seeds_of("translational_manual"), "RuntimeError: solver diverged at t = 3 s")
     assert "| manual | (not finished) | 0.1006 |" in (tmp_path / "tables.md").read_text()
 
 
@@ -201,8 +208,9 @@ def test_an_interrupt_keeps_the_finished_trials_on_disk(monkeypatch, tmp_path, c
     results = _finished_before_the_failing_trial(tmp_path)
     assert results["rotational"] == {}  # nothing started after the interrupt
     names = _quick_trial_names()  # the interrupted trial, then every one never started
-    assert results["meta"]["not_finished"] == ["translational_manual"]
-    assert results["meta"]["not_started"] == names[names.index("translational_manual") + 1:]
+    assert results["meta"]["not_finished"] == ["translational_manual_seed0"]
+    assert results["meta"]["not_started"] == names[
+        names.index("translational_manual_seed0") + 1:]
 
 
 @pytest.mark.parametrize("error", [SystemExit("pydrake: bad start offset"), SystemExit(1)])
@@ -220,7 +228,8 @@ def test_a_trial_raising_system_exit_is_a_failed_trial(monkeypatch, tmp_path, ca
     monkeypatch.setattr(sys.modules[__name__], "FAILING_TRIAL", "translational_manual")
     assert _reproduce_quick(tmp_path / "out") == 1
     results = _finished_before_the_failing_trial(tmp_path / "out")
-    assert results["meta"]["failed"] == {"translational_manual": f"SystemExit: {error}"}
+    assert results["meta"]["failed"] == dict.fromkeys(
+        _seeds_of("translational_manual"), f"SystemExit: {error}")
     assert len(results["rotational"]) == 4  # the others still ran
 
 
@@ -277,20 +286,22 @@ def test_reproduce_with_a_latched_trial_exits_3_and_marks_it(monkeypatch, tmp_pa
     monkeypatch.setattr("vfdrake.experiments.figures.write_reproduction_figures",
                         lambda out_dir, trials: [])
     assert _reproduce_quick(tmp_path, workers) == 3
-    assert capsys.readouterr().err.strip().splitlines()[-1] == (
-        "vfdrake reproduce: fault: trial rotational_manual ended with the controller's fault "
-        "latched: SATURATED (code 1), logged from t = 0.02 s")
+    latched = _seeds_of("rotational_manual")
+    assert capsys.readouterr().err.strip().splitlines()[-len(latched):] == [
+        f"vfdrake reproduce: fault: trial {name} ended with the controller's fault "
+        "latched: SATURATED (code 1), logged from t = 0.02 s" for name in latched]
     results = json.loads((tmp_path / "results.json").read_text())
     assert results["meta"]["complete"] is True and results["meta"]["failed"] == {}
-    assert results["meta"]["latched"] == {"rotational_manual": SATURATED}
+    assert results["meta"]["latched"] == dict.fromkeys(latched, SATURATED)
     row = results["rotational"]["manual"]
     assert {k: row[k] for k in SATURATED} == SATURATED
+    assert row["latched_seeds"] == list(range(protocols.QUICK_SEEDS))
     assert row["mean_position_error_mm"] == pytest.approx(1.0)  # its results are written
     assert results["rotational"]["none"]["fault_code"] == 0
     assert results["kd_sweep"][0]["fault_name"] == "OK"
     tables = (tmp_path / "tables.md").read_text()
-    assert "| manual | 1.0000 (latched: SATURATED) |" in tables
-    assert ("Trial rotational_manual ended with the controller's fault latched: SATURATED "
+    assert "| manual | 1.0000 ± 0.0000 (latched: SATURATED) |" in tables
+    assert (f"Trial {latched[0]} ended with the controller's fault latched: SATURATED "
             "(code 1), logged from t = 0.02 s") in tables
 
 
@@ -299,11 +310,12 @@ def test_a_failed_trial_takes_precedence_over_a_latched_one(monkeypatch, tmp_pat
     monkeypatch.setattr(sys.modules[__name__], "LATCHED_TRIAL", "rotational_manual")
     assert _reproduce_quick(tmp_path) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert err[-2].startswith("vfdrake reproduce: fault: trial rotational_manual ended")
-    assert err[-1].startswith("vfdrake reproduce: error: 1 of 11 trials failed")
+    assert err[-2].startswith("vfdrake reproduce: fault: trial rotational_manual_seed2 ended")
+    assert err[-1].startswith(f"vfdrake reproduce: error: {protocols.QUICK_SEEDS} of "
+                              f"{len(_quick_trial_names())} trials failed")
     meta = json.loads((tmp_path / "results.json").read_text())["meta"]
-    assert list(meta["latched"]) == ["rotational_manual"] and list(meta["failed"]) == [
-        "translational_manual"]
+    assert list(meta["latched"]) == _seeds_of("rotational_manual")
+    assert list(meta["failed"]) == _seeds_of("translational_manual")
 
 
 def _never_simulate(scenario, replay_path=None):

@@ -1,11 +1,14 @@
-"""The quick reproduction of the paper's section 5, checked against the paper's claims.
+"""The quick reproduction of the paper's section 5 (3 seeds), checked against the paper's
+claims.
 
-Each claim of the paper's sections 5-6 is one test on the simulation's own results, with
-the scenarios' manual compensation (eqs. 15-17 per rotational / translational block,
+Each claim of the paper (``vfdrake.experiments.claims.CLAIMS``: its words, the check that
+decides it) is one test on the simulation's own results, the means over the seeds, with the
+scenarios' manual compensation (eqs. 15-17 per rotational / translational block,
 ``manual_coupling: per_type``). Where the simulation honestly disagrees, the test is a
-strict xfail whose reason gives the measured figures and the cause (docs/fidelity.md); it
-would start failing (XPASS) the day the model agrees. The extra row ``manual_joint`` (eq. 15
-as one 6-D direction) is checked as a plain fact of the simulation.
+strict xfail whose reason gives the quick run's figures (claims.md of ``vfdrake reproduce
+--quick`` prints them) and the cause (docs/fidelity.md); it would start failing (XPASS) the
+day the model agrees. The extra row ``manual_joint`` (eq. 15 as one 6-D direction) is checked
+as a plain fact of the simulation.
 """
 
 import json
@@ -13,8 +16,16 @@ import json
 import numpy as np
 import pytest
 
-from vfdrake.experiments.protocols import MANUAL_JOINT, QUICK_KD_VALUES, protocol_scenarios
+from vfdrake.experiments.claims import CLAIMS
+from vfdrake.experiments.protocols import (
+    GROUP_ROWS,
+    MANUAL_JOINT,
+    QUICK_KD_VALUES,
+    QUICK_SEEDS,
+    protocol_scenarios,
+)
 from vfdrake.experiments.reproduce import reproduce
+from vfdrake.experiments.spread import INTERVAL_SUFFIX
 
 pytestmark = pytest.mark.slow  # simulates the PA10 station
 
@@ -38,27 +49,35 @@ def orientation(results, group, compensation):
 def test_outputs_follow_the_results_schema(reproduction):
     out, _ = reproduction
     on_disk = json.loads((out / "results.json").read_text())
-    for group in ("translational", "rotational"):
-        assert set(on_disk[group]) == {"none", "manual", "autonomous", MANUAL_JOINT}
-        for row in on_disk[group].values():
-            assert {"mean_position_error_mm", "mean_orientation_error_deg"} <= set(row)
-            assert np.isfinite(row["mean_position_error_mm"])
+    for group, rows in GROUP_ROWS.items():
+        assert set(on_disk[group]) == set(rows)
     assert [row["k_d"] for row in on_disk["kd_sweep"]] == list(QUICK_KD_VALUES)
-    assert on_disk["meta"]["simulated_seconds"] > 0 and on_disk["meta"]["quick"] is True
-    rows = [*on_disk["kd_sweep"], *on_disk["translational"].values(),
-            *on_disk["rotational"].values()]
+    rows = [*on_disk["kd_sweep"], *(row for group in GROUP_ROWS
+                                    for row in on_disk[group].values())]
+    for row in rows:
+        assert row["n_seeds"] == QUICK_SEEDS and row["seeds"] == list(range(QUICK_SEEDS))
+        for name in ("mean_position_error_mm", "mean_orientation_error_deg",
+                     "mean_orientation_error_literal_deg"):
+            low, high = row[name + INTERVAL_SUFFIX]
+            assert low < row[name] < high  # three seeds never give equal figures here
+            assert row[name] == pytest.approx(np.mean(row["per_seed"][name]))
     assert all((row["fault_code"], row["fault_name"], row["fault_time_s"]) == (0, "OK", None)
                for row in rows)  # no trial of the paper's protocols latches a fault
     meta = on_disk["meta"]
+    assert meta["simulated_seconds"] > 0 and meta["quick"] is True
+    assert meta["seeds"] == list(range(QUICK_SEEDS)) and "t-interval" in meta["interval"]
     assert meta["complete"] is True and meta["latched"] == {} and meta["failed"] == {}
     assert meta["not_finished"] == [] and meta["not_started"] == []
     assert not [p.name for p in out.iterdir() if p.name.endswith(".partial")]
     tables = (out / "tables.md").read_text()
-    assert "| none |" in tables
-    assert tables.count("| manual, eq. 15 as one 6-D direction |") == 2
+    assert "| none | " in tables and " ± " in tables
+    assert tables.count("| manual, eq. 15 as one 6-D direction |") == 4  # tables, readings
+    assert "half angle and P_V e_r (eqs. 12-14 literally)" in tables
+    claims = (out / "claims.md").read_text()
+    assert all(claim.quote in claims for claim in CLAIMS)
     for name in ("fig5_kd_sweep_error", "fig6_translational_position",
                  "fig7_translational_orientation", "fig8_translational_error",
-                 "fig10_rotational_tip_path", "fig11_rotational_error"):
+                 "fig10_rotational_tip_path", "fig11_rotational_error", "sec6_offset_error"):
         assert (out / f"{name}.png").stat().st_size > 10_000
 
 
@@ -70,61 +89,21 @@ def test_manual_trials_use_the_per_type_reading_and_the_extra_row_the_joint_one(
             assert scenario.compensation == "manual" and group != "kd_sweep"
 
 
-def test_kd_sweep_larger_kd_corrects_faster(reproduction):
-    """k_d = 0 corrects nothing (it never settles; its error changes only by the servo's
-    gravity creep, which here happens to sink the 6 mm offset along z), larger k_d settles
-    sooner and ends lower."""
-    _, results = reproduction
-    rows = sorted(results["kd_sweep"], key=lambda row: row["k_d"])
-    assert rows[0]["k_d"] == 0.0 and rows[0]["position_settling_time_s"] is None  # never
-    assert rows[0]["final_position_error_mm"] > 10 * rows[-1]["final_position_error_mm"]
-    settle = [row["position_settling_time_s"] for row in rows[1:]]
-    assert all(t is not None for t in settle) and settle == sorted(settle, reverse=True)
-    means = [row["mean_position_error_mm"] for row in rows]
-    assert means == sorted(means, reverse=True)
-
-
-def test_kd_sweep_orientation_is_not_influenced_by_kd(reproduction):
-    """Paper 5.1: "the orientation components were not influenced by k_d during
-    translational movements" (per block, a force push corrects position only). The quick
-    sweep's k_d are 0, 0.5 and 0.9; in the full run k_d 0 to 0.9 give 0.61-0.69 deg and
-    k_d = 1 1.27 deg (the push then moves the TCP only along e_V: another motion)."""
-    _, results = reproduction
-    orientations = [row["mean_orientation_error_deg"] for row in results["kd_sweep"]]
-    assert max(orientations) < 1.5 * min(orientations)
-
-
-def test_translational_compensations_cut_the_position_error_against_none(reproduction):
-    """Holds in the quick run; tenfold only in the full run (see below)."""
-    _, results = reproduction
-    for compensation in ("manual", "autonomous"):
-        assert position(results, "translational", compensation) < position(
-            results, "translational", "none")
-
-
-def test_translational_autonomous_has_the_lowest_orientation_error_manual_near_none(
+def test_the_literal_readings_change_only_the_orientation_of_a_fixture_with_angular_units(
         reproduction):
+    """Eqs. 12-13 literally (the half angle) halve every orientation error; eq. 14 literally
+    (P_V e_r) equals the swing-twist deviation when the fixture has no angular unit
+    (Table I) and differs from it during the pivot (Table II)."""
     _, results = reproduction
-    none, manual, autonomous = (orientation(results, "translational", c)
-                                for c in ("none", "manual", "autonomous"))
-    assert autonomous < 0.5 * manual
-    assert 0.5 * none < manual < 2.0 * none
-
-
-def test_rotational_autonomous_has_by_far_the_lowest_position_error_manual_near_none(
-        reproduction):
-    _, results = reproduction
-    none, manual, autonomous = (position(results, "rotational", c)
-                                for c in ("none", "manual", "autonomous"))
-    assert autonomous < 0.3 * min(manual, none)
-    assert 0.5 * none < manual < 2.0 * none
-
-
-def test_rotational_both_compensations_cut_the_orientation_error(reproduction):
-    _, results = reproduction
-    for compensation in ("manual", "autonomous"):
-        assert orientation(results, "rotational", compensation) < 0.5 * orientation(
-            results, "rotational", "none")
+    for group in GROUP_ROWS:
+        for row in results[group].values():
+            assert row["mean_orientation_error_half_angle_deg"] == pytest.approx(
+                0.5 * row["mean_orientation_error_deg"])
+    for row in results["translational"].values():
+        assert row["mean_orientation_error_projection_deg"] == pytest.approx(
+            row["mean_orientation_error_deg"], rel=1e-9)
+    rotational = results["rotational"]["none"]
+    assert rotational["max_orientation_reading_ratio"] > 1.001
 
 
 def test_joint_reading_corrects_the_other_type_of_deviation_too(reproduction):
@@ -141,30 +120,45 @@ def test_joint_reading_corrects_the_other_type_of_deviation_too(reproduction):
         assert 0.5 < same(results, group, MANUAL_JOINT) / same(results, group, "manual") < 2.0
 
 
-QUICK_TRIAL_IS_SHORT = (
-    "quick: none 1.43 mm against manual 0.151 mm (9.4x) and autonomous 0.177 mm (8.1x). "
-    "'none' drifts by the leaky servo's creep, which grows with the trial's length, and "
-    "--quick runs the translational trial at 0.2 of its length; the full run holds the "
-    "claim (none 5.42, manual 0.106, autonomous 0.197 mm: 51x and 27x)")
-NONE_ORIENTATION_RETURNS = (
-    "quick: rotational none's orientation error peaks at 1.21 deg and ends at 1.02 deg, "
-    "1.23x its mean of 0.83 deg: it grows, then partly returns before the pivot ends; in "
-    "the full run it grows to the end (final 7.12 deg, 1.85x its mean of 3.86 deg), "
-    "still short of the 2x of a steady growth from zero")
+QUICK_DISAGREES = {
+    "kd_zero_no_compensation": (
+        "quick: k_d = 0 starts at 5.57 mm at the grasp and ends at 3.05 mm (55 %): the leaky "
+        "servo's gravity creep sinks the +z offset toward the target, a correction by no law "
+        "(full run: 0.69 mm at the end, docs/fidelity.md)"),
+    "kd_orientation_not_influenced": (
+        "quick: mean orientation 0.41, 0.38, 0.36 deg at k_d 0, 0.5, 0.9 but 0.55 deg at "
+        "k_d = 1 (1.52x the lowest): with 1 - k_d = 0 the push moves the TCP only along e_V, "
+        "another motion; up to 0.9 the claim holds"),
+    "t_position_cut_tenfold": (
+        "quick: none 1.42 mm against manual 0.137 (10.4x) and autonomous 0.187 mm (7.6x): "
+        "'none' drifts by the leaky servo's creep, which grows with the trial's length, and "
+        "--quick runs the translational trial at 0.2 of its length (full run: "
+        "docs/fidelity.md)"),
+    "r_orientation_similar": (
+        "quick: Table II orientation manual 0.044 deg, autonomous 0.146 deg (3.3x): during "
+        "the pivot the hand's moment drives manual's correction at |x| k_d / (1 - k_d), "
+        "far above k_V = 5/s"),
+    "r_none_keeps_growing": (
+        "quick: rotational none's orientation error ends at 1.03 deg, 1.27x its mean of "
+        "0.81 deg: it grows, then partly returns before the quick pivot ends"),
+    "soft_guidance_allows_deviation": (
+        "quick: manual position 0.137 mm with c_V = 0 and 0.168 mm with c_V = 0.5 (1.22x, "
+        "not 1.5x): the hand's off-axis force (0.5 N rms, est) moves the TCP off the line "
+        "slowly, and manual compensation pulls it back as the hand pushes"),
+    "hybrid_gets_there_then_holds": (
+        "quick: the 3 s offset trial ends as the hybrid hands over to autonomous (final "
+        "2.2 mm from 19.6 mm; autonomous 0.14 mm)"),
+}
+"""The claims the quick run does not reproduce, with its figures (3 seeds) and the cause."""
 
 
-@pytest.mark.xfail(strict=True, reason=QUICK_TRIAL_IS_SHORT)
-def test_translational_compensations_cut_position_error_tenfold(reproduction):
+@pytest.mark.parametrize("claim", [
+    pytest.param(claim, id=claim.key, marks=[pytest.mark.xfail(
+        strict=True, reason=QUICK_DISAGREES[claim.key])] if claim.key in QUICK_DISAGREES else [])
+    for claim in CLAIMS])
+def test_the_papers_claim(reproduction, claim):
+    """The paper's words (``claim.quote``), decided by ``claim.check_text`` on the means over
+    the quick run's seeds."""
     _, results = reproduction
-    for compensation in ("manual", "autonomous"):
-        assert position(results, "translational", compensation) <= 0.1 * position(
-            results, "translational", "none")
-
-
-@pytest.mark.xfail(strict=True, reason=NONE_ORIENTATION_RETURNS)
-def test_rotational_none_orientation_error_keeps_growing(reproduction):
-    """Paper 5.2.2: "the [orientation] error continuously increased when no compensation
-    was executed"; a steady growth from zero ends at twice its mean."""
-    _, results = reproduction
-    none = results["rotational"]["none"]
-    assert none["final_orientation_error_deg"] > 1.5 * none["mean_orientation_error_deg"]
+    verdict = claim.evaluate(results)
+    assert verdict.holds, f"sec. {claim.section}: {claim.quote!r}: {verdict.figures}"

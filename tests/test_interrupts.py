@@ -189,9 +189,9 @@ def test_the_workers_exit_when_their_parent_is_killed(run_sweep):
 def test_reproduce_sigterm_keeps_the_finished_trials(tmp_path):
     """The real quick reproduction, in two worker processes: SIGTERM once the first trial
     is written."""
-    from vfdrake.experiments.protocols import protocol_scenarios
+    from vfdrake.experiments.protocols import GROUP_ROWS, seeded_trials
 
-    names = [scenario.name for _, _, scenario in protocol_scenarios(quick=True)]
+    names = [trial.scenario.name for trial in seeded_trials(quick=True)]
     run = Run(tmp_path, ["reproduce", "--quick", "--no-replay", "--workers", "2",
                          "--out", "out"])
     try:
@@ -209,8 +209,9 @@ def test_reproduce_sigterm_keeps_the_finished_trials(tmp_path):
         "out/results.json")
     saved = json.loads(results.read_text())
     meta = saved["meta"]
-    finished = [f"kd_sweep_kd{row['k_d']:g}" for row in saved["kd_sweep"]] + [
-        f"{group}_{label}" for group in ("translational", "rotational") for label in saved[group]]
+    rows = [(f"kd_sweep_kd{row['k_d']:g}", row) for row in saved["kd_sweep"]] + [
+        (f"{group}_{label}", row) for group in GROUP_ROWS for label, row in saved[group].items()]
+    finished = [f"{name}_seed{seed}" for name, row in rows for seed in row["seeds"]]
     assert finished and meta["failed"] == {} and meta["complete"] is False
     assert len(meta["not_finished"]) <= 2 and meta["not_started"]  # two workers
     assert sorted(finished + meta["not_finished"] + meta["not_started"]) == sorted(names)

@@ -66,9 +66,13 @@ def _add_reproduce(commands):
     parser = commands.add_parser(
         "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)")
     parser.add_argument("--out", default="vfdrake-results", help="output directory")
-    parser.add_argument("--quick", action="store_true", help="short trials (< 30 s)")
-    parser.add_argument("--workers", type=int, default=2,
-                        help="parallel processes (1: in this process; default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help="short trials, 3 seeds")
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help="seeds per trial (default: 10, --quick: 3)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
     replay = parser.add_mutually_exclusive_group()
     replay.add_argument("--replay", dest="replay", action="store_true", default=None,
                         help="write a Meshcat replay HTML per trial (default unless --quick)")
@@ -135,7 +139,9 @@ def _reproduce(args):
 
     replay = not args.quick if args.replay is None else args.replay
     try:
-        results = reproduce(args.out, quick=args.quick, workers=args.workers, replay=replay)
+        workers = 2 if args.workers is None and not args.dask else args.workers
+        results = reproduce(args.out, quick=args.quick, replay=replay, seeds=args.seeds,
+                            workers=workers, dask_address=args.dask)
     except ReproductionFailed as failure:
         _fault_lines("reproduce", failure.results["meta"]["latched"])
         raise _Exit(EXIT_ERROR, f"error: {failure}") from None

@@ -1,25 +1,33 @@
 """Results as figures (matplotlib, Agg backend, PNG files): the reproduction's, like the
-paper's Figs. 5-8, 10 and 11 (``write_reproduction_figures``), and a sweep's metrics against
-each swept number (``write_sweep_figures``). Every file is written atomically
-(``vfdrake.files.write_atomically``)."""
+paper's Figs. 5-8, 10 and 11, plus the section 6 offset trials (``write_reproduction_figures``),
+and a sweep's metrics against each swept number (``write_sweep_figures``). Every file is
+written atomically (``vfdrake.files.write_atomically``).
+
+The reproduction's curves are the mean over the seeds at each sample, with a shaded band: the
+95 % t-interval of that mean (``vfdrake.core.metrics``), the tables' interval; the 3-D tip
+path (fig10) is the first seed's.
+"""
 
 import math
 import pathlib
 
 import numpy as np
 
-from vfdrake.experiments.protocols import MANUAL_JOINT, ROW_LABELS
+from vfdrake.core.metrics import INTERVAL_LEVEL, student_t_quantile
+from vfdrake.experiments.protocols import HYBRID, MANUAL_JOINT, MANUAL_SOFT, ROW_LABELS
 from vfdrake.files import write_atomically
 
 COLORS = {"none": "tab:red", "manual": "tab:blue", "autonomous": "tab:green",
-          MANUAL_JOINT: "tab:purple"}
+          MANUAL_JOINT: "tab:purple", MANUAL_SOFT: "tab:cyan", HYBRID: "tab:orange"}
+DASHED = (MANUAL_JOINT, MANUAL_SOFT)
+"""Rows drawn dashed: variants of manual that are not in the paper."""
 
 
 def _style(label):
-    """Line style of a compensation's curves: the extra row (eq. 15 as one 6-D direction)
-    dashed, so that it reads as a variant of manual."""
+    """Line style of a compensation's curves: the variants of manual dashed, so that they
+    read as such."""
     return {"color": COLORS.get(label), "label": ROW_LABELS.get(label, label),
-            "linestyle": "--" if label == MANUAL_JOINT else "-"}
+            "linestyle": "--" if label in DASHED else "-"}
 
 
 def _pyplot():
@@ -30,13 +38,14 @@ def _pyplot():
 
 
 def write_reproduction_figures(out_dir: pathlib.Path, trials: dict) -> list[pathlib.Path]:
-    """Writes fig5 ... fig11 PNGs into ``out_dir``.
+    """Writes fig5 ... fig11 and sec6_offset_error PNGs into ``out_dir``.
 
     Args:
         out_dir: pathlib.Path of an existing directory.
-        trials: dict (group, label) -> vfdrake.experiments.runner.TrialResult; group
-            "kd_sweep" (label k_d), "translational" or "rotational" (label a
-            ``vfdrake.experiments.protocols.TABLE_ROWS`` entry).
+        trials: dict (group, label) -> list of vfdrake.experiments.runner.TrialResult, one
+            per seed (the first seed first); group "kd_sweep" (label k_d) or a
+            ``vfdrake.experiments.protocols.TABLE_GROUPS`` entry (label a ``GROUP_ROWS``
+            entry). The seeds of a row share their sample times.
 
     Returns:
         list of the written paths.
@@ -44,20 +53,25 @@ def write_reproduction_figures(out_dir: pathlib.Path, trials: dict) -> list[path
     plt = _pyplot()
 
     def group(name):
-        return {label: result for (g, label), result in trials.items() if g == name}
+        return {label: results for (g, label), results in trials.items() if g == name}
 
+    seeds = max((len(results) for results in trials.values()), default=1)
+    band = f"mean over {seeds} seeds, band: 95 % t-interval" if seeds > 1 else "one seed"
     figures = {
-        "fig5_kd_sweep_error.png": _kd_sweep(plt, group("kd_sweep")),
+        "fig5_kd_sweep_error.png": _kd_sweep(plt, group("kd_sweep"), band),
         "fig6_translational_position.png": _pose_components(
-            plt, group("translational"), "p_WC", 1e3, "TCP position (mm)", "xyz"),
+            plt, group("translational"), "p_WC", 1e3, "TCP position (mm)", "xyz", band),
         "fig7_translational_orientation.png": _pose_components(
             plt, group("translational"), "rpy_WC", np.rad2deg(1.0),
-            "TCP orientation, roll-pitch-yaw (deg)", ("roll", "pitch", "yaw")),
-        "fig8_translational_error.png": _error_norms(plt, group("translational"),
-                                                     "Translational VF: error norms (eq. 19)"),
+            "TCP orientation, roll-pitch-yaw (deg)", ("roll", "pitch", "yaw"), band),
+        "fig8_translational_error.png": _error_norms(
+            plt, group("translational"), f"Translational VF: error norms (eq. 19)\n{band}"),
         "fig10_rotational_tip_path.png": _tip_path(plt, group("rotational")),
-        "fig11_rotational_error.png": _error_norms(plt, group("rotational"),
-                                                   "Rotational VF: error norms (eq. 19)"),
+        "fig11_rotational_error.png": _error_norms(
+            plt, group("rotational"), f"Rotational VF: error norms (eq. 19)\n{band}"),
+        "sec6_offset_error.png": _error_norms(
+            plt, group("offset"),
+            f"Sec. 6 proposal (not in the paper), from 20 mm off the fixture\n{band}"),
     }
     paths = []
     for name, figure in figures.items():
@@ -73,32 +87,54 @@ def _save(plt, figure, path, dpi):
         plt.close(figure)
 
 
+def seed_band(series: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(mean, low, high) at each sample of ``series`` (one array (N,) per seed, the same
+    samples): the mean over the seeds and its 95 % t-interval (low = high = mean with one
+    seed)."""
+    values = np.asarray(series, dtype=float)
+    mean = values.mean(axis=0)
+    if len(values) < 2:
+        return mean, mean, mean
+    t = student_t_quantile(0.5 * (1.0 + INTERVAL_LEVEL), len(values) - 1)
+    half = t * values.std(axis=0, ddof=1) / math.sqrt(len(values))
+    return mean, mean - half, mean + half
+
+
+def _plot_band(axis, times, series, **style):
+    mean, low, high = seed_band(series)
+    axis.plot(times, mean, **style)
+    if len(series) > 1:
+        axis.fill_between(times, low, high, color=style.get("color"), alpha=0.25, linewidth=0)
+
+
 def _norms(trial):
     return 1e3 * np.linalg.norm(trial.e_V[3:], axis=0), np.rad2deg(
         np.linalg.norm(trial.e_V[:3], axis=0))
 
 
-def _kd_sweep(plt, trials):
+def _kd_sweep(plt, trials, band):
     figure, axis = plt.subplots(figsize=(7, 4))
-    for k_d, trial in sorted(trials.items()):
-        axis.plot(trial.times, _norms(trial)[0], label=f"k_d = {k_d:g}")
+    for k_d, results in sorted(trials.items()):
+        _plot_band(axis, results[0].times, [_norms(trial)[0] for trial in results],
+                   label=f"k_d = {k_d:g}", color=f"C{len(axis.lines)}")
     axis.set(xlabel="time (s)", ylabel="|e_Vp| (mm)",
-             title="Manual compensation from a 6 mm offset: influence of k_d (cf. Fig. 5)")
+             title=f"Manual compensation from a 6 mm offset: influence of k_d (cf. Fig. 5)\n"
+                   f"{band}")
     axis.legend(fontsize="small")
     axis.grid(alpha=0.3)
     figure.tight_layout()
     return figure
 
 
-def _pose_components(plt, trials, field, scale, ylabel, names):
+def _pose_components(plt, trials, field, scale, ylabel, names, band):
     figure, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
-    for label, trial in trials.items():
-        values = scale * np.unwrap(getattr(trial, field), axis=1) if field == "rpy_WC" \
-            else scale * getattr(trial, field)
-        for axis, row, name in zip(axes, values, names):
-            axis.plot(trial.times, row, **_style(label))
+    for label, results in trials.items():
+        values = [scale * (np.unwrap(getattr(trial, field), axis=1) if field == "rpy_WC"
+                           else getattr(trial, field)) for trial in results]
+        for index, (axis, name) in enumerate(zip(axes, names)):
+            _plot_band(axis, results[0].times, [v[index] for v in values], **_style(label))
             axis.set_ylabel(name)
-    axes[0].set_title(f"Translational VF: {ylabel} (cf. Figs. 6-7)")
+    axes[0].set_title(f"Translational VF: {ylabel} (cf. Figs. 6-7)\n{band}")
     axes[0].legend(fontsize="small")
     axes[-1].set_xlabel("time (s)")
     for axis in axes:
@@ -109,10 +145,10 @@ def _pose_components(plt, trials, field, scale, ylabel, names):
 
 def _error_norms(plt, trials, title):
     figure, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    for label, trial in trials.items():
-        position, orientation = _norms(trial)
-        axes[0].plot(trial.times, position, **_style(label))
-        axes[1].plot(trial.times, orientation, **_style(label))
+    for label, results in trials.items():
+        norms = [_norms(trial) for trial in results]
+        _plot_band(axes[0], results[0].times, [n[0] for n in norms], **_style(label))
+        _plot_band(axes[1], results[0].times, [n[1] for n in norms], **_style(label))
     axes[0].set(ylabel="|e_Vp| (mm)", title=title)
     axes[1].set(ylabel="|e_Vr| (deg)", xlabel="time (s)")
     axes[0].legend(fontsize="small")
@@ -125,11 +161,12 @@ def _error_norms(plt, trials, title):
 def _tip_path(plt, trials):
     figure = plt.figure(figsize=(7, 6))
     axis = figure.add_subplot(projection="3d")
-    for label, trial in trials.items():
-        p = 1e3 * trial.p_WC
+    for label, results in trials.items():
+        p = 1e3 * results[0].p_WC
         axis.plot(p[0], p[1], p[2], **_style(label))
     axis.set(xlabel="x (mm)", ylabel="y (mm)", zlabel="z (mm)",
-             title="Rotational VF: tool tip position during the pivot (cf. Fig. 10)")
+             title="Rotational VF: tool tip position during the pivot (cf. Fig. 10), "
+                   "first seed")
     axis.legend(fontsize="small")
     figure.tight_layout()
     return figure

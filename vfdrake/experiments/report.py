@@ -1,35 +1,48 @@
-"""Results as Markdown: the reproduction's Tables I and II and k_d sweep (``format_tables``,
-tables.md) and a sweep's table of variants (``sweep_table``, results.md)."""
+"""Results as Markdown: the reproduction's Tables I and II, their readings of eqs. 12-14, the
+section 6 offset trials and the k_d sweep (``format_tables``, tables.md) and a sweep's table of
+variants (``sweep_table``, results.md)."""
 
+from vfdrake.core.metrics import READINGS
 from vfdrake.experiments.protocols import (
+    GROUP_ROWS,
     PAPER_TABLE_I,
     PAPER_TABLE_II,
     ROW_LABELS,
-    TABLE_ROWS,
 )
+from vfdrake.experiments.spread import half_width
 
 NOT_FINISHED = "(not finished)"
 """A table cell of a trial that did not finish."""
 LATCHED_MARK = " (latched: {fault_name})"
 """Appended to the cells of a trial that ended with the controller's fault latched."""
+NOT_IN_PAPER = "— (not in the paper)"
+"""The paper's cell of a row the paper does not have."""
 
 
 def format_tables(results: dict) -> str:
-    """Tables I and II (simulated beside the paper) and the k_d sweep, as Markdown.
+    """Tables I and II (simulated beside the paper), the readings of eqs. 12-14, the section
+    6 offset trials and the k_d sweep, as Markdown. Each simulated figure is the mean over
+    the seeds ``± `` half the width of its 95 % t-interval (none with one seed).
 
     Args:
         results: the results.json dict of ``vfdrake.experiments.reproduce.reproduce``
             (errors in mm and deg, settling times in s, None where a trial never settles).
     """
-    lines = []
+    meta = results["meta"]
+    seeds = meta.get("seeds", [])
+    lines = [f"Each figure: the mean over {len(seeds)} seed(s) ({_seed_range(seeds)}) ± half "
+             "the width of its 95 % t-interval of the mean (Student t, n - 1 degrees of "
+             "freedom); eq. 19's norms of e_V, averaged over each trial from the grasp on.", ""]
     for title, group, paper in (("Table I: translational VF", "translational", PAPER_TABLE_I),
                                 ("Table II: rotational VF", "rotational", PAPER_TABLE_II)):
-        lines += _paper_table(title, results[group], paper)
+        lines += _paper_table(title, group, results[group], paper)
+        lines += _readings_table(group, results[group], paper)
+    lines += _offset_table(results.get("offset", {}))
     lines += _kd_sweep_table(results["kd_sweep"])
-    meta = results["meta"]
     quick = " (quick)" if meta["quick"] else ""
     lines += ["", f"{meta['simulated_seconds']:.1f} s simulated in "
-                  f"{meta['wall_seconds']:.1f} s of wall time{quick}."]
+                  f"{meta['wall_seconds']:.1f} s of wall time{quick}"
+                  f"{_load(meta.get('load_average'))}."]
     lines += [f"Trial {name} failed: {error}" for name, error in meta.get("failed", {}).items()]
     lines += [f"Trial {name} ended with the controller's fault latched: {_fault(fault)}; "
               "its figures are those of a stopped robot."
@@ -38,6 +51,17 @@ def format_tables(results: dict) -> str:
               for name in meta.get("not_finished", [])]
     lines += [f"Trial {name} was not started." for name in meta.get("not_started", [])]
     return "\n".join(lines + [""])
+
+
+def _seed_range(seeds):
+    """``seeds 0-9`` (a run of integers) or the list."""
+    if seeds and seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}"
+    return "seeds " + ", ".join(map(str, seeds))
+
+
+def _load(load_average):
+    return "" if not load_average else f", load average {load_average[0]:.2f}"
 
 
 def _fault(fields):
@@ -52,20 +76,66 @@ def _latched(row):
     return LATCHED_MARK.format(**row) if row.get("fault_code") else ""
 
 
-def _paper_table(title, rows, paper):
+def cell(row: dict | None, name: str, digits: int = 4) -> str:
+    """A table cell: ``row``'s metric ``name`` as ``mean ± half-width`` (``mean`` alone with
+    one seed), ``never`` for a settling time no seed reached (with ``(k of n seeds)`` when
+    only some did), the latched mark, or ``(not finished)`` when ``row`` is None."""
+    if row is None:
+        return NOT_FINISHED
+    mean, half = row.get(name), half_width(row, name)
+    if mean is None:
+        return "never" + _latched(row) if name in row else "—"
+    text = f"{mean:.{digits}f}" + ("" if half is None else f" ± {half:.{digits}f}")
+    values = row.get("per_seed", {}).get(name, [])
+    missing = sum(value is None for value in values)
+    if missing:
+        text += f" ({len(values) - missing} of {len(values)} seeds)"
+    return text + _latched(row)
+
+
+def _paper_table(title, group, rows, paper):
     """Markdown lines of one of Tables I / II: simulated mean errors beside ``paper``'s."""
     lines = [f"### {title} (mean errors over the trial, eq. 19)", "",
              ("| control | position (mm), sim | position (mm), paper "
               "| orientation (deg), sim | orientation (deg), paper |"),
              "|---|---|---|---|---|"]
-    for label in TABLE_ROWS:
+    for label in GROUP_ROWS[group]:
         row = rows.get(label)  # None: the trial did not finish
-        simulated = [NOT_FINISHED if row is None else f"{row[key]:.4f}{_latched(row)}"
-                     for key in ("mean_position_error_mm", "mean_orientation_error_deg")]
         published = ([f"{value:.4f}" for value in paper[label]] if label in paper
-                     else ["— (not in the paper)"] * 2)
-        lines.append(f"| {ROW_LABELS[label]} | {simulated[0]} | {published[0]} "
-                     f"| {simulated[1]} | {published[1]} |")
+                     else [NOT_IN_PAPER] * 2)
+        lines.append(f"| {ROW_LABELS[label]} | {cell(row, 'mean_position_error_mm')} "
+                     f"| {published[0]} | {cell(row, 'mean_orientation_error_deg')} "
+                     f"| {published[1]} |")
+    return lines + [""]
+
+
+def _readings_table(group, rows, paper):
+    """Markdown lines: the mean orientation error of each row under each reading of eqs.
+    12-14 (``vfdrake.core.metrics.READINGS``), beside the paper's."""
+    names = list(READINGS)
+    lines = ["Orientation (deg) of the table above under each reading of eqs. 12-14 (the "
+             "position column is the same in every reading):", "",
+             "| control | " + " | ".join(READINGS[name] for name in names) + " | paper |",
+             "|---|" + "---|" * (len(names) + 1)]
+    for label in GROUP_ROWS[group]:
+        row = rows.get(label)
+        published = f"{paper[label][1]:.4f}" if label in paper else NOT_IN_PAPER
+        lines.append(f"| {ROW_LABELS[label]} | "
+                     + " | ".join(cell(row, name) for name in names) + f" | {published} |")
+    return lines + [""]
+
+
+def _offset_table(rows):
+    """Markdown lines of the section 6 offset trials (not in the paper)."""
+    lines = ["### Section 6 proposal, not in the paper: from 20 mm off the fixture along z "
+             "(translational VF)", "",
+             "| control | mean position (mm) | final position (mm) | mean orientation (deg) |",
+             "|---|---|---|---|"]
+    for label in GROUP_ROWS["offset"]:
+        row = rows.get(label)
+        lines.append(f"| {ROW_LABELS[label]} | {cell(row, 'mean_position_error_mm')} "
+                     f"| {cell(row, 'final_position_error_mm')} "
+                     f"| {cell(row, 'mean_orientation_error_deg')} |")
     return lines + [""]
 
 
@@ -75,11 +145,10 @@ def _kd_sweep_table(rows):
              ("| k_d | mean position (mm) | final position (mm) | settles to 10 % at (s) "
               "| mean orientation (deg) |"), "|---|---|---|---|---|"]
     for row in rows:
-        settle = row["position_settling_time_s"]
-        lines.append(f"| {row['k_d']:g}{_latched(row)} | {row['mean_position_error_mm']:.4f} "
-                     f"| {row['final_position_error_mm']:.4f} "
-                     f"| {'never' if settle is None else f'{settle:.2f}'} "
-                     f"| {row['mean_orientation_error_deg']:.4f} |")
+        lines.append(f"| {row['k_d']:g}{_latched(row)} | {cell(row, 'mean_position_error_mm')} "
+                     f"| {cell(row, 'final_position_error_mm')} "
+                     f"| {cell(row, 'position_settling_time_s', 2)} "
+                     f"| {cell(row, 'mean_orientation_error_deg')} |")
     return lines
 
 

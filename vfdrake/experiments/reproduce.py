@@ -1,5 +1,7 @@
 """The paper's section 5, end to end: every protocol trial (``vfdrake.experiments.protocols``)
-simulated, then results.json, tables.md (``report``) and the figures (``figures``).
+simulated once per seed, then results.json (each row the mean over the seeds with its 95 %
+t-interval, ``spread``), tables.md (``report``), claims.md (``claims``) and the figures
+(``figures``).
 
 Every number comes from a simulation of the station (``vfdrake.experiments.runner.simulate``);
 the paper's values are only printed beside them.
@@ -7,7 +9,7 @@ the paper's values are only printed beside them.
 
 import contextlib
 import json
-import math
+import os
 import platform
 import sys
 import time
@@ -15,9 +17,10 @@ import time
 import numpy as np
 
 import vfdrake
-from vfdrake.experiments import figures, report, runner
+from vfdrake.experiments import claims, figures, report, runner
 from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
-from vfdrake.experiments.protocols import protocol_scenarios
+from vfdrake.experiments.protocols import TABLE_GROUPS, check_seeds, seeded_trials
+from vfdrake.experiments.spread import aggregate
 from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
 
@@ -31,39 +34,51 @@ class ReproductionFailed(Exception):
 
 
 def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: bool = True,
-              progress=None) -> dict:
-    """Runs every trial, writes results.json, tables.md and the figures to ``out_dir``.
+              progress=None, seeds: int | None = None,
+              dask_address: str | None = None) -> dict:
+    """Runs every trial once per seed, writes results.json, tables.md, claims.md and the
+    figures to ``out_dir``.
 
     results.json is rewritten (atomically) as each trial finishes, so the finished trials'
-    results stay on disk if a later one fails or the run is interrupted. Each row carries
-    the trial's fault fields (``runner.FAULT_FIELDS``); ``meta`` says which trials
-    ``failed`` (name -> error), which ended ``latched`` (name -> fault fields: their rows are
-    real results of a run the controller stopped), which are ``not_finished`` (started, then
-    interrupted), which are ``not_started`` (never started: interrupted before), and
-    whether it is ``complete`` (every trial finished).
+    results stay on disk if a later one fails or the run is interrupted. Each row is the
+    aggregate of its seeds (``vfdrake.experiments.spread``: the means, their 95 %
+    t-intervals, ``n_seeds``, ``seeds``, ``per_seed``) and carries the fault fields
+    (``runner.FAULT_FIELDS``); ``meta`` says which trials ``failed`` (name -> error), which
+    ended ``latched`` (name -> fault fields: their rows are real results of a run the
+    controller stopped), which are ``not_finished`` (started, then interrupted), which are
+    ``not_started`` (never started: interrupted before), and whether it is ``complete``
+    (every trial finished).
 
     Args:
         out_dir: output directory (created, and checked writable before any trial runs).
-        quick: shorter trials (see protocols.QUICK_TIME_SCALE) and a 3-value k_d sweep.
-        workers: parallel worker processes (1 runs in this process; None one per CPU).
-        replay: write a Meshcat replay HTML per trial into ``out_dir/replays``.
-        progress: callable(done, total, label) after each trial; None prints a bar to stderr.
+        quick: shorter trials (see protocols.QUICK_TIME_SCALE), QUICK_KD_VALUES and
+            QUICK_SEEDS seeds.
+        workers: parallel worker processes (1 runs in this process; None one per CPU);
+            must be None with ``dask_address``.
+        replay: write a Meshcat replay HTML per trial of the first seed into
+            ``out_dir/replays``.
+        progress: callable(done, total, label) after each trial; None prints a bar with the
+            elapsed time and an estimate of the time left to stderr.
+        seeds: seeds per trial (1 to protocols.MAX_SEEDS); None: protocols.SEEDS, or
+            QUICK_SEEDS when ``quick``.
+        dask_address: a dask.distributed scheduler's address: run the trials there.
 
     Returns:
-        the results dict (DESIGN's results.json schema).
+        the results dict (DESIGN's results.json schema, plus the spread keys).
 
     Raises:
-        ValueError: ``workers`` < 1, or ``out_dir`` not a writable directory (before
-            anything runs).
+        ValueError: ``workers`` < 1 or given with ``dask_address``, ``seeds`` not in range,
+            or ``out_dir`` not a writable directory (before anything runs).
         ReproductionFailed: one or more trials raised (SystemExit included; the others
             still ran); its message is one line naming them.
         vfdrake.files.OutputError: an output file could not be written.
         KeyboardInterrupt: passes through once results.json holds what finished (and the
             worker processes are stopped).
     """
-    check_executor_options(workers=workers)
-    progress = progress or _print_progress
-    trials = protocol_scenarios(quick)
+    check_executor_options(dask_address, workers)
+    check_seeds(seeds, quick)
+    trials = seeded_trials(quick, seeds)
+    progress = progress or _ProgressBar()
     out_dir = prepare_output_dir(out_dir)
     jobs = _jobs(trials, out_dir, replay)
     outcomes, failed, started = {}, {}, set()
@@ -76,7 +91,7 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
                          json.dumps(results, indent=2, default=_json_default))
         return results
 
-    with make_executor(workers=workers) as executor:
+    with make_executor(dask_address, workers) as executor:
         try:
             with contextlib.closing(
                     as_finished(executor, _simulate, jobs, started)) as finished:
@@ -87,31 +102,32 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
                     if error is None:
                         outcomes[i] = future.result()
                     else:
-                        failed[trials[i][2].name] = runner.error_line(error)
+                        failed[trials[i].scenario.name] = runner.error_line(error)
                     write_results()
-                    progress(done, len(trials), trials[i][2].name)
+                    progress(done, len(trials), trials[i].scenario.name)
         finally:  # also on KeyboardInterrupt, before the workers are stopped: keep what finished
             results = write_results()
     write_atomically(out_dir / "tables.md", report.format_tables(results))
+    write_atomically(out_dir / "claims.md", claims.format_claims(results))
     if failed:
         first = next(iter(failed.items()))
         raise ReproductionFailed(
             f"{len(failed)} of {len(trials)} trials failed (first: {first[0]}: {first[1]}); "
             f"the {len(outcomes)} finished and every error are in {out_dir / 'results.json'}",
             results)
-    figures.write_reproduction_figures(
-        out_dir, {trials[i][:2]: outcome for i, outcome in outcomes.items()})
+    figures.write_reproduction_figures(out_dir, _by_row(trials, outcomes))
     return results
 
 
 def _jobs(trials, out_dir, replay):
-    """Each trial's (scenario, replay path or None); creates ``out_dir/replays`` (checked
-    writable) when ``replay``."""
+    """Each trial's (scenario, replay path or None): a replay for the first seed's trials
+    only, when ``replay``; creates ``out_dir/replays`` (checked writable) then."""
     if not replay:
-        return [(scenario, None) for _, _, scenario in trials]
+        return [(trial.scenario, None) for trial in trials]
     replay_dir = prepare_output_dir(out_dir / "replays", "--out (its replays folder)")
-    return [(scenario, str(replay_dir / f"{safe_file_name(scenario.name)}.html"))
-            for _, _, scenario in trials]
+    first = trials[0].seed
+    return [(trial.scenario, str(replay_dir / f"{safe_file_name(trial.scenario.name)}.html")
+             if trial.seed == first else None) for trial in trials]
 
 
 def _simulate(scenario, replay_path):
@@ -119,11 +135,30 @@ def _simulate(scenario, replay_path):
     return runner.simulate(scenario, replay_path=replay_path)
 
 
-def _print_progress(done, total, label):
+class _ProgressBar:
+    """The default progress: a bar on stderr with the trials done, the last one's name, the
+    elapsed wall time and the time left estimated from the mean so far."""
+
     width = 30
-    filled = round(width * done / total)
-    print(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {label:<28}",
-          end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+    def __init__(self):
+        self._start = time.perf_counter()
+
+    def __call__(self, done, total, label):
+        elapsed = time.perf_counter() - self._start
+        left = elapsed * (total - done) / done
+        filled = round(self.width * done / total)
+        print(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} {label:<34} "
+              f"{elapsed:4.0f} s, ~{left:4.0f} s left", end="\n" if done == total else "",
+              file=sys.stderr, flush=True)
+
+
+def _by_row(trials, outcomes):
+    """(group, label) -> the finished TrialResults of that row, in seed order."""
+    rows = {}
+    for i in sorted(outcomes, key=lambda i: trials[i].seed):
+        rows.setdefault(trials[i][:2], []).append(outcomes[i])
+    return rows
 
 
 def _results(trials, outcomes, failed, started, quick, wall_seconds):
@@ -131,20 +166,29 @@ def _results(trials, outcomes, failed, started, quick, wall_seconds):
     the ``failed`` ones (name -> error text) and the ``started`` ones (indices)."""
     from importlib.metadata import version
 
-    results = {"translational": {}, "rotational": {}, "kd_sweep": []}
-    for i, outcome in sorted(outcomes.items()):
-        group, label, _ = trials[i]
-        metrics = {k: _finite_or_none(v) for k, v in outcome.metrics.items()}
-        metrics.update(outcome.fault_fields())
+    runs = {}
+    for i, outcome in outcomes.items():
+        metrics = {**outcome.metrics, **outcome.fault_fields()}
+        runs.setdefault(trials[i][:2], []).append((trials[i].seed, metrics))
+    results = {group: {} for group in TABLE_GROUPS}
+    results["kd_sweep"] = []
+    for group, label in dict.fromkeys(trial[:2] for trial in trials):  # protocol order
+        if (group, label) not in runs:
+            continue
+        row = aggregate(runs[group, label])
         if group == "kd_sweep":
-            results["kd_sweep"].append({"k_d": label, **metrics})
+            results["kd_sweep"].append({"k_d": label, **row})
         else:
-            results[group][label] = metrics
+            results[group][label] = row
     finished = list(outcomes.values())
-    unfinished = [(i, scenario.name) for i, (_, _, scenario) in enumerate(trials)
-                  if i not in outcomes and scenario.name not in failed]
+    unfinished = [(i, trial.scenario.name) for i, trial in enumerate(trials)
+                  if i not in outcomes and trial.scenario.name not in failed]
     results["meta"] = {
         "quick": quick,
+        "seeds": sorted({trial.seed for trial in trials}),
+        "interval": "95 % t-interval of the mean over the seeds (Student t, n - 1 degrees "
+                    "of freedom); each metric's mean under its own key, [low, high] under "
+                    "<key>_ci95",
         "complete": len(finished) == len(trials),
         "failed": dict(failed),
         "latched": {o.name: o.fault_fields() for _, o in sorted(outcomes.items()) if o.latched},
@@ -154,16 +198,19 @@ def _results(trials, outcomes, failed, started, quick, wall_seconds):
                      "numpy": np.__version__, "python": platform.python_version()},
         "simulated_seconds": float(sum(o.sim_seconds for o in finished)),
         "wall_seconds": float(wall_seconds),
+        "load_average": _load_average(),
         "trial_wall_seconds": {o.name: float(o.wall_seconds) for o in finished},
     }
     return results
 
 
-def _finite_or_none(value):
-    """A metric for JSON: a non-finite float (a never-settling time) as None."""
-    if isinstance(value, (float, np.floating)) and not math.isfinite(value):
+def _load_average():
+    """The 1, 5 and 15 minute load averages (the wall time follows the machine's load);
+    None where the platform has none."""
+    try:
+        return [round(load, 2) for load in os.getloadavg()]
+    except (AttributeError, OSError):
         return None
-    return value
 
 
 def _json_default(value):
