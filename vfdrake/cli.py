@@ -1,4 +1,5 @@
-"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml`` and ``sweep SWEEP.yaml``.
+"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml``, ``sweep SWEEP.yaml`` and
+``sensitivity``.
 
 Exit codes, the same for every command:
 
@@ -57,7 +58,7 @@ def _parser():
     )
     parser.add_argument("--version", action="version", version=f"vfdrake {vfdrake.__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for add in (_add_reproduce, _add_run, _add_sweep):
+    for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity):
         add(commands)
     return parser
 
@@ -104,6 +105,41 @@ def _add_sweep(commands):
                         help="number of local worker processes (1: in this process; "
                              "default: one per CPU)")
     parser.set_defaults(func=_sweep)
+
+
+def _add_sensitivity(commands):
+    parser = commands.add_parser(
+        "sensitivity", help="the paper's claims across the estimated parameters' ranges",
+        description="Runs the paper's trials with each estimated parameter at the low and "
+                    "high end of its plausible range; writes sensitivity.md, sensitivity.json "
+                    "and one tornado figure per claim.")
+    parser.add_argument("--out", metavar="DIR", default="vfdrake-sensitivity",
+                        help="output directory (default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help="the quick protocols' trials")
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help="seeds per trial (default: 1)")
+    parser.add_argument("--only", metavar="KEY,...", default=None,
+                        help="vary only these estimates (default: every one)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
+    parser.set_defaults(func=_sensitivity)
+
+
+def _sensitivity(args):
+    from vfdrake.experiments.sensitivity import SensitivityFailed, format_report, sensitivity
+
+    workers = 2 if args.workers is None and not args.dask else args.workers
+    only = args.only.split(",") if args.only else None
+    try:
+        report = sensitivity(args.out, quick=args.quick, seeds=args.seeds, workers=workers,
+                             dask_address=args.dask, only=only)
+    except SensitivityFailed as failure:
+        raise _Exit(EXIT_ERROR, f"error: {failure}") from None
+    print(format_report(report))
+    print(f"results in {pathlib.Path(args.out).resolve()}")
+    return EXIT_OK
 
 
 class _Exit(Exception):

@@ -172,6 +172,57 @@ def _tip_path(plt, trials):
     return figure
 
 
+def write_tornado_figures(out_dir: pathlib.Path, report: dict) -> list[pathlib.Path]:
+    """One tornado figure per claim of a sensitivity report
+    (``vfdrake.experiments.sensitivity``): for each estimate, a bar from the claim's nominal
+    margin to its margin at the low end and one to the high end of the estimate's range
+    (log scale; the claim holds left of 1), the estimates sorted by how far they move it.
+
+    Returns:
+        the written paths (``sensitivity.figure_file`` names).
+    """
+    from vfdrake.experiments.sensitivity import figure_file
+
+    plt = _pyplot()
+    paths = []
+    for claim in report["claims"]:
+        figure = _tornado(plt, report, claim)
+        paths.append(_save(plt, figure, pathlib.Path(out_dir) / figure_file(claim["key"]),
+                           dpi=100))
+    return paths
+
+
+def _tornado(plt, report, claim):
+    variants, key = report["variants"], claim["key"]
+    nominal = variants["nominal"]["verdicts"][key]["margin"]
+    ends = {e["key"]: [variants[f"{e['key']} {end}"]["verdicts"][key]["margin"]
+                       for end in ("low", "high")] for e in report["estimates"]}
+
+    def spread(item):
+        if not (nominal is not None and math.isfinite(nominal) and nominal > 0):
+            return 0.0
+        finite = [m for m in item[1] if m is not None and math.isfinite(m) and m > 0]
+        return max((abs(math.log(m / nominal)) for m in finite), default=0.0)
+
+    ordered = sorted(ends.items(), key=spread)
+    figure, axis = plt.subplots(figsize=(7.5, 0.45 * len(ordered) + 1.8))
+    for row, (name, margins) in enumerate(ordered):
+        for margin, color, end in zip(margins, ("tab:blue", "tab:red"), ("low", "high")):
+            if margin is not None and math.isfinite(margin) and margin > 0:
+                axis.barh(row, margin - nominal, left=nominal, color=color, alpha=0.7,
+                          label=f"{end} end of the range" if row == len(ordered) - 1 else None)
+    axis.axvline(nominal, color="black", linewidth=1, label=f"nominal ({nominal:.2f})")
+    axis.axvline(1.0, color="tab:gray", linestyle="--", label="1: the claim holds to the left")
+    axis.set_xscale("log")
+    axis.set_yticks(range(len(ordered)), [name for name, _ in ordered], fontsize="small")
+    axis.set_xlabel("margin: largest ratio of a figure to its bound")
+    axis.set_title(f"{key} (sec. {claim['section']})", fontsize="medium")
+    axis.legend(fontsize="x-small", loc="lower right")
+    axis.grid(alpha=0.3, axis="x")
+    figure.tight_layout()
+    return figure
+
+
 def write_sweep_figures(out_dir: pathlib.Path, rows: list[dict], metrics: list[str],
                         swept_fields: list[str], axes: dict) -> list[pathlib.Path]:
     """Writes one PNG per numeric swept field: each metric against that field, one line per

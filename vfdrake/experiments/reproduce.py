@@ -19,8 +19,8 @@ import numpy as np
 import vfdrake
 from vfdrake.experiments import claims, figures, report, runner
 from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
-from vfdrake.experiments.protocols import TABLE_GROUPS, check_seeds, seeded_trials
-from vfdrake.experiments.spread import aggregate
+from vfdrake.experiments.protocols import check_seeds, seeded_trials
+from vfdrake.experiments.spread import group_rows
 from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
 
@@ -166,20 +166,8 @@ def _results(trials, outcomes, failed, started, quick, wall_seconds):
     the ``failed`` ones (name -> error text) and the ``started`` ones (indices)."""
     from importlib.metadata import version
 
-    runs = {}
-    for i, outcome in outcomes.items():
-        metrics = {**outcome.metrics, **outcome.fault_fields()}
-        runs.setdefault(trials[i][:2], []).append((trials[i].seed, metrics))
-    results = {group: {} for group in TABLE_GROUPS}
-    results["kd_sweep"] = []
-    for group, label in dict.fromkeys(trial[:2] for trial in trials):  # protocol order
-        if (group, label) not in runs:
-            continue
-        row = aggregate(runs[group, label])
-        if group == "kd_sweep":
-            results["kd_sweep"].append({"k_d": label, **row})
-        else:
-            results[group][label] = row
+    results = group_rows(trials, {i: {**outcome.metrics, **outcome.fault_fields()}
+                                  for i, outcome in outcomes.items()})
     finished = list(outcomes.values())
     unfinished = [(i, trial.scenario.name) for i, trial in enumerate(trials)
                   if i not in outcomes and trial.scenario.name not in failed]

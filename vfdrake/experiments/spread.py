@@ -16,6 +16,7 @@ fault latched (0, "OK", None when none did); ``latched_seeds`` lists them.
 import math
 
 from vfdrake.core.metrics import mean_interval
+from vfdrake.experiments.protocols import TABLE_GROUPS
 from vfdrake.experiments.runner import FAULT_FIELDS
 
 INTERVAL_SUFFIX = "_ci95"
@@ -44,6 +45,31 @@ def aggregate(runs: list[tuple[int, dict]]) -> dict:
     row.update({"n_seeds": len(runs), "seeds": [seed for seed, _ in runs],
                 "latched_seeds": [seed for seed, _ in latched], "per_seed": per_seed})
     return row
+
+
+def group_rows(trials: list, runs: dict) -> dict:
+    """The rows of results.json: ``kd_sweep`` (a list of rows, each with its ``k_d``) and one
+    dict label -> row per ``TABLE_GROUPS`` entry, each row the ``aggregate`` of its seeds.
+
+    Args:
+        trials: the run's ``protocols.Trial``s (their order sets the rows' order).
+        runs: index into ``trials`` -> the trial's metrics (the fault fields included), for
+            the trials that finished; a row none of whose seeds finished is left out.
+    """
+    seeds = {}
+    for i, metrics in runs.items():
+        seeds.setdefault(tuple(trials[i][:2]), []).append((trials[i].seed, metrics))
+    rows = {group: {} for group in TABLE_GROUPS}
+    rows["kd_sweep"] = []
+    for group, label in dict.fromkeys(tuple(trial[:2]) for trial in trials):
+        if (group, label) not in seeds:
+            continue
+        row = aggregate(seeds[group, label])
+        if group == "kd_sweep":
+            rows["kd_sweep"].append({"k_d": label, **row})
+        else:
+            rows[group][label] = row
+    return rows
 
 
 def seed_view(row: dict, seed: int) -> dict | None:

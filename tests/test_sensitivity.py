@@ -1,0 +1,81 @@
+"""vfdrake sensitivity (vfdrake.experiments.sensitivity) on a tiny grid: one estimate, the
+quick protocols, one seed, a stand-in trial whose figures are the paper's Tables I and II
+(the k_d sweep made to decay with k_d), the manual rows' position error growing with the
+square of the manual law's error length."""
+
+import dataclasses
+import json
+import pickle
+
+import pytest
+
+from vfdrake.cli import main
+from vfdrake.experiments import sensitivity
+from vfdrake.experiments.protocols import PAPER_ROWS, PAPER_TABLE_I, PAPER_TABLE_II
+
+TABLES = {"translational": PAPER_TABLE_I, "rotational": PAPER_TABLE_II}
+
+
+def _paper_like(scenario):
+    """Metrics of a trial of the sensitivity's protocols, from its name and scenario."""
+    weight = (scenario.controller.manual_error_length / 0.01) ** 2
+    group = scenario.name.split("_")[0]
+    if group in TABLES:
+        label = next(row for row in reversed(PAPER_ROWS) if f"_{row}_" in scenario.name)
+        position, orientation = TABLES[group][label]
+        position *= weight if label == "manual" else 1.0
+    else:  # the k_d sweep: from 6 mm, lower with larger k_d up to 0.9
+        k_d = scenario.controller.k_d
+        position, orientation = 6.0 * (1.05 - min(k_d, 0.9)) * weight, 0.6
+    return {"mean_position_error_mm": position, "mean_orientation_error_deg": orientation,
+            "initial_position_error_mm": 6.0, "final_position_error_mm": 0.5 * position,
+            "final_orientation_error_deg": 2.5 * orientation, "fault_code": 0}
+
+
+@pytest.fixture()
+def tiny(monkeypatch, tmp_path):
+    monkeypatch.setattr(sensitivity, "_run", _paper_like)
+    out = tmp_path / "out"
+    code = main(["sensitivity", "--quick", "--workers", "1", "--only", "manual_error_length",
+                 "--out", str(out)])
+    return code, out
+
+
+def test_a_claim_that_fails_at_one_end_is_not_robust_and_its_tornado_is_drawn(tiny):
+    code, out = tiny
+    assert code == 0
+    report = json.loads((out / "sensitivity.json").read_text())
+    assert list(report["variants"]) == ["nominal", "manual_error_length low",
+                                        "manual_error_length high"]
+    verdicts = {name: v["verdicts"]["t_position_cut_tenfold"]
+                for name, v in report["variants"].items()}
+    assert [v["holds"] for v in verdicts.values()] == [True, True, False]  # 9x at x 3
+    assert verdicts["manual_error_length high"]["margin"] == pytest.approx(
+        9 * 0.1006 / (0.1 * 6.4582))
+    assert not sensitivity.robust(report, "t_position_cut_tenfold")
+    assert sensitivity.robust(report, "t_orientation_autonomous_reduces")  # not manual's
+    text = (out / "sensitivity.md").read_text()
+    assert "| t_position_cut_tenfold (sec. 5.2.1 (Table I)) | ✓ (0.16) | ✓ / ✗ | **no** |" in text
+    for claim in report["claims"]:
+        assert (out / sensitivity.figure_file(claim["key"])).stat().st_size > 5_000
+    # Only the manual trials ran again: 4 k_d + 2 manual rows, at each end.
+    nominal = len(sensitivity.sensitivity_trials(quick=True))
+    assert report["meta"]["trials"] == nominal + 2 * (4 + 2)
+
+
+@pytest.mark.parametrize("estimate", sensitivity.ESTIMATES, ids=lambda e: e.key)
+def test_every_estimate_gives_valid_scenarios_that_cross_process_boundaries(estimate):
+    trials = [t for t in sensitivity.sensitivity_trials(quick=True) if estimate.concerns(t)]
+    assert trials, estimate.key
+    for _, value in estimate.ends():
+        varied = estimate.apply(trials[0].scenario, value)
+        assert varied != trials[0].scenario
+        again = pickle.loads(pickle.dumps(varied))  # the YAML round trip validates it
+        assert dataclasses.asdict(again)["motion"] == dataclasses.asdict(varied)["motion"]
+
+
+def test_an_unknown_estimate_is_a_one_line_error(tmp_path, capsys):
+    assert main(["sensitivity", "--only", "tool_lenght", "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("vfdrake sensitivity: error: --only: expected names among [")
+    assert "'tool_lenght'" in err and not (tmp_path / "o").exists()
