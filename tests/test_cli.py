@@ -81,6 +81,9 @@ def test_run_a_failing_trial_exits_1_and_an_interrupt_130(monkeypatch, tmp_path,
 
 @pytest.mark.parametrize("argv, message", [
     (["reproduce", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
+    (["reproduce", "--seeds", "0"], "--seeds: expected an integer in [1, 1000], got 0"),
+    (["sensitivity", "--seeds", "0"], "--seeds: expected an integer in [1, 1000], got 0"),
+    (["reproduce", "--dask", "tcp://nowhere:1", "--workers", "2"], "--workers: applies to"),
     (["sweep", "no/such/sweep.yaml"], "does not exist"),
 ])
 def test_bad_input_exits_1_with_one_line_and_writes_nothing(tmp_path, capsys, argv, message):

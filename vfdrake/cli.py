@@ -136,10 +136,11 @@ def _sensitivity(args):
         report = sensitivity(args.out, quick=args.quick, seeds=args.seeds, workers=workers,
                              dask_address=args.dask, only=only)
     except SensitivityFailed as failure:
+        _fault_lines("sensitivity", failure.report["meta"]["latched"])
         raise _Exit(EXIT_ERROR, f"error: {failure}") from None
     print(format_report(report))
     print(f"results in {pathlib.Path(args.out).resolve()}")
-    return EXIT_OK
+    return _fault_lines("sensitivity", report["meta"]["latched"])
 
 
 class _Exit(Exception):

@@ -114,14 +114,17 @@ def _readings_table(group, rows, paper):
     12-14 (``vfdrake.core.metrics.READINGS``), beside the paper's."""
     names = list(READINGS)
     lines = ["Orientation (deg) of the table above under each reading of eqs. 12-14 (the "
-             "position column is the same in every reading):", "",
-             "| control | " + " | ".join(READINGS[name] for name in names) + " | paper |",
-             "|---|" + "---|" * (len(names) + 1)]
+             "position column is the same in every reading), and the largest ratio of the "
+             "two eq. 14 readings at one sample:", "",
+             "| control | " + " | ".join(READINGS[name] for name in names)
+             + " | largest ratio, P_V e_r / swing-twist | paper |",
+             "|---|" + "---|" * (len(names) + 2)]
     for label in GROUP_ROWS[group]:
         row = rows.get(label)
         published = f"{paper[label][1]:.4f}" if label in paper else NOT_IN_PAPER
         lines.append(f"| {ROW_LABELS[label]} | "
-                     + " | ".join(cell(row, name) for name in names) + f" | {published} |")
+                     + " | ".join(cell(row, name) for name in names)
+                     + f" | {cell(row, 'max_orientation_reading_ratio', 2)} | {published} |")
     return lines + [""]
 
 

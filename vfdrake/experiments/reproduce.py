@@ -19,7 +19,7 @@ import numpy as np
 import vfdrake
 from vfdrake.experiments import claims, figures, report, runner
 from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
-from vfdrake.experiments.protocols import check_seeds, seeded_trials
+from vfdrake.experiments.protocols import seeded_trials
 from vfdrake.experiments.spread import group_rows
 from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
@@ -76,9 +76,8 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
             worker processes are stopped).
     """
     check_executor_options(dask_address, workers)
-    check_seeds(seeds, quick)
     trials = seeded_trials(quick, seeds)
-    progress = progress or _ProgressBar()
+    progress = progress or ProgressBar()
     out_dir = prepare_output_dir(out_dir)
     jobs = _jobs(trials, out_dir, replay)
     outcomes, failed, started = {}, {}, set()
@@ -135,9 +134,10 @@ def _simulate(scenario, replay_path):
     return runner.simulate(scenario, replay_path=replay_path)
 
 
-class _ProgressBar:
-    """The default progress: a bar on stderr with the trials done, the last one's name, the
-    elapsed wall time and the time left estimated from the mean so far."""
+class ProgressBar:
+    """A progress callable(done, total, label): a bar on stderr with the trials done, the
+    last one's name, the elapsed wall time and the time left estimated from the mean so far
+    (reproduce's and sensitivity's default)."""
 
     width = 30
 

@@ -24,14 +24,15 @@ import contextlib
 import dataclasses
 import json
 import math
-import sys
 import time
 from collections.abc import Callable
 
 from vfdrake.experiments import runner
 from vfdrake.experiments.claims import CLAIMS, Claim
 from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
-from vfdrake.experiments.protocols import PAPER_ROWS, Trial, check_seeds, seeded_trials
+from vfdrake.experiments.protocols import PAPER_ROWS, Trial, seeded_trials
+from vfdrake.experiments.reproduce import ProgressBar
+from vfdrake.experiments.runner import FAULT_FIELDS
 from vfdrake.experiments.spread import group_rows
 from vfdrake.experiments.sweep import with_overrides
 from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
@@ -161,7 +162,8 @@ ESTIMATES_BY_KEY = {estimate.key: estimate for estimate in ESTIMATES}
 
 def sensitivity_trials(quick: bool = False, seeds: int | None = None) -> list[Trial]:
     """The nominal trials: the paper's rows of Tables I and II and the k_d sweep, per seed."""
-    return [trial for trial in seeded_trials(quick, seeds or SENSITIVITY_SEEDS)
+    seeds = SENSITIVITY_SEEDS if seeds is None else seeds
+    return [trial for trial in seeded_trials(quick, seeds)
             if trial.group == "kd_sweep" or (trial.group in ("translational", "rotational")
                                              and trial.label in PAPER_ROWS)]
 
@@ -221,12 +223,11 @@ def sensitivity(out_dir, quick: bool = False, seeds: int | None = None,
         SensitivityFailed: some trials failed (the report of the others is written).
     """
     check_executor_options(dask_address, workers)
-    check_seeds(seeds, quick)
     estimates = select_estimates(only)
     trials = sensitivity_trials(quick, seeds)
     jobs = variant_jobs(trials, estimates)
     out_dir = prepare_output_dir(out_dir)
-    progress = progress or _print_progress
+    progress = progress or ProgressBar()
     metrics, failed, start = {}, {}, time.perf_counter()
     with make_executor(dask_address, workers) as executor, contextlib.closing(as_finished(
             executor, _run, [(job[3].scenario,) for job in jobs])) as finished:
@@ -255,11 +256,6 @@ def _run(scenario):
     return {**trial.metrics, **trial.fault_fields()}
 
 
-def _print_progress(done, total, name):
-    print(f"\r[{done}/{total}] {name:<60}", end="\n" if done == total else "",
-          file=sys.stderr, flush=True)
-
-
 def build_report(trials, estimates, jobs, metrics, failed, quick, wall_seconds) -> dict:
     """The report dict: per variant ("nominal", "<key> low", "<key> high") its results
     (``group_rows``: the nominal trials with the varied ones in their place) and every
@@ -285,8 +281,8 @@ def build_report(trials, estimates, jobs, metrics, failed, quick, wall_seconds) 
         "variants": variants,
         "meta": {"quick": quick, "seeds": sorted({t.seed for t in trials}),
                  "trials": len(jobs), "failed": failed,
-                 "latched": sorted(jobs[k][3].scenario.name for k, m in metrics.items()
-                                   if m.get("fault_code")),
+                 "latched": {jobs[k][3].scenario.name: {f: m.get(f) for f in FAULT_FIELDS}
+                             for k, m in sorted(metrics.items()) if m.get("fault_code")},
                  "simulated_seconds": float(sum(jobs[k][3].scenario.duration for k in metrics)),
                  "wall_seconds": float(wall_seconds)},
     }
