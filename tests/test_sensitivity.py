@@ -79,3 +79,33 @@ def test_an_unknown_estimate_is_a_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("vfdrake sensitivity: error: --only: expected names among [")
     assert "'tool_lenght'" in err and not (tmp_path / "o").exists()
+
+
+def _leak_matters(scenario):
+    """The paper's figures with the scenarios' leaky servo; a tenth of them for the none
+    rows with a pure PI (no leak)."""
+    metrics = _paper_like(scenario)
+    if "_none_" in scenario.name and scenario.servo.integral_leak_time_constant == float("inf"):
+        metrics["mean_position_error_mm"] /= 10.0
+        metrics["mean_orientation_error_deg"] /= 10.0
+    return metrics
+
+
+def test_hypotheses_report_every_table_figure_and_each_fit(monkeypatch, tmp_path):
+    from vfdrake.experiments import hypotheses
+
+    monkeypatch.setattr(sensitivity, "_run", _leak_matters)
+    out = tmp_path / "out"
+    assert main(["hypotheses", "--quick", "--seeds", "1", "--workers", "1",
+                 "--out", str(out)]) == 0
+    report = json.loads((out / "hypotheses.json").read_text())
+    by_key = {h["key"]: h for h in report["hypotheses"]}
+    assert by_key["a_servo_leak"]["fit"] == {"all": 0.0, "none": 0.0}
+    assert by_key["c_pure_pi"]["fit"]["none"] == pytest.approx(1.0)  # a factor 10
+    assert by_key["c_pure_pi"]["fit"]["all"] == pytest.approx((4 / 12) ** 0.5)
+    assert by_key["b_kinematic_model_error"]["figures"] is None
+    text = (out / "hypotheses.md").read_text()
+    assert "| translational none mean_position_error_mm | 6.458 | 6.458 | not run | 0.6458 |" \
+        in text
+    assert "b_kinematic_model_error" in text and "Not run: needs" in text
+    assert hypotheses.table_trials(quick=True, seeds=1)[0].group == "translational"

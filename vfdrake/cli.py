@@ -1,5 +1,5 @@
-"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml``, ``sweep SWEEP.yaml`` and
-``sensitivity``.
+"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml``, ``sweep SWEEP.yaml``,
+``sensitivity`` and ``hypotheses``.
 
 Exit codes, the same for every command:
 
@@ -58,7 +58,7 @@ def _parser():
     )
     parser.add_argument("--version", action="version", version=f"vfdrake {vfdrake.__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity):
+    for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity, _add_hypotheses):
         add(commands)
     return parser
 
@@ -141,6 +141,38 @@ def _sensitivity(args):
     print(format_report(report))
     print(f"results in {pathlib.Path(args.out).resolve()}")
     return _fault_lines("sensitivity", report["meta"]["latched"])
+
+
+def _add_hypotheses(commands):
+    parser = commands.add_parser(
+        "hypotheses", help="explanations of the uncompensated error against Tables I and II",
+        description="Runs Tables I and II's paper rows under each hypothesis for the "
+                    "uncompensated error (servo leak, kinematic model error, pure PI); writes "
+                    "hypotheses.md and hypotheses.json.")
+    parser.add_argument("--out", metavar="DIR", default="vfdrake-hypotheses",
+                        help="output directory (default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help="the quick protocols' trials")
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help="seeds per trial (default: 3)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
+    parser.set_defaults(func=_hypotheses)
+
+
+def _hypotheses(args):
+    from vfdrake.experiments.hypotheses import format_report, hypotheses
+
+    workers = 2 if args.workers is None and not args.dask else args.workers
+    try:
+        report = hypotheses(args.out, quick=args.quick, seeds=args.seeds, workers=workers,
+                            dask_address=args.dask)
+    except RuntimeError as failure:  # some trials failed
+        raise _Exit(EXIT_ERROR, f"error: {failure}") from None
+    print(format_report(report))
+    print(f"results in {pathlib.Path(args.out).resolve()}")
+    return _fault_lines("hypotheses", report["meta"]["latched"])
 
 
 class _Exit(Exception):

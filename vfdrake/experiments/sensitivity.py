@@ -227,19 +227,9 @@ def sensitivity(out_dir, quick: bool = False, seeds: int | None = None,
     trials = sensitivity_trials(quick, seeds)
     jobs = variant_jobs(trials, estimates)
     out_dir = prepare_output_dir(out_dir)
-    progress = progress or ProgressBar()
-    metrics, failed, start = {}, {}, time.perf_counter()
-    with make_executor(dask_address, workers) as executor, contextlib.closing(as_finished(
-            executor, _run, [(job[3].scenario,) for job in jobs])) as finished:
-        for done, (index, future) in enumerate(finished, start=1):
-            error = future.exception()
-            if isinstance(error, KeyboardInterrupt):
-                raise error
-            if error is None:
-                metrics[index] = future.result()
-            else:
-                failed[jobs[index][3].scenario.name] = runner.error_line(error)
-            progress(done, len(jobs), jobs[index][3].scenario.name)
+    start = time.perf_counter()
+    metrics, failed = run_scenarios([job[3].scenario for job in jobs], workers, dask_address,
+                                    progress)
     report = build_report(trials, estimates, jobs, metrics, failed, quick,
                           time.perf_counter() - start)
     write_report(out_dir, report)
@@ -248,6 +238,27 @@ def sensitivity(out_dir, quick: bool = False, seeds: int | None = None,
                                 f"{next(iter(failed.items()))}); the report of the others is "
                                 f"in {out_dir / 'sensitivity.md'}", report)
     return report
+
+
+def run_scenarios(scenarios: list, workers: int | None = 2, dask_address: str | None = None,
+                  progress=None) -> tuple[dict, dict]:
+    """Runs every scenario on an executor (``executors.make_executor``); returns (index ->
+    the trial's metrics and fault fields, name -> the one-line error of each failed trial).
+    ``progress``: callable(done, total, name) after each trial (None: a ProgressBar)."""
+    progress = progress or ProgressBar()
+    metrics, failed = {}, {}
+    with make_executor(dask_address, workers) as executor, contextlib.closing(as_finished(
+            executor, _run, [(scenario,) for scenario in scenarios])) as finished:
+        for done, (index, future) in enumerate(finished, start=1):
+            error = future.exception()
+            if isinstance(error, KeyboardInterrupt):
+                raise error
+            if error is None:
+                metrics[index] = future.result()
+            else:
+                failed[scenarios[index].name] = runner.error_line(error)
+            progress(done, len(scenarios), scenarios[index].name)
+    return metrics, failed
 
 
 def _run(scenario):
