@@ -46,7 +46,7 @@ def test_every_table_claim_holds_on_the_papers_own_tables(key):
 def test_a_claim_whose_rows_did_not_run_is_not_decided():
     verdict = CLAIMS_BY_KEY["kd_faster"].evaluate(_paper_results())
     assert verdict.holds is None and math.isnan(verdict.margin)
-    assert verdict.figures.startswith("not run")
+    assert verdict.figures.startswith("not decided: the k_d sweep")
     assert "| 5.1 | No error compensation occurred when k_d = 0. |" in format_claims(
         _paper_results())
 
@@ -124,3 +124,12 @@ def test_autonomous_compensation_corrects_without_any_force():
     begin to compensate for the error"."""
     deviation, moved = _deviation_after("autonomous", np.zeros(6))
     assert moved > 0.0 and deviation < 0.5 * 0.005  # k_V = 5/s: 0.5 s is 2.5 time constants
+
+
+def test_a_row_that_ended_latched_decides_no_claim():
+    results = _paper_results()
+    results["translational"]["manual"].update(fault_code=1, fault_name="SATURATED")
+    verdict = CLAIMS_BY_KEY["t_position_cut_tenfold"].evaluate(results)
+    assert verdict.holds is None
+    assert "translational manual ended with the controller's fault latched (SATURATED)" in (
+        verdict.figures)

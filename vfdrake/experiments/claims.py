@@ -42,7 +42,8 @@ class Verdict:
     """A claim's verdict on one set of results.
 
     Args:
-        holds: whether every condition holds; None when a row it needs did not run.
+        holds: whether every condition holds; None (not decided) when a row it needs did
+            not run or ended latched.
         margin: the largest ratio of a condition's value to its bound (< 1: holds); nan
             when not evaluated.
         figures: the simulated figures the verdict rests on, in words.
@@ -62,7 +63,8 @@ class Claim:
         section: the paper's section.
         quote: the paper's words.
         check_text: the check, in words.
-        check: results dict -> Verdict (use ``evaluate``: a missing row gives holds None).
+        check: results dict -> Verdict (use ``evaluate``: a row that did not run, or
+            ended with the controller's fault latched, gives holds None).
     """
 
     key: str
@@ -72,11 +74,12 @@ class Claim:
     check: Callable[[dict], Verdict]
 
     def evaluate(self, results: dict) -> Verdict:
-        """The claim's verdict on ``results``; holds None when a row it needs is missing."""
+        """The claim's verdict on ``results``; holds None (not decided) when a row it needs
+        did not run or ended with the controller's fault latched."""
         try:
             return self.check(results)
         except _Missing as missing:
-            return Verdict(None, math.nan, f"not run: {missing}")
+            return Verdict(None, math.nan, f"not decided: {missing}")
 
 
 class _Missing(LookupError):
@@ -130,7 +133,11 @@ def _row(results, group, label):
 
 
 def _get(results, group, label, name=POSITION):
-    value = _row(results, group, label).get(name)
+    row = _row(results, group, label)
+    if row.get("fault_code"):  # a stopped robot's figures decide no claim
+        raise _Missing(f"{group} {label} ended with the controller's fault latched "
+                       f"({row.get('fault_name')})")
+    value = row.get(name)
     if value is None:
         raise _Missing(f"{group} {label} {name}")
     return value
@@ -404,19 +411,23 @@ def format_claims(results: dict) -> str:
     seeds = results.get("meta", {}).get("seeds", [])
     lines = ["### The paper's claims on this run", "",
              f"Checked on the means over {len(seeds)} seed(s) and on each seed alone; margin: "
-             "the claim's largest ratio of a figure to its bound (below 1 it holds). The "
-             "factors behind the words are in vfdrake/experiments/claims.py.", "",
+             "the claim's largest ratio of a figure to its bound (below 1 it holds), on the "
+             "means and its range over the seeds. The factors behind the words are in "
+             "vfdrake/experiments/claims.py.", "",
              "| sec. | claim (the paper's words) | check | holds (means) | seeds holding "
-             "| margin | figures (means) |", "|---|---|---|---|---|---|---|"]
+             "| margin (means) | margin over the seeds | figures (means) |",
+             "|---|---|---|---|---|---|---|---|"]
     for claim in CLAIMS:
         verdict = claim.evaluate(results)
-        per_seed = [v.holds for v in per_seed_verdicts(claim, results)]
-        holding = f"{sum(h is True for h in per_seed)} of {len(per_seed)}"
+        per_seed = per_seed_verdicts(claim, results)
+        holding = f"{sum(v.holds is True for v in per_seed)} of {len(per_seed)}"
+        margins = [v.margin for v in per_seed if v.holds is not None]
+        spread = f"{min(margins):.2f}-{max(margins):.2f}" if margins else "—"
         lines.append(f"| {claim.section} | {claim.quote} | {claim.check_text} "
                      f"| {_holds(verdict.holds)} | {holding} | {verdict.margin:.2f} "
-                     f"| {verdict.figures} |")
+                     f"| {spread} | {verdict.figures} |")
     return "\n".join(lines + [""])
 
 
 def _holds(holds):
-    return {True: "yes", False: "**no**", None: "not run"}[holds]
+    return {True: "yes", False: "**no**", None: "not decided"}[holds]

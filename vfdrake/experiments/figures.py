@@ -214,13 +214,20 @@ def _tornado(plt, report, claim):
     axis.axvline(nominal, color="black", linewidth=1, label=f"nominal ({nominal:.2f})")
     axis.axvline(1.0, color="tab:gray", linestyle="--", label="1: the claim holds to the left")
     axis.set_xscale("log")
-    axis.set_yticks(range(len(ordered)), [name for name, _ in ordered], fontsize="small")
+    axis.set_yticks(range(len(ordered)), [name + _undecided(margins)
+                                          for name, margins in ordered], fontsize="small")
     axis.set_xlabel("margin: largest ratio of a figure to its bound")
     axis.set_title(f"{key} (sec. {claim['section']})", fontsize="medium")
     axis.legend(fontsize="x-small", loc="lower right")
     axis.grid(alpha=0.3, axis="x")
     figure.tight_layout()
     return figure
+
+
+def _undecided(margins):
+    """`` (? low)``, `` (? high)``, `` (? both)`` for the ends where a claim is not decided."""
+    ends = [end for end, m in zip(("low", "high"), margins) if m is None or not math.isfinite(m)]
+    return "" if not ends else f" (? {ends[0] if len(ends) == 1 else 'both'})"
 
 
 def write_sweep_figures(out_dir: pathlib.Path, rows: list[dict], metrics: list[str],

@@ -147,8 +147,10 @@ ESTIMATES = (
     Estimate("pivot_period", "pivot's out-and-back period (and the trial), 30 s",
              "est (scenarios): x/÷ 3", 1 / 3, 3.0, "x", _pivot_period, _groups("rotational")),
     Estimate("pivot_point", "pivot point, [621, 0, 548] mm",
-             "est (the paper: 'a specific point in the space'): +-100 mm along x", -100.0,
-             100.0, "mm", _pivot_point, _groups("rotational")),
+             "est (the paper: 'a specific point in the space'): -100 to +50 mm along x "
+             "(at +100 mm the pivot drives joint 5 within 0.044 rad of its limit, where the "
+             "joint-limit guard holds it: measured, seed 0; +50 mm leaves 0.13 rad)", -100.0,
+             50.0, "mm", _pivot_point, _groups("rotational")),
     Estimate("trial_length", "k_d sweep and translational trial lengths, 6 and 12 s",
              "est (chosen for the compute budget, issue 15 item 5): x/÷ 2", 0.5, 2.0, "x",
              _trial_length, _groups("kd_sweep", "translational")),
@@ -338,9 +340,10 @@ def _mark(verdict):
 
 
 def robust(report: dict, claim_key: str) -> bool:
-    """Whether ``claim_key`` holds at the nominal values and at both ends of every range."""
-    return all(variant["verdicts"][claim_key]["holds"] is True
-               for variant in report["variants"].values())
+    """Whether ``claim_key`` holds at the nominal values and fails at no end of any range
+    (an end where it is not decided, a trial having ended latched, does not count)."""
+    verdicts = [variant["verdicts"][claim_key]["holds"] for variant in report["variants"].values()]
+    return verdicts[0] is True and False not in verdicts
 
 
 def format_report(report: dict) -> str:
@@ -355,8 +358,9 @@ def format_report(report: dict) -> str:
              "| estimate | range (low, high) | source | trials run again |", "|---|---|---|---|"]
     lines += [f"| {e['key']}: {e['label']} | {e['low']}, {e['high']} | {e['source']} "
               f"| {e['trials']} |" for e in report["estimates"]]
-    lines += ["", "Each cell: the claim's verdict at the low / high end (✓ holds, ✗ fails); "
-              "robust: holds at the nominal values and at every end.", "",
+    lines += ["", "Each cell: the claim's verdict at the low / high end (✓ holds, ✗ fails, ? not "
+              "decided: a trial it needs ended with the controller's fault latched, the robot "
+              "stopped); robust: holds at the nominal values and fails at no end.", "",
               "| claim | nominal (margin) | " + " | ".join(keys) + " | robust |",
               "|---|---|" + "---|" * (len(keys) + 1)]
     for claim in report["claims"]:
@@ -374,8 +378,9 @@ def format_report(report: dict) -> str:
     lines += ["", f"{meta['trials']} trials, {meta['simulated_seconds']:.0f} s simulated in "
                   f"{meta['wall_seconds']:.0f} s of wall time."]
     lines += [f"Trial {name} failed: {error}" for name, error in meta["failed"].items()]
-    lines += [f"Trial {name} ended with the controller's fault latched (its figures are those "
-              "of a stopped robot)." for name in meta["latched"]]
+    lines += [f"Trial {name} ended with the controller's fault latched: {fault['fault_name']} "
+              f"(code {fault['fault_code']}), logged from t = {fault['fault_time_s']:g} s; the "
+              "claims it enters are not decided there." for name, fault in meta["latched"].items()]
     return "\n".join(lines + [""])
 
 
