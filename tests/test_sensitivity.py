@@ -100,12 +100,31 @@ def test_hypotheses_report_every_table_figure_and_each_fit(monkeypatch, tmp_path
                  "--out", str(out)]) == 0
     report = json.loads((out / "hypotheses.json").read_text())
     by_key = {h["key"]: h for h in report["hypotheses"]}
-    assert by_key["a_servo_leak"]["fit"] == {"all": 0.0, "none": 0.0}
+    assert by_key["a_servo_leak"]["fit"] == {"all": 0.0, "unfitted": 0.0, "none": 0.0}
     assert by_key["c_pure_pi"]["fit"]["none"] == pytest.approx(1.0)  # a factor 10
     assert by_key["c_pure_pi"]["fit"]["all"] == pytest.approx((4 / 12) ** 0.5)
+    assert by_key["c_pure_pi"]["fit"]["unfitted"] == pytest.approx((3 / 11) ** 0.5)
     assert by_key["b_kinematic_model_error"]["figures"] is None
     text = (out / "hypotheses.md").read_text()
     assert "| translational none mean_position_error_mm | 6.458 | 6.458 | not run | 0.6458 |" \
         in text
     assert "b_kinematic_model_error" in text and "Not run: needs" in text
     assert hypotheses.table_trials(quick=True, seeds=1)[0].group == "translational"
+
+
+def test_a_varied_trial_that_failed_leaves_its_row_out_not_the_nominal_one(monkeypatch,
+                                                                          tmp_path):
+    def failing_at_the_high_end(scenario):
+        if scenario.name == "translational_manual_seed0_manual_error_length_high":
+            raise RuntimeError("diverged")
+        return _paper_like(scenario)
+
+    monkeypatch.setattr(sensitivity, "_run", failing_at_the_high_end)
+    assert main(["sensitivity", "--quick", "--workers", "1", "--only", "manual_error_length",
+                 "--out", str(tmp_path)]) == 1
+    report = json.loads((tmp_path / "sensitivity.json").read_text())
+    high = report["variants"]["manual_error_length high"]
+    assert high["verdicts"]["t_position_cut_tenfold"]["holds"] is None  # not decided
+    assert high["tables"]["translational manual mean_position_error_mm"] is None
+    assert report["meta"]["failed"] == {
+        "translational_manual_seed0_manual_error_length_high": "RuntimeError: diverged"}

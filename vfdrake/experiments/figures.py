@@ -207,13 +207,18 @@ def _tornado(plt, report, claim):
     ordered = sorted(ends.items(), key=spread)
     figure, axis = plt.subplots(figsize=(7.5, 0.45 * len(ordered) + 1.8))
     for row, (name, margins) in enumerate(ordered):
-        for margin, color, end in zip(margins, ("tab:blue", "tab:red"), ("low", "high")):
+        for margin, color, end, offset in zip(margins, ("tab:blue", "tab:red"),
+                                              ("low", "high"), (0.2, -0.2)):
             if margin is not None and math.isfinite(margin) and margin > 0:
-                axis.barh(row, margin - nominal, left=nominal, color=color, alpha=0.7,
+                axis.barh(row + offset, margin - nominal, left=nominal, height=0.4,
+                          color=color, alpha=0.8,
                           label=f"{end} end of the range" if row == len(ordered) - 1 else None)
     axis.axvline(nominal, color="black", linewidth=1, label=f"nominal ({nominal:.2f})")
     axis.axvline(1.0, color="tab:gray", linestyle="--", label="1: the claim holds to the left")
     axis.set_xscale("log")
+    axis.xaxis.set_major_formatter("{x:g}")
+    axis.xaxis.set_minor_formatter("{x:g}")
+    axis.tick_params(axis="x", which="minor", labelsize="x-small")
     axis.set_yticks(range(len(ordered)), [name + _undecided(margins)
                                           for name, margins in ordered], fontsize="small")
     axis.set_xlabel("margin: largest ratio of a figure to its bound")

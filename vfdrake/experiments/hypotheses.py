@@ -17,8 +17,9 @@ applied to every trial of Tables I and II (the paper's rows) alike:
   its initial error, the integral holding position.
 
 The fit of a hypothesis is the root mean square of log10(simulated / paper) over the twelve
-figures of Tables I and II (0: every figure on the paper's; 0.3: a factor 2 on average), and
-the same over the two "none" rows alone (the figures the hypotheses are about).
+figures of Tables I and II (0: every figure on the paper's; 0.3: a factor 2 on average), over
+the eleven but the one the leak of (a) was chosen on (``CHOSEN_ON``), and over the two "none"
+rows alone (the figures the hypotheses are about).
 """
 
 from __future__ import annotations
@@ -138,13 +139,21 @@ def paper_figure(group: str, label: str, metric: str) -> float:
     return PAPER[group][label][0 if metric.startswith("mean_position") else 1]
 
 
+CHOSEN_ON = "translational none mean_position_error_mm"
+"""The figure the scenarios' servo leak was chosen on (hypothesis a), left out of the
+``unfitted`` fit."""
+FITS = {"all": "all figures", "unfitted": "all but Table I none's position",
+        "none": "the none rows"}
+"""The fits a report gives: key -> the figures it is over."""
+
+
 def fit(figures: dict) -> dict:
-    """``all`` and ``none``: the RMS of log10(simulated / paper) over every figure and over
-    the none rows' figures."""
+    """``FITS`` -> the RMS of log10(simulated / paper) over those figures."""
     def rms(names):
         logs = [math.log10(figures[n] / paper_figure(*n.split(" "))) for n in names]
         return math.sqrt(sum(x * x for x in logs) / len(logs))
-    return {"all": rms(list(figures)), "none": rms([n for n in figures if " none " in n])}
+    return {"all": rms(list(figures)), "unfitted": rms([n for n in figures if n != CHOSEN_ON]),
+            "none": rms([n for n in figures if " none " in n])}
 
 
 def format_report(report: dict) -> str:
@@ -160,10 +169,9 @@ def format_report(report: dict) -> str:
         cells = ["not run" if h["figures"] is None else f"{h['figures'][name]:.4g}"
                  for h in hypotheses_]
         lines.append(f"| {name} | {paper:.4g} | " + " | ".join(cells) + " |")
-    for part in ("all", "none"):
+    for part, what in FITS.items():
         cells = ["—" if h["fit"] is None else f"{h['fit'][part]:.3f}" for h in hypotheses_]
-        lines.append(f"| RMS log10(sim / paper), {part} figures | 0 | " + " | ".join(cells)
-                     + " |")
+        lines.append(f"| RMS log10(sim / paper), {what} | 0 | " + " | ".join(cells) + " |")
     lines += [""] + [f"- {h['key']}: {h['label']}" + (f". Not run: needs {h['needs']}."
                                                        if h["figures"] is None else "")
                      for h in hypotheses_]

@@ -281,9 +281,7 @@ def build_report(trials, estimates, jobs, metrics, failed, quick, wall_seconds) 
     variants = {"nominal": _variant(trials, nominal, claims)}
     for estimate in estimates:
         for end, _ in estimate.ends():
-            runs = dict(nominal)
-            runs.update({job[2]: metrics[k] for k, job in enumerate(jobs)
-                         if job[:2] == (estimate.key, end) and k in metrics})
+            runs = _variant_runs(nominal, jobs, metrics, estimate.key, end)
             variants[f"{estimate.key} {end}"] = _variant(trials, runs, claims)
     return {
         "estimates": [{"key": e.key, "label": e.label, "source": e.source,
@@ -301,6 +299,21 @@ def build_report(trials, estimates, jobs, metrics, failed, quick, wall_seconds) 
     }
 
 
+def _variant_runs(nominal, jobs, metrics, key, end):
+    """The runs of one variant: the nominal ones, each trial the estimate changes replaced
+    by its varied run (left out when that run failed, so that no nominal figure stands in
+    for it)."""
+    runs = dict(nominal)
+    for k, (job_key, job_end, index, _) in enumerate(jobs):
+        if (job_key, job_end) != (key, end):
+            continue
+        if k in metrics:
+            runs[index] = metrics[k]
+        else:
+            runs.pop(index, None)
+    return runs
+
+
 def _variant(trials, runs, claims: list[Claim]):
     results = group_rows(trials, runs)
     verdicts = {claim.key: claim.evaluate(results) for claim in claims}
@@ -316,8 +329,12 @@ TABLE_FIGURES = tuple((group, label, metric) for group in ("translational", "rot
 
 
 def _table_figures(results):
-    """'<group> <row> <metric>' -> the figure (None when its trial did not finish)."""
-    return {f"{group} {label} {metric}": results[group].get(label, {}).get(metric)
+    """'<group> <row> <metric>' -> the figure (None when its trial did not finish or ended
+    with the controller's fault latched: a stopped robot's figure)."""
+    def figure(group, label, metric):
+        row = results[group].get(label, {})
+        return None if row.get("fault_code") else row.get(metric)
+    return {f"{group} {label} {metric}": figure(group, label, metric)
             for group, label, metric in TABLE_FIGURES}
 
 
@@ -371,7 +388,7 @@ def format_report(report: dict) -> str:
                      f"({nominal['margin']:.2f}) | " + " | ".join(cells)
                      + f" | {'yes' if robust(report, claim['key']) else '**no**'} |")
     lines += ["", "How far each Table I / II figure moves over the ranges (min and max over "
-              "every end; the estimate that gives the extreme):", "",
+              "every end whose trial did not latch; the estimate that gives the extreme):", "",
               "| figure | nominal | min | max |", "|---|---|---|---|"]
     for name in variants["nominal"]["tables"]:
         lines.append(_figure_range(name, variants))
