@@ -11,6 +11,7 @@ import pytest
 
 from vfdrake.cli import main
 from vfdrake.experiments import sensitivity
+from vfdrake.experiments.figures import tornado_file
 from vfdrake.experiments.protocols import PAPER_ROWS, PAPER_TABLE_I, PAPER_TABLE_II
 
 TABLES = {"translational": PAPER_TABLE_I, "rotational": PAPER_TABLE_II}
@@ -57,7 +58,7 @@ def test_a_claim_that_fails_at_one_end_is_not_robust_and_its_tornado_is_drawn(ti
     text = (out / "sensitivity.md").read_text()
     assert "| t_position_cut_tenfold (sec. 5.2.1 (Table I)) | ✓ (0.16) | ✓ / ✗ | **no** |" in text
     for claim in report["claims"]:
-        assert (out / sensitivity.figure_file(claim["key"])).stat().st_size > 5_000
+        assert (out / tornado_file(claim["key"])).stat().st_size > 5_000
     # Only the manual trials ran again: 4 k_d + 2 manual rows, at each end.
     nominal = len(sensitivity.sensitivity_trials(quick=True))
     assert report["meta"]["trials"] == nominal + 2 * (4 + 2)

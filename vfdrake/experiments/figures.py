@@ -15,7 +15,7 @@ import numpy as np
 
 from vfdrake.core.metrics import INTERVAL_LEVEL, student_t_quantile
 from vfdrake.experiments.protocols import HYBRID, MANUAL_JOINT, MANUAL_SOFT, ROW_LABELS
-from vfdrake.files import write_atomically
+from vfdrake.files import safe_file_name, write_atomically
 
 COLORS = {"none": "tab:red", "manual": "tab:blue", "autonomous": "tab:green",
           MANUAL_JOINT: "tab:purple", MANUAL_SOFT: "tab:cyan", HYBRID: "tab:orange"}
@@ -179,17 +179,20 @@ def write_tornado_figures(out_dir: pathlib.Path, report: dict) -> list[pathlib.P
     (log scale; the claim holds left of 1), the estimates sorted by how far they move it.
 
     Returns:
-        the written paths (``sensitivity.figure_file`` names).
+        the written paths (``tornado_file`` names).
     """
-    from vfdrake.experiments.sensitivity import figure_file
-
     plt = _pyplot()
     paths = []
     for claim in report["claims"]:
         figure = _tornado(plt, report, claim)
-        paths.append(_save(plt, figure, pathlib.Path(out_dir) / figure_file(claim["key"]),
+        paths.append(_save(plt, figure, pathlib.Path(out_dir) / tornado_file(claim["key"]),
                            dpi=100))
     return paths
+
+
+def tornado_file(claim_key: str) -> str:
+    """The file name of a claim's tornado figure."""
+    return safe_file_name(f"tornado_{claim_key}") + ".png"
 
 
 def _tornado(plt, report, claim):

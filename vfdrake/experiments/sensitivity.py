@@ -13,7 +13,7 @@ k_d sweep), each over ``seeds`` seeds through an executor (local processes or Da
 
 Every claim of ``vfdrake.experiments.claims`` that the nominal run decides is checked on every
 variant: the report (sensitivity.md, sensitivity.json) says for each claim whether it holds at
-both ends of every range, and one tornado figure per claim (tornado_<claim>.png) shows its
+both ends of every range, and one tornado figure per claim (``figures.tornado_file``) shows its
 margin (below 1 it holds) at each end of each range. A third table gives the range each Table
 I / II figure covers and the estimate that moves it most.
 """
@@ -30,12 +30,13 @@ from collections.abc import Callable
 from vfdrake.experiments import runner
 from vfdrake.experiments.claims import CLAIMS, Claim
 from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
+from vfdrake.experiments.figures import write_tornado_figures
 from vfdrake.experiments.protocols import PAPER_ROWS, Trial, seeded_trials
 from vfdrake.experiments.reproduce import ProgressBar
 from vfdrake.experiments.runner import FAULT_FIELDS
 from vfdrake.experiments.spread import group_rows
 from vfdrake.experiments.sweep import with_overrides
-from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
+from vfdrake.files import prepare_output_dir, write_atomically
 
 SENSITIVITY_SEEDS = 1
 """Seeds per trial by default: the budget's choice; the reproduction's seed spread
@@ -340,12 +341,10 @@ def _table_figures(results):
 
 def write_report(out_dir, report: dict) -> list:
     """Writes sensitivity.json, sensitivity.md and one tornado_<claim>.png per claim."""
-    from vfdrake.experiments import figures
-
     json_path = out_dir / "sensitivity.json"
     write_atomically(json_path, json.dumps(report, indent=2, default=_json_number))
     write_atomically(out_dir / "sensitivity.md", format_report(report))
-    return [json_path, *figures.write_tornado_figures(out_dir, report)]
+    return [json_path, *write_tornado_figures(out_dir, report)]
 
 
 def _json_number(value):
@@ -412,8 +411,3 @@ def _figure_range(name, variants):
     nominal_text = "(not finished)" if nominal is None else f"{nominal:.4g}"
     return (f"| {name} | {nominal_text} | {values[low]:.4g} ({low}) "
             f"| {values[high]:.4g} ({high}) |")
-
-
-def figure_file(claim_key: str) -> str:
-    """The tornado figure's file name of a claim."""
-    return safe_file_name(f"tornado_{claim_key}") + ".png"
