@@ -124,7 +124,7 @@ QUICK_DISAGREES = {
     "kd_zero_no_compensation": (
         "quick: k_d = 0 starts at 5.57 mm at the grasp and ends at 3.05 mm (55 %): the leaky "
         "servo's gravity creep sinks the +z offset toward the target, a correction by no law "
-        "(full run: 0.69 mm at the end, docs/fidelity.md)"),
+        "(full run, 10 seeds: 0.71 mm at the end, docs/results/claims.md)"),
     "kd_orientation_not_influenced": (
         "quick: mean orientation 0.41, 0.38, 0.36 deg at k_d 0, 0.5, 0.9 but 0.55 deg at "
         "k_d = 1 (1.52x the lowest): with 1 - k_d = 0 the push moves the TCP only along e_V, "

@@ -1,7 +1,7 @@
 # Paper section 5.1: manual compensation from a 6 mm offset along z, fixture along world y,
 # c_V = 0. `vfdrake reproduce` runs it for each k_d of the sweep; this file runs k_d = 0.5.
 name: kd_sweep
-duration: 6.0
+duration: 6.0   # s (est: chosen for the compute budget; vfdrake sensitivity varies it x/÷ 2)
 X_WT:                      # paper: p_TAR = [621, 0, 548] mm, rpy = [-90, 0, -90] deg
   translation: [0.621, 0.0, 0.548]
   rotation: !Rpy { deg: [-90.0, 0.0, -90.0] }

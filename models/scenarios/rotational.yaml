@@ -2,7 +2,7 @@
 # tool inclined 45 deg from the axis, a 360 deg pivot back and forth. `vfdrake reproduce` runs
 # it with none, manual and autonomous; this file runs autonomous.
 name: rotational
-duration: 30.5   # the 0.5 s grasp, then one full out-and-back pivot
+duration: 30.5   # the 0.5 s grasp, then one full out-and-back pivot (period est; varied x/÷ 3)
 X_WT:                      # the paper's target point, tool axis 45 deg below horizontal (est)
   translation: [0.621, 0.0, 0.548]
   rotation: !Rpy { deg: [-135.0, 0.0, -90.0] }

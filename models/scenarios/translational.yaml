@@ -2,7 +2,7 @@
 # target. `vfdrake reproduce` runs it with compensation none, manual (k_d 0.9) and autonomous
 # (k_V 5); this file runs manual.
 name: translational
-duration: 12.0
+duration: 12.0   # s (est: chosen for the compute budget; vfdrake sensitivity varies it x/÷ 2)
 X_WT:                      # paper: p = [621, 0, 548] mm, rpy = [-90, 0, -90] deg
   translation: [0.621, 0.0, 0.548]
   rotation: !Rpy { deg: [-90.0, 0.0, -90.0] }
