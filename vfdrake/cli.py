@@ -1,4 +1,5 @@
-"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml`` and ``sweep SWEEP.yaml``.
+"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml``, ``sweep SWEEP.yaml``,
+``sensitivity`` and ``hypotheses``.
 
 Exit codes, the same for every command:
 
@@ -57,7 +58,7 @@ def _parser():
     )
     parser.add_argument("--version", action="version", version=f"vfdrake {vfdrake.__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for add in (_add_reproduce, _add_run, _add_sweep):
+    for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity, _add_hypotheses):
         add(commands)
     return parser
 
@@ -66,9 +67,13 @@ def _add_reproduce(commands):
     parser = commands.add_parser(
         "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)")
     parser.add_argument("--out", default="vfdrake-results", help="output directory")
-    parser.add_argument("--quick", action="store_true", help="short trials (< 30 s)")
-    parser.add_argument("--workers", type=int, default=2,
-                        help="parallel processes (1: in this process; default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help="short trials, 3 seeds")
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help="seeds per trial (default: 10, --quick: 3)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
     replay = parser.add_mutually_exclusive_group()
     replay.add_argument("--replay", dest="replay", action="store_true", default=None,
                         help="write a Meshcat replay HTML per trial (default unless --quick)")
@@ -107,6 +112,74 @@ def _add_sweep(commands):
     parser.set_defaults(func=_sweep)
 
 
+def _add_sensitivity(commands):
+    parser = commands.add_parser(
+        "sensitivity", help="the paper's claims across the estimated parameters' ranges",
+        description="Runs the paper's trials with each estimated parameter at the low and "
+                    "high end of its plausible range; writes sensitivity.md, sensitivity.json "
+                    "and one tornado figure per claim.")
+    parser.add_argument("--out", metavar="DIR", default="vfdrake-sensitivity",
+                        help="output directory (default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help="the quick protocols' trials")
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help="seeds per trial (default: 1)")
+    parser.add_argument("--only", metavar="KEY,...", default=None,
+                        help="vary only these estimates (default: every one)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
+    parser.set_defaults(func=_sensitivity)
+
+
+def _sensitivity(args):
+    from vfdrake.experiments.sensitivity import SensitivityFailed, format_report, sensitivity
+
+    workers = 2 if args.workers is None and not args.dask else args.workers
+    only = args.only.split(",") if args.only else None
+    try:
+        report = sensitivity(args.out, quick=args.quick, seeds=args.seeds, workers=workers,
+                             dask_address=args.dask, only=only)
+    except SensitivityFailed as failure:
+        _fault_lines("sensitivity", failure.report["meta"]["latched"])
+        raise _Exit(EXIT_ERROR, f"error: {failure}") from None
+    print(format_report(report))
+    print(f"results in {pathlib.Path(args.out).resolve()}")
+    return _fault_lines("sensitivity", report["meta"]["latched"])
+
+
+def _add_hypotheses(commands):
+    parser = commands.add_parser(
+        "hypotheses", help="explanations of the uncompensated error against Tables I and II",
+        description="Runs Tables I and II's paper rows under each hypothesis for the "
+                    "uncompensated error (servo leak, kinematic model error, pure PI); writes "
+                    "hypotheses.md and hypotheses.json.")
+    parser.add_argument("--out", metavar="DIR", default="vfdrake-hypotheses",
+                        help="output directory (default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help="the quick protocols' trials")
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help="seeds per trial (default: 3)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
+    parser.set_defaults(func=_hypotheses)
+
+
+def _hypotheses(args):
+    from vfdrake.experiments.hypotheses import format_report, hypotheses
+
+    workers = 2 if args.workers is None and not args.dask else args.workers
+    try:
+        report = hypotheses(args.out, quick=args.quick, seeds=args.seeds, workers=workers,
+                            dask_address=args.dask)
+    except RuntimeError as failure:  # some trials failed
+        raise _Exit(EXIT_ERROR, f"error: {failure}") from None
+    print(format_report(report))
+    print(f"results in {pathlib.Path(args.out).resolve()}")
+    return _fault_lines("hypotheses", report["meta"]["latched"])
+
+
 class _Exit(Exception):
     """Ends a command with ``code``, printing ``vfdrake <command>: <message>`` to stderr
     (a command that ends otherwise returns its code: 0, or 3 when a trial ended latched)."""
@@ -140,7 +213,9 @@ def _reproduce(args):
 
     replay = not args.quick if args.replay is None else args.replay
     try:
-        results = reproduce(args.out, quick=args.quick, workers=args.workers, replay=replay)
+        workers = 2 if args.workers is None and not args.dask else args.workers
+        results = reproduce(args.out, quick=args.quick, replay=replay, seeds=args.seeds,
+                            workers=workers, dask_address=args.dask)
     except ReproductionFailed as failure:
         _fault_lines("reproduce", failure.results["meta"]["latched"])
         raise _Exit(EXIT_ERROR, f"error: {failure}") from None
