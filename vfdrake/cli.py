@@ -66,19 +66,32 @@ def _parser():
 def _add_reproduce(commands):
     parser = commands.add_parser(
         "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)")
-    parser.add_argument("--out", default="vfdrake-results", help="output directory")
-    parser.add_argument("--quick", action="store_true", help="short trials, 3 seeds")
-    parser.add_argument("--seeds", type=int, default=None, metavar="N",
-                        help="seeds per trial (default: 10, --quick: 3)")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="parallel processes (1: in this process; default: 2)")
-    parser.add_argument("--dask", metavar="ADDRESS", default=None,
-                        help="address of a dask.distributed scheduler (default: local processes)")
+    _add_trial_options(parser, "vfdrake-results", "short trials, 3 seeds",
+                       "default: 10, --quick: 3")
     replay = parser.add_mutually_exclusive_group()
     replay.add_argument("--replay", dest="replay", action="store_true", default=None,
                         help="write a Meshcat replay HTML per trial (default unless --quick)")
     replay.add_argument("--no-replay", dest="replay", action="store_false")
     parser.set_defaults(func=_reproduce)
+
+
+def _add_trial_options(parser, out, quick_help, seeds_default):
+    """--out, --quick, --seeds, --workers and --dask of the commands that run the paper's
+    trials over seeds (reproduce, sensitivity, hypotheses)."""
+    parser.add_argument("--out", metavar="DIR", default=out,
+                        help="output directory (default: %(default)s)")
+    parser.add_argument("--quick", action="store_true", help=quick_help)
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help=f"seeds per trial ({seeds_default})")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--dask", metavar="ADDRESS", default=None,
+                        help="address of a dask.distributed scheduler (default: local processes)")
+
+
+def _trial_workers(args):
+    """--workers, or 2 local processes when neither it nor --dask is given."""
+    return 2 if args.workers is None and not args.dask else args.workers
 
 
 def _add_run(commands):
@@ -118,24 +131,17 @@ def _add_sensitivity(commands):
         description="Runs the paper's trials with each estimated parameter at the low and "
                     "high end of its plausible range; writes sensitivity.md, sensitivity.json "
                     "and one tornado figure per claim.")
-    parser.add_argument("--out", metavar="DIR", default="vfdrake-sensitivity",
-                        help="output directory (default: %(default)s)")
-    parser.add_argument("--quick", action="store_true", help="the quick protocols' trials")
-    parser.add_argument("--seeds", type=int, default=None, metavar="N",
-                        help="seeds per trial (default: 1)")
+    _add_trial_options(parser, "vfdrake-sensitivity", "the quick protocols' trials",
+                       "default: 1")
     parser.add_argument("--only", metavar="KEY,...", default=None,
                         help="vary only these estimates (default: every one)")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="parallel processes (1: in this process; default: 2)")
-    parser.add_argument("--dask", metavar="ADDRESS", default=None,
-                        help="address of a dask.distributed scheduler (default: local processes)")
     parser.set_defaults(func=_sensitivity)
 
 
 def _sensitivity(args):
     from vfdrake.experiments.sensitivity import SensitivityFailed, format_report, sensitivity
 
-    workers = 2 if args.workers is None and not args.dask else args.workers
+    workers = _trial_workers(args)
     only = args.only.split(",") if args.only else None
     try:
         report = sensitivity(args.out, quick=args.quick, seeds=args.seeds, workers=workers,
@@ -154,22 +160,15 @@ def _add_hypotheses(commands):
         description="Runs Tables I and II's paper rows under each hypothesis for the "
                     "uncompensated error (servo leak, kinematic model error, pure PI); writes "
                     "hypotheses.md and hypotheses.json.")
-    parser.add_argument("--out", metavar="DIR", default="vfdrake-hypotheses",
-                        help="output directory (default: %(default)s)")
-    parser.add_argument("--quick", action="store_true", help="the quick protocols' trials")
-    parser.add_argument("--seeds", type=int, default=None, metavar="N",
-                        help="seeds per trial (default: 3)")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="parallel processes (1: in this process; default: 2)")
-    parser.add_argument("--dask", metavar="ADDRESS", default=None,
-                        help="address of a dask.distributed scheduler (default: local processes)")
+    _add_trial_options(parser, "vfdrake-hypotheses", "the quick protocols' trials",
+                       "default: 3")
     parser.set_defaults(func=_hypotheses)
 
 
 def _hypotheses(args):
     from vfdrake.experiments.hypotheses import format_report, hypotheses
 
-    workers = 2 if args.workers is None and not args.dask else args.workers
+    workers = _trial_workers(args)
     try:
         report = hypotheses(args.out, quick=args.quick, seeds=args.seeds, workers=workers,
                             dask_address=args.dask)
@@ -213,7 +212,7 @@ def _reproduce(args):
 
     replay = not args.quick if args.replay is None else args.replay
     try:
-        workers = 2 if args.workers is None and not args.dask else args.workers
+        workers = _trial_workers(args)
         results = reproduce(args.out, quick=args.quick, replay=replay, seeds=args.seeds,
                             workers=workers, dask_address=args.dask)
     except ReproductionFailed as failure:
