@@ -78,3 +78,9 @@ def rotation_vector(R) -> np.ndarray:
     ``R`` (an array or nested lists): the shortest rotation, exact up to a half turn."""
     return np.array(quaternion_rotation_vector(
         quaternion_of_matrix(np.asarray(R, dtype=float).tolist())))
+
+
+def deadband(vector, width: float) -> np.ndarray:
+    """``vector`` (numpy) shrunk in norm by ``width`` (zero inside it): a continuous deadband."""
+    norm = math.sqrt(float(vector @ vector))
+    return vector * (max(0.0, 1.0 - width / norm) if norm > 0 else 0.0)

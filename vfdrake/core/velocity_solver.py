@@ -9,6 +9,14 @@ import math
 import numpy as np
 
 
+def damping_squared(smallest_singular_value: float, threshold: float,
+                    max_damping: float) -> float:
+    """lambda^2 = max_damping^2 (1 - (s_min / threshold)^2) below the threshold, else 0
+    (Maciejewski & Klein's rule): the damping of a damped least-squares solve."""
+    ratio = smallest_singular_value / threshold
+    return 0.0 if ratio >= 1.0 else max_damping ** 2 * (1.0 - ratio * ratio)
+
+
 class JointVelocitySolver:
     """``v`` with ``J v ~= V``, limited so the arm never runs into its limits.
 
@@ -43,9 +51,9 @@ class JointVelocitySolver:
         self._undamped_trace = params.singular_value_threshold ** -2
 
     def damping_squared(self, smallest_singular_value):
-        """lambda^2 of step 1 (0 away from singularities)."""
-        ratio = smallest_singular_value / self._params.singular_value_threshold
-        return 0.0 if ratio >= 1.0 else self._params.max_damping ** 2 * (1.0 - ratio * ratio)
+        """lambda^2 of step 1 (0 away from singularities; ``damping_squared``)."""
+        return damping_squared(smallest_singular_value, self._params.singular_value_threshold,
+                               self._params.max_damping)
 
     def _damped_least_squares(self, J, V):
         JJt = J @ J.T

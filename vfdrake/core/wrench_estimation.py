@@ -25,6 +25,8 @@ import math
 
 import numpy as np
 
+from vfdrake.core.velocity_solver import damping_squared
+
 
 def filter_coefficient(gain: float, period: float) -> float:
     """``1 - exp(-K_O h)``: the share of the new sample the residual takes per period, for
@@ -54,14 +56,6 @@ def filter_step(r, sample, coefficient) -> np.ndarray:
     return r + coefficient * (sample - r)
 
 
-def damping_squared(smallest_singular_value: float, threshold: float,
-                    max_damping: float) -> float:
-    """lambda^2 = max_damping^2 (1 - (s_min / threshold)^2) below the threshold, else 0
-    (Maciejewski & Klein's rule, as the controller's DifferentialIK uses)."""
-    ratio = smallest_singular_value / threshold
-    return 0.0 if ratio >= 1.0 else max_damping**2 * (1.0 - ratio * ratio)
-
-
 def wrench_from_joint_torque(J, tau_ext, threshold: float, max_damping: float) -> np.ndarray:
     """The wrench F (6, [tau; f]) with ``J^T F ~= tau_ext``: ``(J J^T + lambda^2 I)^-1 J
     tau_ext``, the least-squares solution (exact for n = 6 and, for n > 6, whenever tau_ext
@@ -81,9 +75,3 @@ def wrench_from_joint_torque(J, tau_ext, threshold: float, max_damping: float) -
     if denominators[0] <= 0.0:
         return np.zeros(6)  # singular and undamped: no estimate
     return E @ ((E.T @ (J @ tau_ext)) / denominators)
-
-
-def deadband(vector, width: float) -> np.ndarray:
-    """``vector`` shrunk in norm by ``width`` (zero inside it): a continuous deadband."""
-    norm = math.sqrt(float(vector @ vector))
-    return vector * (max(0.0, 1.0 - width / norm) if norm > 0 else 0.0)

@@ -149,6 +149,15 @@ def SolveRobotStart(plant: MultibodyPlant, model: RobotModel,
     return SolveStartConfiguration(plant, model.C, X_WC_desired)
 
 
+def require_frame_of(plant: MultibodyPlant, frame, field: str) -> None:
+    """Raises ValueError ``'<field>: expected a Frame of `plant` ...'`` unless ``frame`` is a
+    Frame of the finalized ``plant`` (the same index under its name and model instance)."""
+    if not isinstance(frame, Frame) or not plant.HasFrameNamed(
+            frame.name(), frame.model_instance()) or plant.GetFrameByName(
+            frame.name(), frame.model_instance()).index() != frame.index():
+        raise ValueError(f"{field}: expected a Frame of `plant` (the TCP C)")
+
+
 def _one_line(error):
     text = " ".join(str(error).split())
     return text if len(text) <= 240 else text[:237] + "..."

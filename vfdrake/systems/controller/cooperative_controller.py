@@ -9,6 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, validated
 from vfdrake.core.checks import require_period
 from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.robots.arm import require_frame_of
 from vfdrake.systems.controller.compensations import make_compensator
 from vfdrake.systems.controller.diff_ik import DifferentialIK
 from vfdrake.systems.controller.joint_selection import MIN_CONTROLLED_JOINTS, JointSelection
@@ -25,10 +26,7 @@ def _validate(plant, tcp_frame, fixture, params, period, joints):
             "plant: expected an arm with nq == nv >= 6 (no floating bodies), got "
             f"nq={plant.num_positions()}, nv={plant.num_velocities()}")
     JointSelection(plant, joints, "AddCooperativeController")  # raises naming the joints
-    if not isinstance(tcp_frame, Frame) or not plant.HasFrameNamed(
-            tcp_frame.name(), tcp_frame.model_instance()) or plant.GetFrameByName(
-            tcp_frame.name(), tcp_frame.model_instance()).index() != tcp_frame.index():
-        raise ValueError("tcp_frame: expected a Frame of `plant` (the TCP C)")
+    require_frame_of(plant, tcp_frame, "tcp_frame")
     if not isinstance(fixture, VirtualFixture):
         raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
     validated(params, AdmittanceParams, "params")  # also a config changed after construction

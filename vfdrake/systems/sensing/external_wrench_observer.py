@@ -9,14 +9,15 @@ from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import validated
 from vfdrake.config.observer import ExternalWrenchObserverParams
+from vfdrake.core.spatial import deadband
 from vfdrake.core.status import WrenchStatus
 from vfdrake.core.wrench_estimation import (
-    deadband,
     filter_coefficient,
     filter_step,
     momentum_torque,
     wrench_from_joint_torque,
 )
+from vfdrake.robots.arm import require_frame_of
 
 # The memory group (written by the sample event only): the last sample, the residual and
 # cumulative counters (read by the output event, which keeps its own copy of what it saw).
@@ -184,10 +185,7 @@ def _check_model(plant, tcp_frame):
     if plant.num_positions() != plant.num_velocities():
         raise ValueError("plant: expected an arm with nq == nv (no floating bodies), got "
                          f"nq={plant.num_positions()}, nv={plant.num_velocities()}")
-    if not isinstance(tcp_frame, Frame) or not plant.HasFrameNamed(
-            tcp_frame.name(), tcp_frame.model_instance()) or plant.GetFrameByName(
-            tcp_frame.name(), tcp_frame.model_instance()).index() != tcp_frame.index():
-        raise ValueError("tcp_frame: expected a Frame of `plant` (the TCP C)")
+    require_frame_of(plant, tcp_frame, "tcp_frame")
     return plant.num_velocities()
 
 

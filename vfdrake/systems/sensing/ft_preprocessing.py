@@ -5,7 +5,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import FTPreprocessorParams, ToolParams, validated
-from vfdrake.core.spatial import cross3
+from vfdrake.core.spatial import cross3, deadband
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
 from vfdrake.robots.tool_identification import gravity_wrench_S
@@ -16,11 +16,6 @@ _BIAS = slice(9, 15)
 _FILTERED = slice(15, 21)
 _TICK, _NOT_HELD_TIME, _STALE_TICKS = 21, 22, 23
 _MEMORY_SIZE = 24
-
-
-def _apply_deadband(vector, width):
-    norm = np.sqrt(vector @ vector)
-    return vector * (max(0.0, 1.0 - width / norm) if norm > 0 else 0.0)
 
 
 class FTPreprocessor(LeafSystem):
@@ -160,8 +155,8 @@ class FTPreprocessor(LeafSystem):
         force_S = hand_S[3:]
         torque_C_S = hand_S[:3] - cross3(p_SC, force_S)
         return np.concatenate([
-            _apply_deadband(R_WS @ torque_C_S, self._params.deadband_torque),
-            _apply_deadband(R_WS @ force_S, self._params.deadband_force)])
+            deadband(R_WS @ torque_C_S, self._params.deadband_torque),
+            deadband(R_WS @ force_S, self._params.deadband_force)])
 
     def _set_output(self, discrete_state, status, wrench_W):
         discrete_state.get_mutable_vector(self._wrench).SetFromVector(wrench_W)
