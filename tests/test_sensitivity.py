@@ -105,11 +105,11 @@ def test_hypotheses_report_every_table_figure_and_each_fit(monkeypatch, tmp_path
     assert by_key["c_pure_pi"]["fit"]["none"] == pytest.approx(1.0)  # a factor 10
     assert by_key["c_pure_pi"]["fit"]["all"] == pytest.approx((4 / 12) ** 0.5)
     assert by_key["c_pure_pi"]["fit"]["unfitted"] == pytest.approx((3 / 11) ** 0.5)
-    assert by_key["b_kinematic_model_error"]["figures"] is None
+    # (the stand-in trial sees only the leak: (b)'s pure PI gives (c)'s figures)
+    assert by_key["b_kinematic_model_error"]["figures"] == by_key["c_pure_pi"]["figures"]
     text = (out / "hypotheses.md").read_text()
-    assert "| translational none mean_position_error_mm | 6.458 | 6.458 | not run | 0.6458 |" \
+    assert "| translational none mean_position_error_mm | 6.458 | 6.458 | 0.6458 | 0.6458 |" \
         in text
-    assert "b_kinematic_model_error" in text and "Not run: needs" in text
     assert hypotheses.table_trials(quick=True, seeds=1)[0].group == "translational"
 
 

@@ -7,6 +7,8 @@ one walk (``validate(obj, path)``, see ``vfdrake.config.checked``).
 - ``robot``: RobotParams, a scenario's arm (imports pydrake for its poses; not re-exported).
 - ``drivers``: JointVelocityServoParams.
 - ``faults``: SensorFaultParams (a scheduled sensor fault, for rehearsing one).
+- ``model_error``: KinematicModelErrorParams (the controller's model of the arm against the
+  simulated one).
 - ``sim``: HandParams, MotionParams, FixtureParams (a scenario's actors).
 - ``visualization``: VisualizationParams.
 - ``timing``: CONTROLLER_PERIOD and SERVO_PERIOD, the paper's two clocks.
@@ -27,6 +29,7 @@ from vfdrake.config.controller import (
 )
 from vfdrake.config.drivers import JointVelocityServoParams
 from vfdrake.config.faults import SensorFaultParams
+from vfdrake.config.model_error import KinematicModelErrorParams
 from vfdrake.config.observer import ExternalWrenchObserverParams
 from vfdrake.config.sensing import FTPreprocessorParams, FTSensorParams, ToolParams
 from vfdrake.config.sim import MOTION_KINDS, FixtureParams, HandParams, MotionParams
@@ -48,6 +51,7 @@ __all__ = [
     "FixtureParams",
     "HandParams",
     "JointVelocityServoParams",
+    "KinematicModelErrorParams",
     "MotionParams",
     "PlaneWall",
     "SafetyParams",

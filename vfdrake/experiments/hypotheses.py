@@ -6,13 +6,11 @@ applied to every trial of Tables I and II (the paper's rows) alike:
 
 - (a) ``servo_leak``: the scenarios as they are, the velocity servo's integral leaking with
   3 s (chosen on Table I none's position, docs/fidelity.md), so the arm creeps under gravity.
-- (b) ``kinematic_model_error``: the controller's model differs from the plant (link lengths,
-  joint offsets, tool length within what a PA10 calibration leaves), the servo a pure PI.
-  Not runnable yet: the station builds the controller's model from the plant it simulates.
-  What it needs: a scenario field (say ``robot.controller_model_errors``: per-link length and
-  per-joint offset errors, m and rad, and a tool-length error) from which MakePA10Station
-  builds a second MultibodyPlant for AddCooperativeController (which already takes its model
-  as an argument), the simulated plant unchanged.
+- (b) ``kinematic_model_error``: the controller's model differs from the plant, the servo a
+  pure PI: the scenario's ``model_error`` (vfdrake.config.model_error) drawn for each seed
+  from ``MODEL_ERROR_STD`` (joint zero offsets, link lengths, tool length; what a
+  calibration leaves, est); the station builds the controller's and the F/T chain's model
+  with it, and the metrics are those of the true TCP.
 - (c) ``pure_pi``: no leak (a pure PI velocity servo, friction kept): the none trial keeps
   its initial error, the integral holding position.
 
@@ -30,6 +28,9 @@ import math
 import time
 from collections.abc import Callable
 
+import numpy as np
+
+from vfdrake.config.model_error import KinematicModelErrorParams
 from vfdrake.experiments.protocols import PAPER_TABLE_I, PAPER_TABLE_II
 from vfdrake.experiments.runner import FAULT_FIELDS
 from vfdrake.experiments.sensitivity import TABLE_FIGURES, run_scenarios, sensitivity_trials
@@ -49,27 +50,46 @@ class Hypothesis:
     Args:
         key: identifier.
         label: what it assumes.
-        apply: Scenario -> the Scenario under the hypothesis; None when the station cannot
-            run it yet (``needs`` says what it must offer).
-        needs: what a hypothesis that cannot run needs.
+        apply: Scenario -> the Scenario under the hypothesis.
     """
 
     key: str
     label: str
-    apply: Callable | None
-    needs: str = ""
+    apply: Callable
+
+
+MODEL_ERROR_STD = {"joint_offsets": math.radians(0.05), "link_length_errors": 3e-4,
+                   "tool_length_error": 5e-4}
+"""1 sigma of hypothesis (b)'s errors (est: what a kinematic calibration of a 6-DOF arm
+leaves, 0.05 deg per joint zero and 0.3 mm per link; the tool, calibrated with the
+navigation system in the paper, 0.5 mm, that system's accuracy in order of magnitude)."""
+
+
+def pure_pi(scenario):
+    """The scenario with a pure PI velocity servo (no integral leak)."""
+    return with_overrides(scenario, {"servo.integral_leak_time_constant": math.inf})
+
+
+def kinematic_model_error(scenario):
+    """``pure_pi`` of the scenario with a model error drawn for its seed (MODEL_ERROR_STD;
+    the same draw for every trial of that seed)."""
+    rng = np.random.default_rng([scenario.seed, 15])
+    std = MODEL_ERROR_STD
+    error = KinematicModelErrorParams(
+        joint_offsets=rng.normal(0.0, std["joint_offsets"], 6).tolist(),
+        link_length_errors=rng.normal(0.0, std["link_length_errors"], 6).tolist(),
+        tool_length_error=float(rng.normal(0.0, std["tool_length_error"])))
+    return dataclasses.replace(pure_pi(scenario), model_error=error)
 
 
 HYPOTHESES = (
     Hypothesis("a_servo_leak", "servo integral leak 3 s (the scenarios'): gravity creep",
                lambda scenario: scenario),
     Hypothesis("b_kinematic_model_error", "the controller's kinematic model differs from "
-               "the plant (link lengths, joint offsets, tool length), pure PI servo", None,
-               "a scenario field giving the controller's model errors, from which the station "
-               "builds the controller's own MultibodyPlant (vfdrake.experiments.hypotheses)"),
+               "the plant (joint zero offsets, link lengths, tool length, drawn per seed), "
+               "pure PI servo; the true TCP's errors", kinematic_model_error),
     Hypothesis("c_pure_pi", "pure PI servo (no leak): the none trial keeps its initial error",
-               lambda scenario: with_overrides(
-                   scenario, {"servo.integral_leak_time_constant": math.inf})),
+               pure_pi),
 )
 
 
@@ -97,16 +117,15 @@ def hypotheses(out_dir, quick: bool = False, seeds: int | None = None,
 
     check_executor_options(dask_address, workers)
     trials = table_trials(quick, seeds)
-    runnable = [h for h in HYPOTHESES if h.apply is not None]
     scenarios = [dataclasses.replace(h.apply(t.scenario), name=f"{t.scenario.name}_{h.key}")
-                 for h in runnable for t in trials]
+                 for h in HYPOTHESES for t in trials]
     out_dir = prepare_output_dir(out_dir)
     start = time.perf_counter()
     metrics, failed = run_scenarios(scenarios, workers, dask_address, progress)
     if failed:
         raise RuntimeError(f"{len(failed)} of {len(scenarios)} trials failed (first: "
                            f"{next(iter(failed.items()))})")
-    report = build_report(trials, runnable, metrics, quick, time.perf_counter() - start)
+    report = build_report(trials, metrics, quick, time.perf_counter() - start)
     report["meta"]["latched"] = {scenarios[k].name: {f: m.get(f) for f in FAULT_FIELDS}
                                  for k, m in sorted(metrics.items()) if m.get("fault_code")}
     write_atomically(out_dir / "hypotheses.json", json.dumps(report, indent=2))
@@ -114,20 +133,17 @@ def hypotheses(out_dir, quick: bool = False, seeds: int | None = None,
     return report
 
 
-def build_report(trials, runnable, metrics, quick, wall_seconds) -> dict:
-    """Each hypothesis's Table I / II figures (means over the seeds; None when it cannot
-    run) and its fit; meta."""
+def build_report(trials, metrics, quick, wall_seconds) -> dict:
+    """Each hypothesis's Table I / II figures (means over the seeds) and its fit; meta."""
     figures = {}
-    for k, hypothesis in enumerate(runnable):
+    for k, hypothesis in enumerate(HYPOTHESES):
         runs = {i: metrics[k * len(trials) + i] for i in range(len(trials))}
         results = group_rows(trials, runs)
         figures[hypothesis.key] = {f"{g} {label} {m}": results[g][label][m]
                                    for g, label, m in TABLE_FIGURES}
     return {
-        "hypotheses": [{"key": h.key, "label": h.label, "needs": h.needs,
-                        "figures": figures.get(h.key),
-                        "fit": fit(figures[h.key]) if h.key in figures else None}
-                       for h in HYPOTHESES],
+        "hypotheses": [{"key": h.key, "label": h.label, "figures": figures[h.key],
+                        "fit": fit(figures[h.key])} for h in HYPOTHESES],
         "paper": {f"{g} {label} {m}": paper_figure(g, label, m) for g, label, m in TABLE_FIGURES},
         "meta": {"quick": quick, "seeds": sorted({t.seed for t in trials}),
                  "wall_seconds": wall_seconds},
@@ -166,13 +182,10 @@ def format_report(report: dict) -> str:
              "| figure | paper | " + " | ".join(h["key"] for h in hypotheses_) + " |",
              "|---|---|" + "---|" * len(hypotheses_)]
     for name, paper in report["paper"].items():
-        cells = ["not run" if h["figures"] is None else f"{h['figures'][name]:.4g}"
-                 for h in hypotheses_]
+        cells = [f"{h['figures'][name]:.4g}" for h in hypotheses_]
         lines.append(f"| {name} | {paper:.4g} | " + " | ".join(cells) + " |")
     for part, what in FITS.items():
-        cells = ["—" if h["fit"] is None else f"{h['fit'][part]:.3f}" for h in hypotheses_]
+        cells = [f"{h['fit'][part]:.3f}" for h in hypotheses_]
         lines.append(f"| RMS log10(sim / paper), {what} | 0 | " + " | ".join(cells) + " |")
-    lines += [""] + [f"- {h['key']}: {h['label']}" + (f". Not run: needs {h['needs']}."
-                                                       if h["figures"] is None else "")
-                     for h in hypotheses_]
+    lines += [""] + [f"- {h['key']}: {h['label']}" for h in hypotheses_]
     return "\n".join(lines + [""])

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from vfdrake.core.fixtures import projection_and_errors
 from vfdrake.core.metrics import projected_deviation, reading_metrics, trial_metrics
 
 if TYPE_CHECKING:
@@ -31,7 +32,9 @@ if TYPE_CHECKING:
 class TrialResult:
     """One simulated trial: its logs (columns are samples, every scenario.log_period) and
     metrics. Arrays: times (N,) s; robot_state (2n, N), the plant's [q; v]; e and e_V
-    (6, N), the pose and deviation errors [e_r; e_p] in W [rad; m]; p_WC (3, N) m and
+    (6, N), the pose and deviation errors [e_r; e_p] in W [rad; m] of the plant's TCP (the
+    controller's own; with a scenario ``model_error``, computed from the simulated TCP, the
+    controller's belief differing); p_WC (3, N) m and
     rpy_WC (3, N) rad, the TCP pose; F_H_W and wrench (6, N), the true hand wrench at the
     grasp and the F/T chain's estimate at C [N*m; N]. ``metrics``: ``trial_metrics``
     (eq. 19) and ``reading_metrics`` (the orientation error under each reading of eqs.
@@ -190,6 +193,8 @@ def _trial_result(scenario, station, logs, duration, wall_seconds):
     fault = fault_summary(logs["fault"].sample_times(), fault_log)
     q = data["robot_state"][:station.plant.num_positions()]
     poses = [station.X_WC(q[:, i]) for i in range(q.shape[1])]
+    if not scenario.model_error.is_zero:  # the true TCP's errors, not the controller's belief
+        data["e"], data["e_V"] = _true_errors(scenario, poses)
     trial = _from_grasp(times, scenario.hand.grasp_time)
     metrics = trial_metrics(times[trial], data["e_V"][:, trial])  # inf: never settles
     metrics.update(reading_metrics(data["e_V"][:, trial], _literal_deviation(
@@ -200,6 +205,17 @@ def _trial_result(scenario, station, logs, duration, wall_seconds):
         rpy_WC=np.column_stack([RollPitchYaw(X.rotation()).vector() for X in poses]),
         metrics={**metrics, **fault}, sim_seconds=duration, wall_seconds=wall_seconds,
         **fault, fault=fault_log.astype(int))
+
+
+def _true_errors(scenario, poses):
+    """(e, e_V), each (6, N): the pose and deviation errors of the plant's TCP at each
+    logged pose of ``poses`` from the scenario's fixed target (what an external tracker
+    measures when the controller's model is not the plant)."""
+    fixture = scenario.fixture.to_fixture()
+    X_WT = scenario.X_WT.GetDeterministicValue()
+    errors = [projection_and_errors(fixture, X_WT, X_WC)[1:] for X_WC in poses]
+    return (np.column_stack([e for e, _ in errors]),
+            np.column_stack([e_V for _, e_V in errors]))
 
 
 def _literal_deviation(scenario, poses, e):

@@ -101,7 +101,8 @@ def ConfigureParser(parser: Parser) -> Parser:
 
 
 def AddRobot(plant: MultibodyPlant, params: RobotParams,
-             X_EC: RigidTransform | None = None) -> RobotModel:
+             X_EC: RigidTransform | None = None,
+             link_length_errors: list[float] | None = None) -> RobotModel:
     """Adds the robot of ``params`` to ``plant`` (not finalized yet) and returns its
     RobotModel. The controlled joints' default positions become ``home_positions``.
 
@@ -110,6 +111,8 @@ def AddRobot(plant: MultibodyPlant, params: RobotParams,
         params: RobotParams (checked again here).
         X_EC: pose of C in E overriding ``params.X_EC`` (the scenario's ``tcp: tool_tip``
             passes ``vfdrake.robots.pa10.TOOL_TIP_X_EC``); None: ``params.X_EC``.
+        link_length_errors: the built-in PA10's link length errors (``AddPA10``), for a
+            controller's model of it; None: the arm as its model file gives it.
 
     Raises:
         ValueError: ``'robot.<field>: ...'`` for a model that cannot be loaded, a frame,
@@ -119,8 +122,10 @@ def AddRobot(plant: MultibodyPlant, params: RobotParams,
     if not isinstance(plant, MultibodyPlant) or plant.is_finalized():
         raise ValueError("plant: expected a MultibodyPlant that is not finalized yet")
     X_EC = params.X_EC.GetDeterministicValue() if X_EC is None else X_EC
+    if link_length_errors is not None and not params.is_pa10:
+        raise ValueError("link_length_errors: only for the built-in PA10 (robot.model: pa10)")
     if params.is_pa10:
-        pa10 = AddPA10(plant, X_EC)
+        pa10 = AddPA10(plant, X_EC, link_length_errors)
         joints = tuple(plant.GetJointByName(name, pa10.instance) for name in PA10_JOINT_NAMES)
         return RobotModel(params, pa10.instance, joints, pa10.E, pa10.C, pa10.S,
                           pa10.sensor_weld)

@@ -19,6 +19,7 @@ read zero until the first step.
 """
 
 import dataclasses
+from xml.etree import ElementTree
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
@@ -99,12 +100,15 @@ class PA10Model:
     sensor_weld: WeldJoint
 
 
-def AddPA10(plant, X_EC=None):
+def AddPA10(plant, X_EC=None, link_length_errors=None):
     """Adds the PA10-6C + mini45 + tool handle to ``plant``, welded to its world frame.
 
     Args:
         plant: a MultibodyPlant that is not finalized yet.
         X_EC: pose of the TCP C in the flange frame E (RigidTransform); None means identity.
+        link_length_errors: None, or 6 lengths (m) added to the offset of each joint
+            (S1..W2) from its parent, along that offset: a model of the arm as a kinematic
+            calibration leaves it (``vfdrake.config.model_error``).
 
     Returns:
         PA10Model with the model instance and the frames E, S, C and the sensor weld.
@@ -118,7 +122,8 @@ def AddPA10(plant, X_EC=None):
         raise FileNotFoundError(
             f"PA10 model not found at {PA10_URDF_PATH}; install vfdrake from its repository "
             "checkout (pip install -e .) so that models/ sits next to the package")
-    (instance,) = Parser(plant).AddModels(str(PA10_URDF_PATH))
+    (instance,) = Parser(plant).AddModelsFromString(
+        _pa10_urdf(link_length_errors), "urdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link", instance))
     E = plant.GetFrameByName("link6", instance)
     S = plant.GetFrameByName("tool_handle", instance)
@@ -161,6 +166,24 @@ def MakePA10Plant(X_EC=None, time_step=PA10_SERVO_PERIOD):
     model = AddPA10(plant, X_EC)
     plant.Finalize()
     return plant, model
+
+
+def _pa10_urdf(link_length_errors=None):
+    """The PA10 URDF's text, each joint's origin lengthened by its link length error."""
+    text = PA10_URDF_PATH.read_text()
+    if link_length_errors is None:
+        return text
+    errors = np.asarray(link_length_errors, dtype=float)
+    if errors.shape != (len(PA10_JOINT_NAMES),) or not np.all(np.isfinite(errors)):
+        raise ValueError(f"link_length_errors: expected {len(PA10_JOINT_NAMES)} finite "
+                         f"lengths in m (S1..W2), got {link_length_errors!r}")
+    root = ElementTree.fromstring(text)
+    for name, error in zip(PA10_JOINT_NAMES, errors):
+        origin = root.find(f"./joint[@name='{name}']/origin")
+        offset = np.array([float(value) for value in origin.get("xyz").split()])
+        offset += error * offset / np.linalg.norm(offset)
+        origin.set("xyz", " ".join(repr(float(value)) for value in offset))
+    return ElementTree.tostring(root, encoding="unicode")
 
 
 def SolveStartConfiguration(plant, frame_C, X_WC_desired, q_guess=None, tolerance=1e-9):

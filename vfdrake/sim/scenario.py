@@ -26,6 +26,7 @@ from vfdrake.config.checked import field_path
 from vfdrake.config.faults import SensorFaultParams
 from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.loading import load_config, load_config_file
+from vfdrake.config.model_error import KinematicModelErrorParams
 from vfdrake.config.robot import RobotParams, is_identity
 from vfdrake.config.transform import check_transform
 from vfdrake.core.checks import (
@@ -82,6 +83,8 @@ class Scenario(Checked):
             ``period`` only).
         log_period: period of the logged signals, s, in [1e-4, 1] (faster than the plant's
             1538 Hz step it logs nothing new).
+        model_error: KinematicModelErrorParams, how the controller's model of the arm differs
+            from the simulated one (none by default; link lengths for the PA10 only).
     """
 
     name: str = "scenario"
@@ -101,6 +104,8 @@ class Scenario(Checked):
     faults: list[SensorFaultParams] = dataclasses.field(default_factory=list)
     servo: JointVelocityServoParams = dataclasses.field(default_factory=JointVelocityServoParams)
     log_period: float = 0.01
+    model_error: KinematicModelErrorParams = dataclasses.field(
+        default_factory=KinematicModelErrorParams)
 
     def check(self, path):
         require(isinstance(self.name, str) and self.name != "", field_path(path, "name"),
@@ -120,6 +125,10 @@ class Scenario(Checked):
                 field_path(path, "faults"), "[] with robot.wrench_source: observer (the "
                 "faults are injected into the simulated F/T sensor)", "a list of faults")
         require_number(field_path(path, "log_period"), self.log_period, *LOG_PERIOD_RANGE, "s")
+        require(self.robot.is_pa10 or not self.model_error.link_length_errors,
+                field_path(path, "model_error.link_length_errors"),
+                "[] unless robot.model is pa10 (the PA10's links are the ones modelled)",
+                self.model_error.link_length_errors)
 
     def _check_tool_tip(self, path):
         """``tcp: tool_tip`` needs the F/T tool (the PA10's, or one mounted for ft_sensor) and

@@ -18,8 +18,9 @@ import dataclasses
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Adder, ConstantVectorSource
 
 from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
@@ -125,7 +126,9 @@ class PA10Station(Diagram):
         self.servo = builder.AddNamedSystem("servo", driver)
         builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("robot_state"))
         builder.Connect(self.servo.GetOutputPort("torque"), plant.get_actuation_input_port())
-        wrench_source = self._add_wrench_source(builder)
+        self.controller_plant, self.controller_model = self._controller_model()
+        measured_state = self._measured_state(builder)
+        wrench_source = self._add_wrench_source(builder, measured_state)
 
         target = builder.AddNamedSystem("target", TargetSource(X_WT))
         surgeon = builder.AddNamedSystem("surgeon", self._make_surgeon())
@@ -136,13 +139,14 @@ class PA10Station(Diagram):
                         plant.get_applied_spatial_force_input_port())
 
         controller = AddCooperativeController(
-            builder, plant, model.C, scenario.fixture.to_fixture(),
+            builder, self.controller_plant, self.controller_model.C,
+            scenario.fixture.to_fixture(),
             scenario.compensation if compensation is None else compensation,
-            scenario.controller, period=CONTROLLER_PERIOD, joints=model.joints)
+            scenario.controller, period=CONTROLLER_PERIOD, joints=self.controller_model.joints)
         builder.Connect(wrench_source.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(wrench_source.GetOutputPort("status"), controller.GetInputPort("status"))
         builder.Connect(target.GetOutputPort("X_WT"), controller.GetInputPort("X_WT"))
-        builder.Connect(plant.get_state_output_port(), controller.GetInputPort("robot_state"))
+        builder.Connect(measured_state, controller.GetInputPort("robot_state"))
         builder.Connect(controller.GetOutputPort("v_command"), self.servo.GetInputPort("v_command"))
 
         builder.ExportOutput(plant.get_state_output_port(), "robot_state")
@@ -176,26 +180,62 @@ class PA10Station(Diagram):
             X_WC0 = self.X_WC(q0)
         return q0, X_WC0
 
-    def _add_wrench_source(self, builder):
+    def _controller_model(self):
+        """(plant, RobotModel) the controller and the F/T chain use: the simulated plant, or
+        a second one built with the scenario's ``model_error``."""
+        scenario, error = self.scenario, self.scenario.model_error
+        if error.is_zero:
+            return self.plant, self.model
+        plant = MultibodyPlant(self.plant.time_step())
+        X_EC = TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else RigidTransform()
+        X_EC = X_EC @ RigidTransform([0.0, 0.0, error.tool_length_error])
+        model = AddRobot(plant, scenario.robot, X_EC,
+                         link_length_errors=error.link_length_errors or None)
+        plant.Finalize()
+        return plant, model
+
+    def _measured_state(self, builder):
+        """The joint state the controller and the F/T chain read: the plant's, plus the
+        model error's joint offsets (on the controlled joints' positions) if any."""
+        state = self.plant.get_state_output_port()
+        offsets = self.scenario.model_error.joint_offsets
+        if not any(offsets):
+            return state
+        joints = self.model.joints
+        if len(offsets) != len(joints):
+            raise ValueError(f"model_error.joint_offsets: expected {len(joints)} offsets in "
+                             f"rad (one per controlled joint), got {offsets!r}")
+        offset = np.zeros(state.size())
+        for joint, value in zip(joints, offsets):
+            offset[joint.position_start()] = value
+        adder = builder.AddNamedSystem("encoder_offsets", Adder(2, state.size()))
+        source = builder.AddNamedSystem("joint_offsets", ConstantVectorSource(offset))
+        builder.Connect(state, adder.get_input_port(0))
+        builder.Connect(source.get_output_port(), adder.get_input_port(1))
+        return adder.get_output_port()
+
+    def _add_wrench_source(self, builder, measured_state):
         """The wrench source (``robot.wrench_source``) added to ``builder``: a system with
         the outputs ``wrench`` (6) and ``status`` (1), the F/T chain's preprocessor or the
-        ExternalWrenchObserver."""
-        scenario, plant, model = self.scenario, self.plant, self.model
-        state = plant.get_state_output_port()
+        ExternalWrenchObserver, on the controller's model and ``measured_state``."""
+        scenario, plant = self.scenario, self.plant
+        model_plant, model = self.controller_plant, self.controller_model
+        state = measured_state
         if scenario.robot.wrench_source == "observer":
             observer = builder.AddNamedSystem("wrench_observer", ExternalWrenchObserver(
-                plant, model.C, scenario.robot.observer))
+                model_plant, model.C, scenario.robot.observer))
             builder.Connect(state, observer.GetInputPort("robot_state"))
             builder.Connect(plant.get_net_actuation_output_port(),
                             observer.GetInputPort("torque_measured"))
             return observer
         sensor = builder.AddNamedSystem("ft_sensor", FTSensor(
-            model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed),
+            self.model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed),
             faults=scenario.faults))
         builder.Connect(plant.get_reaction_forces_output_port(),
                         sensor.GetInputPort("reaction_forces"))
         preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
-            plant, model.S, model.C, scenario.preprocessing, tool=_tool_params(plant, model)))
+            model_plant, model.S, model.C, scenario.preprocessing,
+            tool=_tool_params(plant, self.model)))
         builder.Connect(sensor.GetOutputPort("ft_samples"), preprocessor.GetInputPort("ft_samples"))
         builder.Connect(state, preprocessor.GetInputPort("robot_state"))
         return preprocessor
