@@ -408,3 +408,17 @@ def test_run_interactive_writes_the_sessions_metrics_and_replay(monkeypatch, tmp
     assert (out / "session.html").exists()
     assert "W / S" in printed.err and "real-time rate" in printed.err
     assert interactive.POLL_PERIOD * len(polls) == pytest.approx(1.0)
+
+
+def test_another_arm_is_pushed_along_its_fixture_by_the_keys(meshcat):
+    """Any scenario: the 7-DOF test arm (issue 14's robot field) follows the hand along y."""
+    scenario = LoadScenario(resources.MODELS_DIR / "scenarios" / "test_arm7_translational.yaml")
+    session = InteractiveSession(scenario, meshcat, realtime_rate=0.0)
+    advance(session, 0.6)
+    press(meshcat, "KeyA", 20)  # +y (A; D is -y), along the fixture
+    advance(session, 2.0)
+    station = session.station.GetMyContextFromRoot(session.simulator.get_context())
+    q = session.station.GetOutputPort("robot_state").Eval(station)[:7]
+    moved = session.station.X_WC(q).translation() - session.station.X_WC0.translation()
+    assert moved[1] > 0.005 and abs(moved[0]) < 5e-4 and abs(moved[2]) < 5e-4
+    assert session.finish().fault_code == 0
