@@ -111,8 +111,7 @@ class PA10Station(Diagram):
         self.meshcat = meshcat
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
-        model = AddRobot(plant, scenario.robot,
-                         TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else None)
+        model = AddRobot(plant, scenario.robot, self._X_EC())
         plant.Finalize()
         self.plant, self.scene_graph, self.model = plant, scene_graph, model
         self._kinematics_context = plant.CreateDefaultContext()
@@ -180,15 +179,21 @@ class PA10Station(Diagram):
             X_WC0 = self.X_WC(q0)
         return q0, X_WC0
 
+    def _X_EC(self):
+        """The TCP's pose in the flange frame E: the tool tip's, or ``robot.X_EC``."""
+        if self.scenario.tcp == "tool_tip":
+            return TOOL_TIP_X_EC
+        return self.scenario.robot.X_EC.GetDeterministicValue()
+
     def _controller_model(self):
         """(plant, RobotModel) the controller and the F/T chain use: the simulated plant, or
-        a second one built with the scenario's ``model_error``."""
+        a second one with the link and tool length errors of the scenario's ``model_error``
+        (its joint offsets are in ``_measured_state``)."""
         scenario, error = self.scenario, self.scenario.model_error
-        if error.is_zero:
+        if not any(error.link_length_errors) and error.tool_length_error == 0.0:
             return self.plant, self.model
         plant = MultibodyPlant(self.plant.time_step())
-        X_EC = TOOL_TIP_X_EC if scenario.tcp == "tool_tip" else RigidTransform()
-        X_EC = X_EC @ RigidTransform([0.0, 0.0, error.tool_length_error])
+        X_EC = RigidTransform([0.0, 0.0, error.tool_length_error]) @ self._X_EC()  # along E's z
         model = AddRobot(plant, scenario.robot, X_EC,
                          link_length_errors=error.link_length_errors or None)
         plant.Finalize()

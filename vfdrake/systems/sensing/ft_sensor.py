@@ -18,11 +18,11 @@ _NOISE_BLOCK = 4096
 _RAIL = min(-mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
 # Unrounded counts below this stay below the rail after rounding to the nearest count.
 _UNROUNDED_RAIL = _RAIL - 0.5
-# The memory state: the latest voltages, the time of the last event, the number of the last
-# sample synthesised, whether the reaction force then was finite, and that force.
-_M_VOLTS, _M_TIME, _M_NUMBER, _M_VALID, _M_REACTION = (
-    slice(0, 6), 6, 7, 8, slice(9, 15))
-_MEMORY_SIZE = 15
+# The memory state: the latest voltages, the time of the last event (0 before the first: the
+# event is at update_period, 2 update_period, ...), the number of the last sample
+# synthesised, and the reaction force at the last event.
+_M_VOLTS, _M_TIME, _M_NUMBER, _M_REACTION = slice(0, 6), 6, 7, slice(8, 14)
+_MEMORY_SIZE = 14
 # The window cache: counters (the ft_samples output), voltages, last sample number, reaction.
 _W_COUNTERS, _W_VOLTS, _W_NUMBER, _W_REACTION = slice(0, 9), slice(9, 15), 15, slice(16, 22)
 _WINDOW_SIZE = 22
@@ -152,9 +152,7 @@ class FTSensor(LeafSystem):
         memory[_M_VOLTS] = window[_W_VOLTS]
         memory[_M_TIME] = context.get_time()
         memory[_M_NUMBER] = window[_W_NUMBER]
-        reaction = window[_W_REACTION]
-        memory[_M_VALID] = float(np.isfinite(reaction).all())
-        memory[_M_REACTION] = reaction
+        memory[_M_REACTION] = window[_W_REACTION]
 
     def _calc_window(self, context, abstract_value):
         """The counters and latest voltages with the samples up to now, the last sample's
@@ -172,10 +170,9 @@ class FTSensor(LeafSystem):
         if end <= first:
             return
         numbers = np.arange(first, end)
-        if memory[_M_VALID]:
-            t_u = memory[_M_TIME]
+        t_u, start = memory[_M_TIME], memory[_M_REACTION]
+        if t_u > 0.0 and np.isfinite(start).all():  # a force to interpolate from
             fraction = (numbers * self._period - t_u) / (t - t_u)
-            start = memory[_M_REACTION]
             wrenches = start + fraction[:, None] * (reaction - start)
         else:
             wrenches = np.tile(reaction, (len(numbers), 1))
