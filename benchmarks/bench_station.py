@@ -5,10 +5,12 @@ alternating; CPU time; ratios taken within each round, then their min and median
 
 - bare: the PA10 plant of ``MakePA10PlantConfig`` (with its SceneGraph) and
   JointVelocityServo holding zero velocity at the translational start pose;
-- floor: bare + three Python periodic events at 200 Hz that do nothing (the station's hand,
-  F/T preprocessor and controller clocks), and the same + a 1538 Hz Python event that only
-  evaluates the plant's reaction forces (the F/T sensor's clock): what the closed loop would
-  cost if every Python stage took no time;
+- floor: bare + as many Python LeafSystems as the station has, doing nothing, then the
+  same with as many of them as the station's have one holding a 200 Hz periodic event that
+  does nothing: what the closed loop would cost if every Python stage took no time. The
+  first row alone is large: each MultibodyPlant step with sampled output ports is an
+  unrestricted update, after which Drake's Simulator asks every system for its witness
+  functions, and for a Python system that question crosses pybind11 (~3 us a system a step);
 - closed loop: ``MakePA10Station`` of models/scenarios/translational.yaml, Meshcat off, no
   loggers, at half, one and two times ``--seconds`` (cost per simulated second should not
   change: cost linear in simulated time).
@@ -54,7 +56,7 @@ import harness
 import numpy as np
 from bench_controller import controller_tick_us
 from pydrake.multibody.plant import AddMultibodyPlant
-from pydrake.systems.framework import DiagramBuilder, LeafSystem, ValueProducer
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, ValueProducer
 from pydrake.systems.primitives import ConstantVectorSource
 
 from vfdrake.config import CONTROLLER_PERIOD
@@ -77,24 +79,36 @@ TARGET_LINEARITY = 0.10  # cost per simulated second at 2x --seconds within 10 %
 TARGET_CONTROLLER_US = 75.0
 
 
-class NoOpEvent(LeafSystem):
-    """A Python periodic discrete update that does nothing but, when given the plant's
-    reaction-forces port, evaluate its input ``reaction_forces`` (as FTSensor does)."""
+class IdleSystem(LeafSystem):
+    """A Python LeafSystem without ports; with a ``period``, one periodic discrete update
+    that does nothing."""
 
-    def __init__(self, period, reaction_forces=None):
+    def __init__(self, period=None):
         super().__init__()
-        self._input = None if reaction_forces is None else self.DeclareAbstractInputPort(
-            "reaction_forces", reaction_forces.Allocate())
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        if period is not None:
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     def _update(self, context, discrete_state):
-        if self._input is not None:
-            self._input.Eval(context)
+        pass
 
 
-def make_bare(q0, servo_params, events=()):
-    """make() of plant + servo holding still at ``q0``, plus a NoOpEvent per (period,
-    reads the reaction forces) in ``events``."""
+def python_systems(diagram):
+    """(number of Python LeafSystems in ``diagram``, how many of them have a periodic
+    discrete update), nested diagrams included."""
+    leaves, with_events = 0, 0
+    for system in diagram.GetSystems():
+        if isinstance(system, Diagram):
+            inner = python_systems(system)
+            leaves, with_events = leaves + inner[0], with_events + inner[1]
+        elif not type(system).__module__.startswith("pydrake"):
+            leaves += 1
+            with_events += system.GetUniquePeriodicDiscreteUpdateAttribute() is not None
+    return leaves, with_events
+
+
+def make_bare(q0, servo_params, idle=()):
+    """make() of plant + servo holding still at ``q0``, plus an IdleSystem per period (or
+    None: no event) in ``idle``."""
     def make():
         builder = DiagramBuilder()
         plant, _ = AddMultibodyPlant(MakePA10PlantConfig(), builder)
@@ -106,7 +120,8 @@ def make_bare(q0, servo_params, events=()):
         builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
         builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
         builder.Connect(hold.get_output_port(), servo.GetInputPort("v_command"))
-        _add_events(builder, plant, events)
+        for period in idle:
+            builder.AddSystem(IdleSystem(period))
         diagram = builder.Build()
 
         def initialize(context):
@@ -117,17 +132,9 @@ def make_bare(q0, servo_params, events=()):
     return make
 
 
-def make_bare_like(scenario, events=()):
+def make_bare_like(scenario, idle=()):
     """make_bare at the start pose and with the servo of the station of ``scenario``."""
-    return make_bare(MakePA10Station(scenario).q0, scenario.servo, events)
-
-
-def _add_events(builder, plant, events):
-    reaction_forces = plant.get_reaction_forces_output_port()
-    for period, reads in events:
-        event = builder.AddSystem(NoOpEvent(period, reaction_forces if reads else None))
-        if reads:
-            builder.Connect(reaction_forces, event.get_input_port())
+    return make_bare(MakePA10Station(scenario).q0, scenario.servo, idle)
 
 
 def make_closed_loop(scenario):
@@ -138,17 +145,16 @@ def make_closed_loop(scenario):
     return make
 
 
-FLOOR_200 = ((CONTROLLER_PERIOD, False),) * 3
-FLOOR_1538 = FLOOR_200 + ((PA10_SERVO_PERIOD, True),)
-
-
 def variants(scenario, seconds):
     """The interleaved run's variants: name -> harness variant."""
+    systems, events = python_systems(MakePA10Station(scenario))
+    idle = (None,) * systems
+    ticking = (CONTROLLER_PERIOD,) * events + (None,) * (systems - events)
     table = {"bare": harness.simulation(make_bare_like(scenario), seconds),
-             "floor: bare + 3 no-op events 200 Hz": harness.simulation(
-                 make_bare_like(scenario, FLOOR_200), seconds),
-             "floor: + 1 event 1538 Hz reading reactions": harness.simulation(
-                 make_bare_like(scenario, FLOOR_1538), seconds)}
+             f"floor: bare + {systems} idle Python systems": harness.simulation(
+                 make_bare_like(scenario, idle), seconds),
+             f"floor: + {events} of them a no-op 200 Hz event": harness.simulation(
+                 make_bare_like(scenario, ticking), seconds)}
     for scale in (0.5, 1.0, 2.0):
         table[closed_loop_name(scale * seconds)] = harness.simulation(
             make_closed_loop(scenario), scale * seconds)

@@ -1,8 +1,8 @@
 """MakePA10Station(scenario): the simulated hands-on robot of a scenario as one Diagram.
 
-Plant (discrete, 1538 Hz) + the joint velocity driver (1538 Hz) + the wrench source +
-TargetSource + SimulatedSurgeon (hand, 250 Hz) + the cooperative controller (200 Hz), wired as
-DESIGN's data flow, for the scenario's ``robot:`` (the paper's PA10 by default, or any arm,
+Plant (discrete, 1538 Hz) + the joint velocity driver (1538 Hz) + the wrench source + the
+fixed target X_WT + SimulatedSurgeon (hand, 200 Hz) + the cooperative controller (200 Hz),
+wired as DESIGN's data flow, for the scenario's ``robot:`` (the paper's PA10 by default, or any arm,
 ``vfdrake.robots.arm.AddRobot``). The driver is the scenario's ``robot.driver``
 (JointVelocityServo or InverseDynamicsDriver); the wrench source its ``robot.wrench_source``:
 FTSensor (mini45, 1538 Hz) + FTPreprocessor (200 Hz) on the tool handle, or
@@ -16,11 +16,12 @@ real robot. ``MakeStation`` and ``Station`` are the same as ``MakePA10Station`` 
 import dataclasses
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Adder, ConstantVectorSource
+from pydrake.systems.primitives import Adder, ConstantValueSource, ConstantVectorSource
 
 from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
@@ -29,7 +30,6 @@ from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
 from vfdrake.sim.hand_motion import VoluntaryMotion
 from vfdrake.sim.scenario import Scenario
 from vfdrake.sim.surgeon import SimulatedSurgeon
-from vfdrake.sim.targets import TargetSource
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.drivers.inverse_dynamics_driver import InverseDynamicsDriver
 from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
@@ -129,7 +129,11 @@ class PA10Station(Diagram):
         measured_state = self._measured_state(builder)
         wrench_source = self._add_wrench_source(builder, measured_state)
 
-        target = builder.AddNamedSystem("target", TargetSource(X_WT))
+        # The fixed target as a C++ source: every Python LeafSystem in a diagram costs ~3 us
+        # per plant step by its presence alone (see docs/performance.md), and a TargetSource
+        # with a zero twist only ever outputs X_WT.
+        target = builder.AddNamedSystem(
+            "target", ConstantValueSource(AbstractValue.Make(RigidTransform(X_WT))))
         surgeon = builder.AddNamedSystem("surgeon", self._make_surgeon())
         builder.Connect(plant.get_body_poses_output_port(), surgeon.GetInputPort("body_poses"))
         builder.Connect(plant.get_body_spatial_velocities_output_port(),
@@ -144,7 +148,7 @@ class PA10Station(Diagram):
             scenario.controller, period=CONTROLLER_PERIOD, joints=self.controller_model.joints)
         builder.Connect(wrench_source.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(wrench_source.GetOutputPort("status"), controller.GetInputPort("status"))
-        builder.Connect(target.GetOutputPort("X_WT"), controller.GetInputPort("X_WT"))
+        builder.Connect(target.get_output_port(), controller.GetInputPort("X_WT"))
         builder.Connect(measured_state, controller.GetInputPort("robot_state"))
         builder.Connect(controller.GetOutputPort("v_command"), self.servo.GetInputPort("v_command"))
 
@@ -154,7 +158,7 @@ class PA10Station(Diagram):
         for name in ("wrench", "status"):
             builder.ExportOutput(wrench_source.GetOutputPort(name), name)
         builder.ExportOutput(surgeon.GetOutputPort("F_H_W"), "F_H_W")
-        builder.ExportOutput(target.GetOutputPort("X_WT"), "X_WT")
+        builder.ExportOutput(target.get_output_port(), "X_WT")
         builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
         for name in ("X_WC", "V_WC_limited"):
             builder.ExportOutput(controller.GetOutputPort(name), name)
