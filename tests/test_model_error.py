@@ -94,3 +94,17 @@ def test_hypothesis_b_draws_one_error_per_seed_within_the_bounds():
     assert first.model_error == again.model_error != other.model_error
     assert first.servo.integral_leak_time_constant == math.inf
     first.model_error.check("model_error")  # within the config's bounds
+
+
+def test_hypothesis_b_variants_scale_the_same_draw():
+    scenario = LoadScenario(TRANSLATIONAL)
+    nominal = hypotheses.kinematic_model_error(scenario).model_error
+    variants = {h.key: h.apply(scenario).model_error for h in hypotheses.HYPOTHESES
+                if h.key.startswith("b_model_error_x")}
+    assert len(variants) == len(hypotheses.MODEL_ERROR_SCALES)
+    for scale, error in zip(hypotheses.MODEL_ERROR_SCALES, variants.values()):
+        np.testing.assert_allclose(error.joint_offsets, scale * np.array(nominal.joint_offsets))
+        np.testing.assert_allclose(error.link_length_errors,
+                                   scale * np.array(nominal.link_length_errors))
+        assert error.tool_length_error == pytest.approx(scale * nominal.tool_length_error)
+        error.check("model_error")

@@ -13,6 +13,9 @@ applied to every trial of Tables I and II (the paper's rows) alike:
   with it, and the metrics are those of the true TCP.
 - (c) ``pure_pi``: no leak (a pure PI velocity servo, friction kept): the none trial keeps
   its initial error, the integral holding position.
+- (b) again with every error's spread a third and three times ``MODEL_ERROR_STD``
+  (``MODEL_ERROR_SCALES``): the magnitudes are estimates, so the report shows whether (b)'s
+  verdict hangs on them.
 
 The fit of a hypothesis is the root mean square of log10(simulated / paper) over the twelve
 figures of Tables I and II (0: every figure on the paper's; 0.3: a factor 2 on average), over
@@ -70,16 +73,29 @@ def pure_pi(scenario):
     return with_overrides(scenario, {"servo.integral_leak_time_constant": math.inf})
 
 
-def kinematic_model_error(scenario):
-    """``pure_pi`` of the scenario with a model error drawn for its seed (MODEL_ERROR_STD;
-    the same draw for every trial of that seed)."""
+MODEL_ERROR_SCALES = (1 / 3, 3.0)
+"""The factors on MODEL_ERROR_STD of (b)'s two variants (the project's x/÷ 3 for an
+estimate)."""
+
+
+def kinematic_model_error(scenario, scale: float = 1.0):
+    """``pure_pi`` of the scenario with a model error drawn for its seed (``scale`` times
+    MODEL_ERROR_STD; the same draw, scaled, for every trial of that seed)."""
     rng = np.random.default_rng([scenario.seed, 15])
-    std = MODEL_ERROR_STD
+    std = {name: scale * value for name, value in MODEL_ERROR_STD.items()}
     error = KinematicModelErrorParams(
         joint_offsets=rng.normal(0.0, std["joint_offsets"], 6).tolist(),
         link_length_errors=rng.normal(0.0, std["link_length_errors"], 6).tolist(),
         tool_length_error=float(rng.normal(0.0, std["tool_length_error"])))
     return dataclasses.replace(pure_pi(scenario), model_error=error)
+
+
+def _scaled_model_error(scale):
+    """Hypothesis (b) with its spreads times ``scale``."""
+    return Hypothesis(
+        f"b_model_error_x{scale:.2g}",
+        f"(b) with every error's spread x {scale:.2g} (0.05 deg, 0.3 mm, 0.5 mm x {scale:.2g})",
+        lambda scenario: kinematic_model_error(scenario, scale))
 
 
 HYPOTHESES = (
@@ -90,6 +106,7 @@ HYPOTHESES = (
                "pure PI servo; the true TCP's errors", kinematic_model_error),
     Hypothesis("c_pure_pi", "pure PI servo (no leak): the none trial keeps its initial error",
                pure_pi),
+    *(_scaled_model_error(scale) for scale in MODEL_ERROR_SCALES),
 )
 
 
