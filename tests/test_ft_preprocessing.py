@@ -18,7 +18,10 @@ On the PA10 model (vfdrake.robots.pa10, joints locked, the chain into the contro
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from pydrake.common.value import AbstractValue
+from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import Simulator
@@ -27,11 +30,12 @@ from test_ft_sensor import make_test_plant
 
 from vfdrake.config import ToolParams
 from vfdrake.core.fixtures import VirtualFixture
-from vfdrake.core.spatial import cross3
+from vfdrake.core.spatial import cross3, deadband3
+from vfdrake.core.spatial import deadband as numpy_deadband
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
 from vfdrake.robots.pa10 import PA10_NOMINAL_Q, TOOL_TIP_X_EC, MakePA10Plant
-from vfdrake.robots.tool_identification import gravity_wrench_S
+from vfdrake.robots.tool_identification import gravity_wrench_S, gravity_wrench_S_of_rows
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.sensing.ft_preprocessing import (
     FTPreprocessor,
@@ -461,3 +465,126 @@ def test_pa10_nan_stops_the_controller():
     assert block.GetOutputPort("status").Eval(block_context)[0] == WrenchStatus.NON_FINITE
     np.testing.assert_array_equal(
         controller.GetOutputPort("v_command").Eval(controller_context), np.zeros(6))
+
+
+# --- The float fast path against the numpy formulas it replaced ---
+
+class ReferencePreprocessor:
+    """FTPreprocessor's tick as it was written in numpy (6-vectors, np.cross-like products,
+    R @ v): the reference the Python-float tick must equal."""
+
+    def __init__(self, block):
+        self.block, self.memory = block, np.zeros(24)
+        self.plant = block._plant
+        self.context = self.plant.CreateDefaultContext()
+        self.wrench, self.status = np.zeros(6), WrenchStatus.OK
+
+    def gravity_S(self, x):
+        """The tool's weight as the sensor reads it at x (so that "nobody touching" is
+        under the drift thresholds)."""
+        self.plant.SetPositionsAndVelocities(self.context, x)
+        R_WS = self.block._frame_S.CalcPoseInWorld(self.context).rotation().matrix()
+        return gravity_wrench_S(self.block._tool, R_WS.T, np.array(self.block._gravity_W))
+
+    def tick(self, samples, x):
+        b, p, memory = self.block, self.block._params, self.memory
+        new = samples - memory[:9]
+        memory[:9] = samples
+        if new[6] <= 0:
+            memory[23] += 1
+            if memory[23] >= p.stale_cycles:
+                self.wrench, self.status = np.zeros(6), WrenchStatus.STALE
+            return
+        memory[23] = 0
+        mean_volts = new[:6] / new[6]
+        if new[8] > 0 or not (np.all(np.isfinite(mean_volts)) and np.all(np.isfinite(x))):
+            self.wrench, self.status = np.zeros(6), WrenchStatus.NON_FINITE
+            return
+        if new[7] > 0:
+            self.wrench, self.status = np.zeros(6), WrenchStatus.SATURATED
+            return
+        self.plant.SetPositionsAndVelocities(self.context, x)
+        R_WS = b._frame_S.CalcPoseInWorld(self.context).rotation().matrix()
+        hand_S = (b._calibration @ mean_volts
+                  - gravity_wrench_S(b._tool, R_WS.T, np.array(b._gravity_W)))
+        self.status = WrenchStatus.OK
+        if memory[21] < b._bias_ticks:
+            memory[21] += 1
+            memory[9:15] += (hand_S - memory[9:15]) / memory[21]
+            self.wrench = np.zeros(6)
+            return
+        filtered = memory[15:21]
+        filtered += b._filter_gain * (hand_S - memory[9:15] - filtered)
+        force, torque = filtered[3:], filtered[:3]
+        if (force @ force < p.drift_force_threshold**2
+                and torque @ torque < p.drift_torque_threshold**2
+                and np.abs(x[b._num_positions:]).max(initial=0.0) < p.drift_velocity_threshold):
+            memory[22] += p.period
+        else:
+            memory[22] = 0.0
+        if memory[22] >= p.drift_hold_time:
+            step = b._drift_gain * filtered
+            memory[9:15] += step
+            memory[15:21] -= step
+        p_SC = b._frame_C.CalcPose(self.context, b._frame_S).translation()
+        torque_C_S = filtered[:3] - cross3(p_SC, filtered[3:])
+        self.wrench = np.concatenate([numpy_deadband(R_WS @ torque_C_S, p.deadband_torque),
+                                      numpy_deadband(R_WS @ filtered[3:], p.deadband_force)])
+
+
+@pytest.mark.parametrize("robot", ["test arm", "PA10"])
+def test_the_float_tick_equals_the_numpy_reference_bit_for_bit(robot):
+    """Seeded random samples and states through every path (stale, saturated, non-finite,
+    bias, filter, drift, deadband): outputs and memory equal to the last bit (standard
+    gravity: g_S's products meet two exact zeros; R_WS is Drake's column-major matrix, whose
+    R @ v numpy sums in the order the floats do)."""
+    if robot == "PA10":
+        plant, model = MakePA10Plant(X_EC=TOOL_TIP_X_EC)
+        S, C, q0 = model.S, model.C, PA10_NOMINAL_Q
+    else:
+        plant, _, S, C, _ = make_test_plant()
+        q0 = np.zeros(2)
+    params = FTPreprocessorParams(bias_time=0.02, drift_hold_time=0.01, stale_cycles=2)
+    block = FTPreprocessor(plant, S, C, params, ToolParams(mass=0.4, p_SScm=[0.01, -0.02, 0.07]))
+    context = block.CreateDefaultContext()
+    reference = ReferencePreprocessor(block)
+    rng = np.random.default_rng(11)
+    samples, nq = np.zeros(9), len(q0)
+    for k in range(600):
+        x = np.concatenate([q0 + rng.normal(size=nq),
+                            rng.normal(size=nq) * (0.1 if k % 25 == 0 else 1e-3)])
+        if k % 40 not in (7, 8, 9):
+            quiet = k % 80 < 40  # under the drift thresholds, or a push above the deadband
+            push = rng.normal(size=6) * (0.001 if quiet else 3)
+            samples[:6] += 8 * (GAUGE_FROM_WRENCH @ (reference.gravity_S(x) + push))
+            samples[6] += 8
+        samples[7] += k % 97 == 50
+        samples[8] += k % 89 == 60
+        block.GetInputPort("ft_samples").FixValue(context, samples)
+        block.GetInputPort("robot_state").FixValue(context, x)
+        context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context))
+        reference.tick(samples.copy(), x)
+        np.testing.assert_array_equal(block.GetOutputPort("wrench").Eval(context),
+                                      reference.wrench)
+        assert block.GetOutputPort("status").Eval(context)[0] == reference.status
+        np.testing.assert_array_equal(context.get_discrete_state(2).value(), reference.memory)
+
+
+@given(st.tuples(*[st.floats(-3.2, 3.2)] * 3), st.tuples(*[st.floats(-20.0, 20.0)] * 3))
+def test_gravity_wrench_of_rows_equals_the_matrix_formula(rpy, gravity_W):
+    """Within 1e-12 of |m g| (relative) for any gravity; bit-identical for gravity on z."""
+    tool = ToolParams(mass=0.7, p_SScm=[0.02, -0.01, 0.09])
+    R_WS = RotationMatrix(RollPitchYaw(rpy)).matrix()
+    expected = gravity_wrench_S(tool, R_WS.T, np.array(gravity_W))
+    fast = gravity_wrench_S_of_rows(tool, R_WS.tolist(), gravity_W)
+    scale = tool.mass * np.linalg.norm(gravity_W)
+    np.testing.assert_allclose(fast, expected, rtol=0, atol=1e-12 * max(scale, 1e-300))
+    on_z = (0.0, 0.0, gravity_W[2])
+    np.testing.assert_array_equal(gravity_wrench_S_of_rows(tool, R_WS.tolist(), on_z),
+                                  gravity_wrench_S(tool, R_WS.T, np.array(on_z)))
+
+
+@given(st.tuples(*[st.floats(-1e3, 1e3)] * 3), st.floats(0.0, 10.0))
+def test_deadband3_equals_deadband_bit_for_bit(vector, width):
+    np.testing.assert_array_equal(deadband3(vector, width),
+                                  numpy_deadband(np.array(vector), width))

@@ -74,3 +74,17 @@ def identify_tool(R_WS_list, wrenches_S, gravity_W=STANDARD_GRAVITY_W):
     if mass <= 0:
         raise ValueError(f"identified mass {mass:.4g} kg is not positive: check the data")
     return ToolParams(mass=float(mass), p_SScm=list(x[:3] / mass)), x[4:]
+
+
+def gravity_wrench_S_of_rows(tool, R_WS, gravity_W) -> list[float]:
+    """``gravity_wrench_S`` on floats: R_WS as three rows (lists of >= 3 floats, e.g. the
+    rows of ``RigidTransform.GetAsMatrix34().tolist()``), gravity_W as 3 floats; returns
+    [tau; f] as a list. The same values as ``gravity_wrench_S(tool, R_WS.T, gravity_W)``
+    within rounding (bit-identical when gravity_W has two zero components)."""
+    gx, gy, gz = gravity_W
+    r0, r1, r2 = R_WS
+    m = tool.mass
+    f = [m * (r0[j] * gx + r1[j] * gy + r2[j] * gz) for j in range(3)]
+    p = tool.p_SScm
+    return [p[1] * f[2] - p[2] * f[1], p[2] * f[0] - p[0] * f[2], p[0] * f[1] - p[1] * f[0],
+            f[0], f[1], f[2]]

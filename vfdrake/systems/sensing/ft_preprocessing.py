@@ -1,14 +1,15 @@
 """The F/T preprocessing chain of the paper's section 2, as one 200 Hz block."""
 
+import math
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import FTPreprocessorParams, ToolParams, validated
-from vfdrake.core.spatial import cross3, deadband
+from vfdrake.core.spatial import deadband3
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
-from vfdrake.robots.tool_identification import gravity_wrench_S
+from vfdrake.robots.tool_identification import gravity_wrench_S_of_rows
 
 # Layout of the memory state group.
 _LAST_SAMPLES = slice(0, 9)
@@ -16,6 +17,7 @@ _BIAS = slice(9, 15)
 _FILTERED = slice(15, 21)
 _TICK, _NOT_HELD_TIME, _STALE_TICKS = 21, 22, 23
 _MEMORY_SIZE = 24
+_ZERO_WRENCH = (0.0,) * 6
 
 
 class FTPreprocessor(LeafSystem):
@@ -82,7 +84,7 @@ class FTPreprocessor(LeafSystem):
         self._plant_context = plant.CreateDefaultContext()
         self._frame_S = sensor_frame
         self._frame_C = tcp_frame
-        self._gravity_W = plant.gravity_field().gravity_vector()
+        self._gravity_W = plant.gravity_field().gravity_vector().tolist()
         self._num_positions = plant.num_positions()
         p = self._params
         self._bias_ticks = max(1, int(round(p.bias_time / p.period)))
@@ -101,63 +103,79 @@ class FTPreprocessor(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._tick)
 
     def _tick(self, context, discrete_state):
-        memory = discrete_state.get_mutable_vector(self._memory).get_mutable_value()
-        samples = self._samples.Eval(context)
-        x = self._state.Eval(context)
-        new = samples - memory[_LAST_SAMPLES]
+        memory_array = discrete_state.get_mutable_value(self._memory)
+        memory = memory_array.tolist()
+        output = self._step(memory, self._samples.Eval(context), self._state.Eval(context))
+        memory_array[:] = memory
+        if output is not None:
+            status, wrench_W = output
+            discrete_state.get_mutable_value(self._wrench)[:] = wrench_W
+            discrete_state.get_mutable_value(self._status)[0] = float(status)
+
+    def _step(self, memory, samples, x):
+        """One tick on ``memory`` (the memory state as a list of floats, updated in place)
+        from the sensor's counters and the state [q; v] (numpy): returns (status, wrench in
+        W as 6 floats), or None to hold the outputs. Python floats throughout except the
+        6x6 calibration (numpy: the same product as before)."""
+        samples = samples.tolist()
+        new = [s - last for s, last in zip(samples, memory[_LAST_SAMPLES])]
         memory[_LAST_SAMPLES] = samples
         if new[6] <= 0:
             memory[_STALE_TICKS] += 1
             if memory[_STALE_TICKS] >= self._params.stale_cycles:
-                self._set_output(discrete_state, WrenchStatus.STALE, np.zeros(6))
-            return
+                return WrenchStatus.STALE, _ZERO_WRENCH
+            return None
         memory[_STALE_TICKS] = 0
-        mean_volts = new[:6] / new[6]  # the sensor sums finite samples only
-        if new[8] > 0 or not (np.all(np.isfinite(mean_volts)) and np.all(np.isfinite(x))):
-            self._set_output(discrete_state, WrenchStatus.NON_FINITE, np.zeros(6))
-            return
+        mean_volts = [v / new[6] for v in new[:6]]  # the sensor sums finite samples only
+        state = x.tolist()
+        if new[8] > 0 or not all(map(math.isfinite, mean_volts + state)):
+            return WrenchStatus.NON_FINITE, _ZERO_WRENCH
         if new[7] > 0:
-            self._set_output(discrete_state, WrenchStatus.SATURATED, np.zeros(6))
-            return
+            return WrenchStatus.SATURATED, _ZERO_WRENCH
         self._plant.SetPositionsAndVelocities(self._plant_context, x)
-        R_WS = self._frame_S.CalcPoseInWorld(self._plant_context).rotation().matrix()
-        hand_S = (self._calibration @ mean_volts
-                  - gravity_wrench_S(self._tool, R_WS.T, self._gravity_W))
+        X_WS = self._frame_S.CalcPoseInWorld(self._plant_context).GetAsMatrix34().tolist()
+        gravity_S = gravity_wrench_S_of_rows(self._tool, X_WS, self._gravity_W)
+        hand_S = [w - g for w, g in zip((self._calibration @ mean_volts).tolist(), gravity_S)]
+        bias = memory[_BIAS]
         if memory[_TICK] < self._bias_ticks:
             memory[_TICK] += 1
-            memory[_BIAS] += (hand_S - memory[_BIAS]) / memory[_TICK]
-            self._set_output(discrete_state, WrenchStatus.OK, np.zeros(6))
-            return
-        filtered = memory[_FILTERED]
-        filtered += self._filter_gain * (hand_S - memory[_BIAS] - filtered)
-        self._track_drift(memory, np.abs(x[self._num_positions:]).max(initial=0.0))
-        self._set_output(discrete_state, WrenchStatus.OK, self._hand_wrench_W(filtered, R_WS))
+            memory[_BIAS] = [b + (h - b) / memory[_TICK] for b, h in zip(bias, hand_S)]
+            return WrenchStatus.OK, _ZERO_WRENCH
+        gain = self._filter_gain
+        memory[_FILTERED] = [f + gain * (h - b - f)
+                             for f, h, b in zip(memory[_FILTERED], hand_S, bias)]
+        self._track_drift(memory, max(map(abs, state[self._num_positions:]), default=0.0))
+        return WrenchStatus.OK, self._hand_wrench_W(memory[_FILTERED], X_WS)
 
     def _track_drift(self, memory, max_speed):
         """Moves the bias toward the residual while the handle is "not held"."""
         p = self._params
         filtered = memory[_FILTERED]
-        torque, force = filtered[:3], filtered[3:]
-        if (force @ force < p.drift_force_threshold**2
-                and torque @ torque < p.drift_torque_threshold**2
+        t0, t1, t2, f0, f1, f2 = filtered
+        if (f0 * f0 + f1 * f1 + f2 * f2 < p.drift_force_threshold**2
+                and t0 * t0 + t1 * t1 + t2 * t2 < p.drift_torque_threshold**2
                 and max_speed < p.drift_velocity_threshold):
             memory[_NOT_HELD_TIME] += p.period
         else:
             memory[_NOT_HELD_TIME] = 0.0
         if memory[_NOT_HELD_TIME] >= p.drift_hold_time:
-            step = self._drift_gain * filtered
-            memory[_BIAS] += step
-            memory[_FILTERED] -= step
+            steps = [self._drift_gain * f for f in filtered]
+            memory[_BIAS] = [b + s for b, s in zip(memory[_BIAS], steps)]
+            memory[_FILTERED] = [f - s for f, s in zip(filtered, steps)]
 
-    def _hand_wrench_W(self, hand_S, R_WS):
-        """Shifts [tau; f] at S in S to C, rotates it into W and applies the deadband."""
-        p_SC = self._frame_C.CalcPose(self._plant_context, self._frame_S).translation()
-        force_S = hand_S[3:]
-        torque_C_S = hand_S[:3] - cross3(p_SC, force_S)
-        return np.concatenate([
-            deadband(R_WS @ torque_C_S, self._params.deadband_torque),
-            deadband(R_WS @ force_S, self._params.deadband_force)])
+    def _hand_wrench_W(self, hand_S, X_WS):
+        """Shifts [tau; f] at S in S (6 floats) to C, rotates it into W (X_WS: the rows of
+        [R_WS p_WS]) and applies the deadband; returns 6 floats."""
+        X_SC = self._frame_C.CalcPose(self._plant_context, self._frame_S)
+        px, py, pz = X_SC.translation().tolist()
+        t0, t1, t2, f0, f1, f2 = hand_S
+        torque_C_S = (t0 - (py * f2 - pz * f1), t1 - (pz * f0 - px * f2),
+                      t2 - (px * f1 - py * f0))
+        return (deadband3(_rotate(X_WS, torque_C_S), self._params.deadband_torque)
+                + deadband3(_rotate(X_WS, hand_S[3:]), self._params.deadband_force))
 
-    def _set_output(self, discrete_state, status, wrench_W):
-        discrete_state.get_mutable_vector(self._wrench).SetFromVector(wrench_W)
-        discrete_state.get_mutable_vector(self._status).SetAtIndex(0, float(status))
+
+def _rotate(X_WS, vector_S):
+    """R_WS @ vector_S on floats (X_WS: rows of at least three floats)."""
+    x, y, z = vector_S
+    return [row[0] * x + row[1] * y + row[2] * z for row in X_WS]
