@@ -13,7 +13,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-from vfdrake.config import DifferentialIKParams
+from vfdrake.config import AdmittanceParams, DifferentialIKParams
+from vfdrake.core.admittance import AdmittanceLaw
 from vfdrake.core.fixtures import (
     VirtualFixture,
     pose_error,
@@ -153,3 +154,46 @@ def test_solver_equals_damped_least_squares_formula(dof, seed):
     v = solver.solve(J, V, q)
     np.testing.assert_allclose(v, expected, rtol=1e-9, atol=1e-9)
     np.testing.assert_array_equal(solver.solve_floats(J, V, q.tolist()), v)
+
+
+def reference_manual(law, gamma, P_U, e_V, R_WC):
+    """AdmittanceLaw.manual as it was written in numpy (eqs. 15-17 in the weighted metric)."""
+    k_d, weights = law.params.k_d, law.params.error_weights()
+    x, error = weights * law.params.admittance() * gamma, weights * e_V
+
+    def redirected(x, error, P_U):
+        x_along_U = P_U @ x
+        direction = (1.0 - k_d) * x_along_U + (k_d * np.sqrt(x @ x)) * error
+        x_effective = x_along_U if error @ x < 0.0 else x
+        norm_squared = direction @ direction
+        along_Ue = direction * ((direction @ x_effective) / norm_squared) if (
+            norm_squared > 1e-24) else np.zeros(x.size)
+        return along_Ue, x_effective
+
+    if law.params.manual_coupling == "per_type":
+        parts = [redirected(x[b], error[b], P_U[b, b]) for b in (slice(0, 3), slice(3, 6))]
+        along_Ue, x_effective = (np.concatenate(part) for part in zip(*parts))
+    else:
+        along_Ue, x_effective = redirected(x, error, P_U)
+    return law._guide(along_Ue, x_effective - along_Ue, R_WC) / weights
+
+
+@pytest.mark.parametrize("coupling", ["joint", "per_type"])
+@pytest.mark.parametrize("gains", [{}, {"c_U": [1, 1, 1, 0.5, 0.5, 0.5], "c_V": 0.3},
+                                   {"c_U": [1, 0.5, 1, 1, 1, 0.2], "c_V": 0.3}])
+@given(st.integers(0, 2 ** 32 - 1), st.sampled_from([0.0, 0.5, 0.9, 1.0]))
+def test_manual_law_is_bit_identical_to_the_numpy_formula(coupling, gains, seed, k_d):
+    """AdmittanceLaw.manual on floats (P_U x still in numpy) equals the numpy code it
+    replaced bit for bit: same operations, same summation order, on any P_U."""
+    law = AdmittanceLaw(AdmittanceParams(k_d=k_d, manual_coupling=coupling, **gains))
+    rng = np.random.default_rng(seed)
+    P_U = rng.normal(size=(6, 6))
+    P_U = P_U + P_U.T if seed % 2 else projection_matrices(rng.normal(size=(6, 2)))[0]
+    gamma, e_V = rng.normal(size=6) * 10.0, rng.normal(size=6) * 0.01
+    R_WC = RotationMatrix(RollPitchYaw(rng.uniform(-3, 3, size=3))).matrix()
+    for e in (e_V, np.zeros(6), -e_V):
+        np.testing.assert_array_equal(law.manual(gamma, P_U, e, R_WC),
+                                      reference_manual(law, gamma, P_U, e, R_WC))
+    for gamma in (np.zeros(6), np.full(6, np.nan)):  # no push; a non-finite wrench
+        np.testing.assert_array_equal(law.manual(gamma, P_U, e_V, R_WC),
+                                      reference_manual(law, gamma, P_U, e_V, R_WC))

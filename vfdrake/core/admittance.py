@@ -47,6 +47,10 @@ class AdmittanceLaw:
         self._k_V = self._tcp_gain(gain_vector("k_V", params.k_V))
         self._per_type = params.manual_coupling == "per_type"
         self.needs_tcp_rotation = any(g[1] for g in (self._c_U, self._c_V, self._k_V))
+        # (c_U, c_V, weights) as lists of floats when the guidance gains need no R_WC: then
+        # the manual law ends on floats too (the same elementwise operations as in numpy).
+        self._manual_gains = None if self._c_U[1] or self._c_V[1] else tuple(
+            array.tolist() for array in (self._c_U[0], self._c_V[0], self._weights))
 
     @staticmethod
     def _tcp_gain(diagonal):
@@ -82,35 +86,43 @@ class AdmittanceLaw:
         """Eq. 18: guidance of the free twist ``A gamma`` plus ``k_V e_V`` (k_V = 0: eq. 6)."""
         return self.guidance(gamma, P_U, P_V, R_WC) + self.correction(e_V, R_WC)
 
-    def _redirected(self, x, error, P_U):
-        """Eqs. 15-17 on one weighted push ``x`` and error (the 6-vectors, or one 3-D block
-        of each with its block of P_U): (the part of the effective push along D_e, the
-        effective push gamma_e)."""
+    def _redirected(self, x, error, x_along_U):
+        """Eqs. 15-17 on one weighted push ``x``, its error and ``x_along_U = P_U x`` (lists of
+        floats: the 6-vectors, or one 3-D block of each): (the part of the effective push
+        along D_e, the effective push gamma_e), as lists of floats."""
         k_d = self.params.k_d
-        x_along_U = P_U @ x
-        direction = (1.0 - k_d) * x_along_U + (k_d * math.sqrt(x @ x)) * error  # eq. 15
-        x_effective = x_along_U if error @ x < 0.0 else x  # eq. 17
-        norm_squared = direction @ direction
-        # P_Ue x = D_e (D_e . x) / |D_e|^2 for the single direction D_e (eq. 16, P_Ve = I - P_Ue)
-        along_Ue = direction * ((direction @ x_effective) / norm_squared) if (
-            norm_squared > 1e-24) else np.zeros(x.size)
-        return along_Ue, x_effective
+        push = k_d * math.sqrt(_dot(x, x))
+        direction = [(1.0 - k_d) * u + push * e for u, e in zip(x_along_U, error)]  # eq. 15
+        x_effective = x_along_U if _dot(error, x) < 0.0 else x  # eq. 17
+        norm_squared = _dot(direction, direction)
+        if norm_squared > 1e-24:
+            # P_Ue x = D_e (D_e . x) / |D_e|^2 for the single direction D_e (eq. 16, P_Ve =
+            # I - P_Ue)
+            scale = _dot(direction, x_effective) / norm_squared
+            return [d * scale for d in direction], x_effective
+        return [0.0] * len(x), x_effective
 
     def manual(self, gamma, P_U, e_V, R_WC=None):
         """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected
         toward U along e_V, with pushes that increase the error (eq. 17) filtered out; on the
-        whole 6-vector, or per 3-D block with ``manual_coupling="per_type"``."""
+        whole 6-vector, or per 3-D block with ``manual_coupling="per_type"``. P_U x in numpy
+        (its summation order is the reference), the rest on Python floats."""
         x = self._weighted_A * gamma
-        error = self._weights * e_V
+        error = (self._weights * e_V).tolist()
         if self._per_type:
-            (rotation_along_Ue, rotation_effective), (position_along_Ue, position_effective) = (
-                self._redirected(x[block], error[block], P_U[block, block])
-                for block in _BLOCKS)
-            along_Ue = np.concatenate((rotation_along_Ue, position_along_Ue))
-            x_effective = np.concatenate((rotation_effective, position_effective))
+            along_Ue, x_effective = [], []
+            for block in _BLOCKS:
+                along, effective = self._redirected(
+                    x[block].tolist(), error[block], (P_U[block, block] @ x[block]).tolist())
+                along_Ue += along
+                x_effective += effective
         else:
-            along_Ue, x_effective = self._redirected(x, error, P_U)
-        return self._guide(along_Ue, x_effective - along_Ue, R_WC) / self._weights
+            along_Ue, x_effective = self._redirected(x.tolist(), error, (P_U @ x).tolist())
+        if self._manual_gains is not None:  # C_U (P_Ue x + C_V P_Ve x) / W, elementwise
+            return np.array([c_U * (u + c_V * (effective - u)) / w for c_U, c_V, w, u, effective
+                             in zip(*self._manual_gains, along_Ue, x_effective)])
+        along_Ue = np.array(along_Ue)
+        return self._guide(along_Ue, np.array(x_effective) - along_Ue, R_WC) / self._weights
 
     def weighted_error_norm(self, e_V):
         """|W e_V|, the error in units of manual_error_length / manual_error_angle."""
@@ -127,3 +139,13 @@ class AdmittanceLaw:
         if error < self.params.hybrid_autonomous_below:
             return AUTONOMOUS
         return mode
+
+
+def _dot(a, b) -> float:
+    """``sum a_i b_i`` over lists of floats, from 0.0 in index order: numpy's order for the
+    3- and 6-vectors of the laws (OpenBLAS ddot), so bit-identical to ``a @ b``."""
+    total = 0.0
+    for a_i, b_i in zip(a, b):
+        total += a_i * b_i
+    return total
+
