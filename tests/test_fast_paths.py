@@ -3,8 +3,10 @@
 The fast paths (FixtureInWorld.errors on floats, the P_U/P_V cache of VFProjector, the
 solver's list arithmetic) only reorder floating-point operations relative to the references
 written here, so they agree to 1e-12 (absolute, on quantities of order 1: radians, metres,
-entries of a projection). Against the code they replaced they are bit-identical (checked
-when they were written, on 6- and 7-DOF closed loops).
+entries of a projection). Against the code they replaced they are bit-identical only where
+numpy sums short dot products in the order they do, which depends on the CPU's BLAS kernel:
+so on the Intel Xeon where most were written (checked on 6- and 7-DOF closed loops), not on
+an AMD EPYC, where the reproduction's metrics move by at most ~1e-11 relative.
 """
 
 import numpy as np
@@ -17,6 +19,7 @@ from vfdrake.config import AdmittanceParams, DifferentialIKParams
 from vfdrake.core.admittance import AdmittanceLaw
 from vfdrake.core.fixtures import (
     VirtualFixture,
+    _off_units,
     pose_error,
     projection_and_errors,
     projection_matrices,
@@ -182,9 +185,9 @@ def reference_manual(law, gamma, P_U, e_V, R_WC):
 @pytest.mark.parametrize("gains", [{}, {"c_U": [1, 1, 1, 0.5, 0.5, 0.5], "c_V": 0.3},
                                    {"c_U": [1, 0.5, 1, 1, 1, 0.2], "c_V": 0.3}])
 @given(st.integers(0, 2 ** 32 - 1), st.sampled_from([0.0, 0.5, 0.9, 1.0]))
-def test_manual_law_is_bit_identical_to_the_numpy_formula(coupling, gains, seed, k_d):
+def test_manual_law_equals_the_numpy_formula(coupling, gains, seed, k_d):
     """AdmittanceLaw.manual on floats (P_U x still in numpy) equals the numpy code it
-    replaced bit for bit: same operations, same summation order, on any P_U."""
+    replaced within rounding, on any P_U (NaN where it gives NaN)."""
     law = AdmittanceLaw(AdmittanceParams(k_d=k_d, manual_coupling=coupling, **gains))
     rng = np.random.default_rng(seed)
     P_U = rng.normal(size=(6, 6))
@@ -192,8 +195,19 @@ def test_manual_law_is_bit_identical_to_the_numpy_formula(coupling, gains, seed,
     gamma, e_V = rng.normal(size=6) * 10.0, rng.normal(size=6) * 0.01
     R_WC = RotationMatrix(RollPitchYaw(rng.uniform(-3, 3, size=3))).matrix()
     for e in (e_V, np.zeros(6), -e_V):
-        np.testing.assert_array_equal(law.manual(gamma, P_U, e, R_WC),
-                                      reference_manual(law, gamma, P_U, e, R_WC))
+        np.testing.assert_allclose(law.manual(gamma, P_U, e, R_WC),
+                                   reference_manual(law, gamma, P_U, e, R_WC), atol=TOLERANCE)
     for gamma in (np.zeros(6), np.full(6, np.nan)):  # no push; a non-finite wrench
-        np.testing.assert_array_equal(law.manual(gamma, P_U, e_V, R_WC),
-                                      reference_manual(law, gamma, P_U, e_V, R_WC))
+        np.testing.assert_allclose(law.manual(gamma, P_U, e_V, R_WC),
+                                   reference_manual(law, gamma, P_U, e_V, R_WC), atol=TOLERANCE)
+
+
+@given(vector3.filter(lambda u: np.linalg.norm(u) > 0.1), st.sampled_from(["world", "target"]),
+       vector3, rotation)
+def test_one_linear_unit_deviation_equals_numpy(unit, frame, e_p, R_WF):
+    """With one linear unit, e_Vp = e_p - L (L^T e_p) on floats equals numpy's."""
+    world = VirtualFixture(linear=[unit], frame=frame).in_world(R_WF.matrix())
+    L = world.linear_basis
+    reference = e_p - L @ (L.T @ e_p)
+    np.testing.assert_allclose(_off_units(e_p.tolist(), L, world.linear_unit), reference,
+                               atol=TOLERANCE)

@@ -533,11 +533,12 @@ class ReferencePreprocessor:
 
 
 @pytest.mark.parametrize("robot", ["test arm", "PA10"])
-def test_the_float_tick_equals_the_numpy_reference_bit_for_bit(robot):
+def test_the_float_tick_equals_the_numpy_reference(robot):
     """Seeded random samples and states through every path (stale, saturated, non-finite,
-    bias, filter, drift, deadband): outputs and memory equal to the last bit (standard
-    gravity: g_S's products meet two exact zeros; R_WS is Drake's column-major matrix, whose
-    R @ v numpy sums in the order the floats do)."""
+    bias, filter, drift, deadband): the same status, outputs and memory within 1e-12
+    relative (rounding only: numpy's dot and matmul of short vectors sum in an order that
+    depends on the CPU's BLAS kernel; bit-identical on the Intel Xeon where this was
+    written, not on an AMD EPYC)."""
     if robot == "PA10":
         plant, model = MakePA10Plant(X_EC=TOOL_TIP_X_EC)
         S, C, q0 = model.S, model.C, PA10_NOMINAL_Q
@@ -564,10 +565,11 @@ def test_the_float_tick_equals_the_numpy_reference_bit_for_bit(robot):
         block.GetInputPort("robot_state").FixValue(context, x)
         context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context))
         reference.tick(samples.copy(), x)
-        np.testing.assert_array_equal(block.GetOutputPort("wrench").Eval(context),
-                                      reference.wrench)
+        np.testing.assert_allclose(block.GetOutputPort("wrench").Eval(context),
+                                   reference.wrench, rtol=1e-12, atol=1e-12)
         assert block.GetOutputPort("status").Eval(context)[0] == reference.status
-        np.testing.assert_array_equal(context.get_discrete_state(2).value(), reference.memory)
+        np.testing.assert_allclose(context.get_discrete_state(2).value(), reference.memory,
+                                   rtol=1e-12, atol=1e-12)
 
 
 @given(st.tuples(*[st.floats(-3.2, 3.2)] * 3), st.tuples(*[st.floats(-20.0, 20.0)] * 3))
@@ -585,6 +587,7 @@ def test_gravity_wrench_of_rows_equals_the_matrix_formula(rpy, gravity_W):
 
 
 @given(st.tuples(*[st.floats(-1e3, 1e3)] * 3), st.floats(0.0, 10.0))
-def test_deadband3_equals_deadband_bit_for_bit(vector, width):
-    np.testing.assert_array_equal(deadband3(vector, width),
-                                  numpy_deadband(np.array(vector), width))
+def test_deadband3_equals_deadband(vector, width):
+    """Within rounding (numpy's v @ v sums in a CPU-dependent order)."""
+    np.testing.assert_allclose(deadband3(vector, width), numpy_deadband(np.array(vector), width),
+                               rtol=1e-12, atol=1e-12)

@@ -6,6 +6,7 @@ Every vector is at the TCP C in W, Drake order: wrench ``gamma = [tau; f]``, err
 
 import enum
 import math
+import operator
 
 import numpy as np
 
@@ -105,8 +106,8 @@ class AdmittanceLaw:
     def manual(self, gamma, P_U, e_V, R_WC=None):
         """Eqs. 15-17 in the weighted metric (AdmittanceParams docstring): the push redirected
         toward U along e_V, with pushes that increase the error (eq. 17) filtered out; on the
-        whole 6-vector, or per 3-D block with ``manual_coupling="per_type"``. P_U x in numpy
-        (its summation order is the reference), the rest on Python floats."""
+        whole 6-vector, or per 3-D block with ``manual_coupling="per_type"``. P_U x in numpy,
+        the rest on Python floats (cheaper than numpy on 3- and 6-vectors)."""
         x = self._weighted_A * gamma
         error = (self._weights * e_V).tolist()
         if self._per_type:
@@ -142,10 +143,7 @@ class AdmittanceLaw:
 
 
 def _dot(a, b) -> float:
-    """``sum a_i b_i`` over lists of floats, from 0.0 in index order: numpy's order for the
-    3- and 6-vectors of the laws (OpenBLAS ddot), so bit-identical to ``a @ b``."""
-    total = 0.0
-    for a_i, b_i in zip(a, b):
-        total += a_i * b_i
-    return total
+    """``sum a_i b_i`` over lists of floats, in index order (numpy's ``a @ b`` within
+    rounding: its order depends on the CPU's BLAS kernel)."""
+    return sum(map(operator.mul, a, b))
 

@@ -155,10 +155,12 @@ class FixtureInWorld:
         P_U_entries, P_V_entries: (36,), P_U and P_V = I - P_U row-major.
         angular: orthonormal basis (in W) of U's rotational part, a list of 3-lists of floats.
         linear_basis: (3, p), orthonormal columns spanning U's translational part in W.
+        linear_unit: with one linear unit, that column as 3 floats; else None.
         normal: with two angular units, the plane's normal (3 floats, in W); else None.
     """
 
-    __slots__ = ("P_U", "P_U_entries", "P_V_entries", "angular", "linear_basis", "normal")
+    __slots__ = ("P_U", "P_U_entries", "P_V_entries", "angular", "linear_basis", "linear_unit",
+                 "normal")
 
     def __init__(self, P_U, angular_basis, linear_basis):
         """P_U (6, 6) and the bases as (3, k) and (3, p) arrays of orthonormal columns."""
@@ -167,6 +169,8 @@ class FixtureInWorld:
         self.P_V_entries = _IDENTITY_ENTRIES - self.P_U_entries
         self.angular = angular_basis.T.tolist()
         self.linear_basis = linear_basis
+        self.linear_unit = (tuple(linear_basis[:, 0].tolist()) if linear_basis.shape[1] == 1
+                            else None)
         self.normal = None
         if len(self.angular) == 2:  # V's single rotational direction, the plane's normal
             self.normal = tuple(cross3(*self.angular).tolist())
@@ -178,7 +182,7 @@ class FixtureInWorld:
         q_err, e = _pose_error(T, C)
         e_V = e[:3] if not self.angular else _rotational_deviation(q_err, self.angular,
                                                                    self.normal)
-        return e, e_V + _off_units(e[3:], self.linear_basis)
+        return e, e_V + _off_units(e[3:], self.linear_basis, self.linear_unit)
 
 
 _IDENTITY_ENTRIES = np.eye(6).ravel()
@@ -208,9 +212,14 @@ def _pose_error(T, C):
     return q_err, [*quaternion_rotation_vector(q_err), *(T[:, 3] - C[:, 3]).tolist()]
 
 
-def _off_units(e_p, linear_basis):
+def _off_units(e_p, linear_basis, linear_unit=None):
     """``e_p - L (L^T e_p)`` (a list of 3 floats) for e_p (3 floats) and L the (3, p)
-    orthonormal columns ``linear_basis`` (numpy, whose summation order is the reference)."""
+    orthonormal columns ``linear_basis`` (numpy, whose summation order is the reference).
+    With one unit (``linear_unit``, its 3 floats), on floats."""
+    if linear_unit is not None:
+        u_x, u_y, u_z = linear_unit
+        along = u_x * e_p[0] + u_y * e_p[1] + u_z * e_p[2]
+        return [e - u * along for e, u in zip(e_p, linear_unit)]
     if not linear_basis.shape[1]:
         return e_p
     e_p = np.array(e_p)

@@ -87,8 +87,8 @@ def deadband(vector, width: float) -> np.ndarray:
 
 
 def deadband3(vector, width: float) -> list[float]:
-    """``deadband`` of a 3-vector given as floats (a list or tuple), as a list: the same
-    arithmetic in the same order, so the same values to the last bit."""
+    """``deadband`` of a 3-vector given as floats (a list or tuple), as a list (the same
+    values within rounding)."""
     x, y, z = vector
     norm = math.sqrt(x * x + y * y + z * z)
     scale = max(0.0, 1.0 - width / norm) if norm > 0 else 0.0

@@ -57,15 +57,17 @@ class VFProjector(LeafSystem):
             "the fixture in W", ValueProducer(
                 allocate=AbstractValue.Make(fixture.in_world(np.eye(3))).Clone,
                 calc=self._calc_in_world), {frame_pose})
+        # A world-fixed fixture's FixtureInWorld, read directly (None: the cache entry's).
+        self._world_fixed = fixture.in_world(None) if fixture.frame == "world" else None
         self._errors = self.DeclareCacheEntry(
-            "e, e_V", ValueProducer(allocate=AbstractValue.Make(np.zeros(12)).Clone,
+            "e, e_V", ValueProducer(allocate=AbstractValue.Make((np.zeros(6), np.zeros(6))).Clone,
                                     calc=self._calc_errors),
             {self._X_WT.ticket(), self._X_WC.ticket(), self._in_world.ticket()})
         for name, entries in (("P_U", "P_U_entries"), ("P_V", "P_V_entries")):
             self.DeclareVectorOutputPort(name, 36, self._projection_output(entries),
                                          {self._in_world.ticket()})
-        for name, part in (("e", slice(0, 6)), ("e_V", slice(6, 12))):
-            self.DeclareVectorOutputPort(name, 6, self._error_output(part),
+        for name, index in (("e", 0), ("e_V", 1)):
+            self.DeclareVectorOutputPort(name, 6, self._error_output(index),
                                          {self._errors.ticket()})
 
     def _calc_in_world(self, context, abstract_value):
@@ -80,16 +82,17 @@ class VFProjector(LeafSystem):
         abstract_value.set_value(self._last_rotation[1])
 
     def _calc_errors(self, context, abstract_value):
-        e, e_V = self._in_world.Eval(context).errors(
+        in_world = self._world_fixed or self._in_world.Eval(context)
+        e, e_V = in_world.errors(
             self._X_WT.Eval(context).GetAsMatrix34(), self._X_WC.Eval(context).GetAsMatrix34())
-        abstract_value.get_mutable_value()[:] = e + e_V
+        abstract_value.set_value((np.array(e), np.array(e_V)))
 
     def _projection_output(self, entries):
         def calc(context, output):
             output.SetFromVector(getattr(self._in_world.Eval(context), entries))
         return calc
 
-    def _error_output(self, part):
+    def _error_output(self, index):
         def calc(context, output):
-            output.SetFromVector(self._errors.Eval(context)[part])
+            output.SetFromVector(self._errors.Eval(context)[index])
         return calc
