@@ -318,6 +318,7 @@ def wrench_fault(wrench, previous_wrench, repeats, params, period):
     return ControllerFault.OK
 
 
+_ZERO_TWISTS = [0.0] * 12  # a cleared twist and correction
 _FAULTS = tuple(ControllerFault)  # by code (ControllerFault(code) costs ~0.5 us a tick)
 _STATUS_FAULTS = {float(status): fault for status, fault in STATUS_FAULTS.items()}
 _STATUS_OK = float(WrenchStatus.OK)
@@ -330,7 +331,8 @@ def status_fault(status):
 
 
 class SafetyGovernor:
-    """The per-tick safety rules of a controller, with their memory in one float array.
+    """The per-tick safety rules of a controller, with their memory in one float array (or
+    list of floats: the methods work on either, a list in place costs less per tick).
 
     The memory (``memory_size`` floats; a Drake system keeps it as discrete state) holds
     the latched fault, the previous commanded twist, the previous autonomous correction,
@@ -384,8 +386,13 @@ class SafetyGovernor:
         ramps up from rest. The wrench checks' history (previous wrench, repeats) is kept,
         so a wrench still frozen or jumping latches again at once."""
         memory[cls._FAULT] = 0.0
-        memory[cls._V:cls._WRENCH] = 0.0
-        memory[cls._JOINTS:] = 0.0
+        cls._clear_command(memory)
+
+    @classmethod
+    def _clear_command(cls, memory):
+        """Zeroes the command's history (twist, correction, joint velocity)."""
+        memory[cls._V:cls._WRENCH] = _ZERO_TWISTS
+        memory[cls._JOINTS:] = [0.0] * (len(memory) - cls._JOINTS)
 
     def rearm_input(self, memory, level, status):
         """Takes this tick's ``rearm`` input ``level`` (a float) and F/T ``status``: re-arms
@@ -405,10 +412,9 @@ class SafetyGovernor:
         latched = int(memory[self._FAULT])  # (a numpy float compared with an IntEnum is slow)
         if latched == 0:
             latched = int(fault)
-            memory[self._FAULT] = latched
+            memory[self._FAULT] = float(latched)
         if latched != 0:  # stopped: nothing to ramp down from
-            memory[self._V:self._WRENCH] = 0.0
-            memory[self._JOINTS:] = 0.0
+            self._clear_command(memory)
         return _FAULTS[latched]
 
     def detect(self, memory, status, wrench, pose_error, robot_state):
@@ -428,7 +434,7 @@ class SafetyGovernor:
     def _check_wrench(self, memory, wrench, fault):
         """``fault`` if not OK, else the wrench's; remembers the wrench if finite."""
         has_previous = memory[self._HAS_WRENCH] > 0
-        previous = memory[self._WRENCH:self._REPEATS].tolist()
+        previous = _floats(memory[self._WRENCH:self._REPEATS])
         repeats = memory[self._REPEATS] + 1 if has_previous and wrench == previous else 0
         if fault == ControllerFault.OK:
             fault = wrench_fault(wrench, previous if has_previous else None, repeats,
@@ -442,14 +448,18 @@ class SafetyGovernor:
     def limit_twist(self, memory, p_WC, V_guidance, V_correction):
         """The twist of C to command: the correction capped (:func:`cap_correction`), the
         sum speed/acceleration limited (:func:`limit_twist`), then the walls."""
+        return np.array(self.limit_twist_floats(memory, p_WC, _floats(V_guidance),
+                                                _floats(V_correction)))
+
+    def limit_twist_floats(self, memory, p_WC, V_guidance: list, V_correction: list) -> list:
+        """limit_twist with the twists (and the result) lists of 6 floats."""
         correction = _capped_correction(
-            _floats(V_correction), memory[self._CORRECTION:self._WRENCH].tolist(), self.params,
+            V_correction, _floats(memory[self._CORRECTION:self._WRENCH]), self.params,
             self.period)
-        V = np.array(_limited_twist(
-            [g + c for g, c in zip(_floats(V_guidance), correction)],
-            memory[self._V:self._CORRECTION].tolist(), self.params, self.period))
+        V = _limited_twist([g + c for g, c in zip(V_guidance, correction)],
+                           _floats(memory[self._V:self._CORRECTION]), self.params, self.period)
         if not self.walls.empty:
-            V[3:] = self.walls.limit(p_WC, V[3:])
+            V[3:] = self.walls.limit(p_WC, V[3:]).tolist()
         memory[self._CORRECTION:self._WRENCH] = correction
         return V
 
@@ -459,11 +469,14 @@ class SafetyGovernor:
         then scaled as a whole into the joint limits (:func:`joint_velocity_scale`).
         Stores it and the twist ``J_WC v`` it makes. A non-finite v latches
         NON_FINITE_COMMAND and gives zero."""
-        v = _floats(v)
+        return np.array(self.limit_joint_velocity_floats(memory, _floats(v), _floats(q), J_WC))
+
+    def limit_joint_velocity_floats(self, memory, v: list, q: list, J_WC) -> list:
+        """limit_joint_velocity with v, q (and the result) lists of floats."""
         if not _finite(v):
             self._latch(memory, ControllerFault.NON_FINITE_COMMAND)
-            return np.zeros(len(v))
-        previous = memory[self._JOINTS:].tolist()
+            return [0.0] * len(v)
+        previous = _floats(memory[self._JOINTS:])
         change = [now - before for now, before in zip(v, previous)]
         step = max(map(abs, change), default=0.0)
         max_step = self.params.max_joint_acceleration * self.period
@@ -471,7 +484,7 @@ class SafetyGovernor:
             v = [before + (max_step / step) * delta for before, delta in zip(previous, change)]
         scale = joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
                                      self.params.joint_limit_time_constant)
-        v = np.array(v) * scale
+        v = _scaled(v, scale)
         memory[self._JOINTS:] = v
-        memory[self._V:self._CORRECTION] = J_WC @ v
+        memory[self._V:self._CORRECTION] = (J_WC @ v).tolist()
         return v

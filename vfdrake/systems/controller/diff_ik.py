@@ -143,10 +143,15 @@ class DifferentialIK(LeafSystem):
         return port.Eval(context) if port.HasValue(context) else default
 
     def _memory(self, context):
+        """The governor's memory as a list of floats (list indexing costs less than numpy's)."""
         discrete = context.get_discrete_state()
-        return np.concatenate([discrete.value(group) for group in self._groups])
+        memory = []
+        for group in self._groups:
+            memory += discrete.value(group).tolist()
+        return memory
 
     def _store(self, memory, discrete_state):
+        memory = np.array(memory)  # (set_value converts an array faster than a list)
         for group, part in zip(self._groups, self._parts):
             discrete_state.set_value(group, memory[part])
 
@@ -167,11 +172,11 @@ class DifferentialIK(LeafSystem):
         # (a sum of squares is finite exactly when every entry is, or huge)
         if not (math.isfinite(V @ V) and math.isfinite(correction @ correction)
                 and math.isfinite(J_entries @ J_entries)):
-            return self._governor.limit_joint_velocity(memory, [math.nan] * len(q), q, J)
+            return self._governor.limit_joint_velocity_floats(memory, [math.nan] * len(q), q, J)
         correction = correction.tolist()
-        V_safe = self._governor.limit_twist(memory, self._wall_position(context), [
+        V_safe = self._governor.limit_twist_floats(memory, self._wall_position(context), [
             v - c for v, c in zip(V.tolist(), correction)], correction)
-        return self._governor.limit_joint_velocity(memory, self._solver.solve_floats(
+        return self._governor.limit_joint_velocity_floats(memory, self._solver.solve_floats(
             J, V_safe, q), q, J)
 
     def _log_latch(self, context, memory):
