@@ -51,6 +51,8 @@ class VoluntaryMotion:
         self.period = float(motion.period)
         self._R_WH0 = RigidTransform(X_WH0).rotation().matrix()
         self._p_WH0 = RigidTransform(X_WH0).translation()
+        self._p_WH0_floats = tuple(self._p_WH0.tolist())
+        self._axis_floats = self.axis_W.tolist()
         x, y, z = self.axis_W
         self._K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])  # [axis]x
         self._K2 = self._K @ self._K
@@ -58,16 +60,23 @@ class VoluntaryMotion:
     def pose_and_twist(self, t):
         """Returns (R_WH (3, 3), p_WH (3,), V_WH (6,)) at time t: the target's rotation
         matrix and position in W, and its twist [w; v] in W."""
+        R_WH, p_WH, V_WH = self.pose_and_twist_floats(t)
+        return R_WH, np.array(p_WH), np.array(V_WH)
+
+    def pose_and_twist_floats(self, t) -> tuple[np.ndarray, list[float], list[float]]:
+        """``pose_and_twist`` with p_WH and V_WH as lists of floats (the same numbers,
+        cheaper for a caller that works on floats)."""
         if self.kind == "hold":
-            return self._R_WH0, self._p_WH0, np.zeros(6)
-        s, s_dot = back_and_forth(t, self.amplitude, self.period)
+            return self._R_WH0, self._p_WH0_floats, [0.0] * 6
+        s, s_dot = (float(x) for x in back_and_forth(t, self.amplitude, self.period))
         if self.kind == "linear":
-            return (self._R_WH0, self._p_WH0 + s * self.axis_W,
-                    np.concatenate([np.zeros(3), s_dot * self.axis_W]))
+            return (self._R_WH0, [p + s * a for p, a in zip(self._p_WH0_floats, self._axis_floats)],
+                    [0.0, 0.0, 0.0] + [s_dot * a for a in self._axis_floats])
         R_M = np.eye(3) + np.sin(s) * self._K + (1.0 - np.cos(s)) * self._K2  # Rodrigues
         p_PH = R_M @ (self._p_WH0 - self.point_W)
         w_WH = s_dot * self.axis_W
-        return R_M @ self._R_WH0, self.point_W + p_PH, np.concatenate([w_WH, cross3(w_WH, p_PH)])
+        return (R_M @ self._R_WH0, (self.point_W + p_PH).tolist(),
+                w_WH.tolist() + cross3(w_WH, p_PH).tolist())
 
 
 class BandLimitedNoise:
@@ -103,4 +112,5 @@ class BandLimitedNoise:
 
     def __call__(self, t):
         """Returns the signal (size,) at time t (s)."""
-        return np.sum(self._amplitude * np.sin(self._omega * t + self._phase), axis=1)
+        # np.add.reduce is np.sum without its Python wrapper (the same sums, 2 us less).
+        return np.add.reduce(self._amplitude * np.sin(self._omega * t + self._phase), axis=1)

@@ -9,7 +9,7 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import HandParams, validated
-from vfdrake.core.spatial import cross3, rotation_vector
+from vfdrake.core.spatial import cross3, quaternion_of_matrix, quaternion_rotation_vector
 from vfdrake.sim.hand_motion import BandLimitedNoise
 
 
@@ -90,7 +90,11 @@ class SimulatedSurgeon(LeafSystem):
             [cfg.wrist_torque_rms] * 3 + [cfg.off_axis_force_rms] * 3,
             cfg.imprecision_band_hz, 6, rng)
         self._noise = tremor + imprecision
-        self._lag = 1.0 - np.exp(-cfg.period * cfg.damping / cfg.mass)
+        self._lag = float(1.0 - np.exp(-cfg.period * cfg.damping / cfg.mass))
+        # The output's value, filled in and copied (set_value) into the cache on each Calc.
+        self._force = ExternallyAppliedSpatialForce()
+        self._force.body_index = self._body_index
+        self._force.p_BoBq_B = p_BG
 
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
@@ -112,46 +116,52 @@ class SimulatedSurgeon(LeafSystem):
         t = context.get_time() - self._config.grasp_time
         if t < 0.0:
             return  # not holding the handle yet: the wrench stays zero
-        X_WB = self._poses.Eval(context)[self._index]
-        V_WB = self._velocities.Eval(context)[self._index]
-        R_WB = X_WB.rotation().matrix()  # the grasp frame G has B's orientation
-        p_BG_W = R_WB @ self._p_BG
-        w_WB = V_WB.rotational()
-        V_WG = np.concatenate([w_WB, V_WB.translational() + cross3(w_WB, p_BG_W)])
         R_WH, p_WH, V_WH = self._hand_target(context, t)
-        spring = self._gains.wrench(R_WH, p_WH, V_WH, R_WB, X_WB.translation() + p_BG_W, V_WG)
-        lowpassed = context.get_discrete_state(self._spring_state).value()
-        lowpassed = lowpassed + self._lag * (spring - lowpassed)
+        spring = self._gains.wrench(R_WH, p_WH, V_WH, *self._grasp_frame(context))
+        previous = context.get_discrete_state(self._spring_state).value().tolist()
+        lag = self._lag
+        lowpassed = np.array([x + lag * (f - x) for x, f in zip(previous, spring)])
         discrete_state.set_value(self._spring_state, lowpassed)
-        discrete_state.set_value(self._wrench_state,
-                                 lowpassed + self._noise(t))
+        discrete_state.set_value(self._wrench_state, lowpassed + self._noise(t))
+
+    def _grasp_frame(self, context):
+        """(R_WG (3, 3) array, p_WG (3 floats, m), V_WG [w; v] (6 floats, rad/s; m/s)): the
+        grasp frame G's rotation, position and twist in W (G has B's orientation)."""
+        X_WB = self._poses.Eval(context)[self._index].GetAsMatrix34()  # [R_WB p_WB]
+        V_WB = self._velocities.Eval(context)[self._index].get_coeffs().tolist()
+        R_WB = X_WB[:, :3]  # the layout (column-major) of rotation().matrix(): the same sums
+        p_BG_W = (R_WB @ self._p_BG).tolist()
+        w_WB = V_WB[:3]
+        v_WG = [v + c for v, c in zip(V_WB[3:], cross3(w_WB, p_BG_W).tolist())]
+        p_WG = [p + d for p, d in zip(X_WB[:, 3].tolist(), p_BG_W)]
+        return R_WB, p_WG, w_WB + v_WG
 
     def _hand_target(self, context, t):
-        """(R_WH, p_WH, V_WH) at trial time t: the X_WH / V_WH inputs if X_WH is connected,
-        else ``motion``'s."""
+        """(R_WH (3, 3) array, p_WH (3 floats), V_WH (6 floats)) at trial time t: the X_WH /
+        V_WH inputs if X_WH is connected, else ``motion``'s."""
         if not self._X_WH.HasValue(context):
-            return self._motion.pose_and_twist(t)
-        X_WH = self._X_WH.Eval(context)
-        V_WH = self._V_WH.Eval(context) if self._V_WH.HasValue(context) else np.zeros(6)
-        return X_WH.rotation().matrix(), X_WH.translation(), np.asarray(V_WH)
+            return self._motion.pose_and_twist_floats(t)
+        X_WH = self._X_WH.Eval(context).GetAsMatrix34()
+        V_WH = self._V_WH.Eval(context).tolist() if self._V_WH.HasValue(context) else [0.0] * 6
+        return X_WH[:, :3], X_WH[:, 3].tolist(), V_WH
 
     def _calc_applied_force(self, context, output):
         F = context.get_discrete_state(self._wrench_state).value()
-        force = ExternallyAppliedSpatialForce()
-        force.body_index = self._body_index
-        force.p_BoBq_B = self._p_BG
-        force.F_Bq_W = SpatialForce(tau=F[:3], f=F[3:])
-        output.set_value([force])
+        self._force.F_Bq_W = SpatialForce(F)
+        output.set_value([self._force])
 
 
 class _SpringDamperGains:
     """The hand's 6-D spring-damper: wrench [tau; f] pulling frame G toward frame H."""
 
     def __init__(self, config):
-        self._stiffness = np.array([config.rotational_stiffness] * 3 + [config.stiffness] * 3)
-        self._damping = np.array([config.rotational_damping] * 3 + [config.damping] * 3)
+        self._stiffness = [float(config.rotational_stiffness)] * 3 + [float(config.stiffness)] * 3
+        self._damping = [float(config.rotational_damping)] * 3 + [float(config.damping)] * 3
 
-    def wrench(self, R_WH, p_WH, V_WH, R_WG, p_WG, V_WG):
-        """Rotations as 3x3 arrays, positions (3,), twists [w; v] (6,), all in W."""
-        displacement = np.concatenate([rotation_vector(R_WH @ R_WG.T), p_WH - p_WG])
-        return self._stiffness * displacement + self._damping * (V_WH - V_WG)
+    def wrench(self, R_WH, p_WH, V_WH, R_WG, p_WG, V_WG) -> list[float]:
+        """Rotations as 3x3 arrays, positions (3 floats) and twists [w; v] (6 floats), all in
+        W; returns the wrench (6 floats)."""
+        displacement = [*quaternion_rotation_vector(quaternion_of_matrix((R_WH @ R_WG.T).tolist())),
+                        *(h - g for h, g in zip(p_WH, p_WG))]
+        return [k * d + b * (h - g) for k, d, b, h, g
+                in zip(self._stiffness, displacement, self._damping, V_WH, V_WG)]
