@@ -18,14 +18,12 @@ _NOISE_BLOCK = 4096
 _RAIL = min(-mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
 # Unrounded counts below this stay below the rail after rounding to the nearest count.
 _UNROUNDED_RAIL = _RAIL - 0.5
-# The memory state: the latest voltages, the time of the last event (0 before the first: the
-# event is at update_period, 2 update_period, ...), the number of the last sample
-# synthesised, and the reaction force at the last event.
-_M_VOLTS, _M_TIME, _M_NUMBER, _M_REACTION = slice(0, 6), 6, 7, slice(8, 14)
-_MEMORY_SIZE = 14
-# The window cache: counters (the ft_samples output), voltages, last sample number, reaction.
-_W_COUNTERS, _W_VOLTS, _W_NUMBER, _W_REACTION = slice(0, 9), slice(9, 15), 15, slice(16, 22)
-_WINDOW_SIZE = 22
+# The state, and the window cache in the same layout: the counters (the ft_samples output),
+# the latest voltages, the time of the last event (0 before the first: the event is at
+# update_period, 2 update_period, ...; in the window: now), the number of the last sample
+# synthesised and the reaction force at that time. The event stores the window as it is.
+_COUNTERS, _VOLTS, _TIME, _NUMBER, _REACTION = slice(0, 9), slice(9, 15), 15, 16, slice(17, 23)
+_STATE_SIZE = 23
 
 
 class FTSensor(LeafSystem):
@@ -125,14 +123,13 @@ class FTSensor(LeafSystem):
 
         self._reaction = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
-        self._counters = self.DeclareDiscreteState(9)
-        self._memory = self.DeclareDiscreteState(_MEMORY_SIZE)
+        self._state = self.DeclareDiscreteState(_STATE_SIZE)
         self._window = self.DeclareCacheEntry(
             "the samples since the last event", ValueProducer(
-                allocate=AbstractValue.Make(np.zeros(_WINDOW_SIZE)).Clone,
+                allocate=AbstractValue.Make(np.zeros(_STATE_SIZE)).Clone,
                 calc=self._calc_window),
             {self.time_ticket(), self.xd_ticket(), self._reaction.ticket()})
-        for name, part in (("voltages", _W_VOLTS), ("ft_samples", _W_COUNTERS)):
+        for name, part in (("voltages", _VOLTS), ("ft_samples", _COUNTERS)):
             self.DeclareVectorOutputPort(name, part.stop - part.start, self._output(part),
                                          {self._window.ticket()})
         # The first event one period in: a discrete plant's sampled reaction forces are zero
@@ -146,40 +143,37 @@ class FTSensor(LeafSystem):
         return calc
 
     def _update(self, context, discrete_state):
-        window = self._window.Eval(context)
-        discrete_state.set_value(self._counters, window[_W_COUNTERS])
-        memory = discrete_state.get_mutable_value(self._memory)
-        memory[_M_VOLTS] = window[_W_VOLTS]
-        memory[_M_TIME] = context.get_time()
-        memory[_M_NUMBER] = window[_W_NUMBER]
-        memory[_M_REACTION] = window[_W_REACTION]
+        discrete_state.set_value(self._state, self._window.Eval(context))
 
     def _calc_window(self, context, abstract_value):
-        """The counters and latest voltages with the samples up to now, the last sample's
-        number and the reaction force now."""
+        """The state with the samples up to now: counters, latest voltages, the time now,
+        the last sample's number and the reaction force now."""
         result = abstract_value.get_mutable_value()
-        memory = context.get_discrete_state(self._memory).value()
-        result[_W_COUNTERS] = context.get_discrete_state(self._counters).value()
-        result[_W_VOLTS] = memory[_M_VOLTS]
+        state = context.get_discrete_state(self._state).value()
+        result[:] = state
         reaction = self._reaction.Eval(context)[self._joint_index].get_coeffs()
-        result[_W_REACTION] = reaction
+        result[_REACTION] = reaction
         t = context.get_time()
-        first = int(memory[_M_NUMBER]) + 1
+        result[_TIME] = t
+        first = int(state[_NUMBER]) + 1
         end = math.floor(t / self._period + 1e-6) + 1  # samples n * period <= t
-        result[_W_NUMBER] = max(first, end) - 1
         if end <= first:
             return
-        numbers = np.arange(first, end)
-        t_u, start = memory[_M_TIME], memory[_M_REACTION]
-        if t_u > 0.0 and np.isfinite(start).all():  # a force to interpolate from
-            fraction = (numbers * self._period - t_u) / (t - t_u)
-            wrenches = start + fraction[:, None] * (reaction - start)
-        else:
-            wrenches = np.tile(reaction, (len(numbers), 1))
+        result[_NUMBER] = end - 1
+        wrenches = self._wrenches(first, end, t, state[_REACTION], reaction, state[_TIME])
         if self._fault_windows:
-            self._measure_with_faults(result, numbers, wrenches)
+            self._measure_with_faults(result, np.arange(first, end), wrenches)
         else:
             self._measure(result, wrenches)
+
+    def _wrenches(self, first, end, t, start, reaction, t_u):
+        """The reaction forces of samples first.. end - 1 (rows), interpolated from
+        ``start`` at the last event (t_u) to ``reaction`` now (t)."""
+        if t_u > 0.0 and all(map(math.isfinite, start.tolist())):  # a force to interpolate
+            period, span = self._period, t - t_u
+            fraction = np.array([(n * period - t_u) / span for n in range(first, end)])
+            return start + fraction[:, None] * (reaction - start)
+        return reaction[None, :].repeat(end - first, axis=0)
 
     def _offset_rows(self, first_index, count):
         """The gauge offsets (bias + drift + noise) of samples first_index.. first_index +
@@ -247,7 +241,7 @@ class FTSensor(LeafSystem):
         if rail is None and np.abs(checked).max() < _UNROUNDED_RAIL:  # the hot path
             volts = np.rint(checked[:, :6]) * mini45.ADC_LSB  # (NaN fails the test above)
             result[:6] += volts.sum(axis=0)
-            result[_W_VOLTS] = volts[-1]
+            result[_VOLTS] = volts[-1]
             return
         finite = np.isfinite(wrenches).all(axis=1)
         counts = np.clip(np.rint(checked[:, :6]), mini45.ADC_MIN_COUNT, mini45.ADC_MAX_COUNT)
@@ -260,7 +254,7 @@ class FTSensor(LeafSystem):
         result[:6] += volts[finite].sum(axis=0)
         result[7] += saturated.sum()
         result[8] += count - finite.sum()
-        result[_W_VOLTS] = volts[-1] if finite[-1] else np.nan
+        result[_VOLTS] = volts[-1] if finite[-1] else np.nan
 
 
 class _FaultWindow:
