@@ -318,7 +318,6 @@ def wrench_fault(wrench, previous_wrench, repeats, params, period):
     return ControllerFault.OK
 
 
-_ZERO_TWISTS = [0.0] * 12  # a cleared twist and correction
 _FAULTS = tuple(ControllerFault)  # by code (ControllerFault(code) costs ~0.5 us a tick)
 _STATUS_FAULTS = {float(status): fault for status, fault in STATUS_FAULTS.items()}
 _STATUS_OK = float(WrenchStatus.OK)
@@ -391,7 +390,7 @@ class SafetyGovernor:
     @classmethod
     def _clear_command(cls, memory):
         """Zeroes the command's history (twist, correction, joint velocity)."""
-        memory[cls._V:cls._WRENCH] = _ZERO_TWISTS
+        memory[cls._V:cls._WRENCH] = [0.0] * (cls._WRENCH - cls._V)
         memory[cls._JOINTS:] = [0.0] * (len(memory) - cls._JOINTS)
 
     def rearm_input(self, memory, level, status):

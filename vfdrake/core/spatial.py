@@ -14,9 +14,14 @@ Quaternion = tuple[float, float, float, float]
 
 def cross3(a, b) -> np.ndarray:
     """``a x b`` for 3-vectors, written out (np.cross costs ~15 us on hot paths)."""
-    return np.array([a[1] * b[2] - a[2] * b[1],
-                     a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
+    return np.array(cross3_floats(a, b))
+
+
+def cross3_floats(a, b) -> list[float]:
+    """``cross3`` as a list of 3 floats, for callers working on floats."""
+    return [a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0]]
 
 
 def skew(v) -> np.ndarray:

@@ -13,7 +13,7 @@ whose gravity directions in S span 3-D make it well posed.
 import numpy as np
 
 from vfdrake.config import ToolParams
-from vfdrake.core.spatial import cross3, skew
+from vfdrake.core.spatial import cross3, cross3_floats, skew
 
 STANDARD_GRAVITY_W = np.array([0.0, 0.0, -9.81])  # m/s^2, as MultibodyPlant's default
 
@@ -85,6 +85,4 @@ def gravity_wrench_S_of_rows(tool, R_WS, gravity_W) -> list[float]:
     r0, r1, r2 = R_WS
     m = tool.mass
     f = [m * (r0[j] * gx + r1[j] * gy + r2[j] * gz) for j in range(3)]
-    p = tool.p_SScm
-    return [p[1] * f[2] - p[2] * f[1], p[2] * f[0] - p[0] * f[2], p[0] * f[1] - p[1] * f[0],
-            f[0], f[1], f[2]]
+    return cross3_floats(tool.p_SScm, f) + f

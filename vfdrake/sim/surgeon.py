@@ -9,7 +9,7 @@ from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import HandParams, validated
-from vfdrake.core.spatial import cross3, quaternion_of_matrix, quaternion_rotation_vector
+from vfdrake.core.spatial import cross3_floats, quaternion_of_matrix, quaternion_rotation_vector
 from vfdrake.sim.hand_motion import BandLimitedNoise
 
 
@@ -132,7 +132,7 @@ class SimulatedSurgeon(LeafSystem):
         R_WB = X_WB[:, :3]  # the layout (column-major) of rotation().matrix(): the same sums
         p_BG_W = (R_WB @ self._p_BG).tolist()
         w_WB = V_WB[:3]
-        v_WG = [v + c for v, c in zip(V_WB[3:], cross3(w_WB, p_BG_W).tolist())]
+        v_WG = [v + c for v, c in zip(V_WB[3:], cross3_floats(w_WB, p_BG_W))]
         p_WG = [p + d for p, d in zip(X_WB[:, 3].tolist(), p_BG_W)]
         return R_WB, p_WG, w_WB + v_WG
 

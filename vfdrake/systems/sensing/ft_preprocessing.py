@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import FTPreprocessorParams, ToolParams, validated
-from vfdrake.core.spatial import deadband3
+from vfdrake.core.spatial import cross3_floats, deadband3
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
 from vfdrake.robots.tool_identification import gravity_wrench_S_of_rows
@@ -166,11 +166,8 @@ class FTPreprocessor(LeafSystem):
     def _hand_wrench_W(self, hand_S, X_WS):
         """Shifts [tau; f] at S in S (6 floats) to C, rotates it into W (X_WS: the rows of
         [R_WS p_WS]) and applies the deadband; returns 6 floats."""
-        X_SC = self._frame_C.CalcPose(self._plant_context, self._frame_S)
-        px, py, pz = X_SC.translation().tolist()
-        t0, t1, t2, f0, f1, f2 = hand_S
-        torque_C_S = (t0 - (py * f2 - pz * f1), t1 - (pz * f0 - px * f2),
-                      t2 - (px * f1 - py * f0))
+        p_SC = self._frame_C.CalcPose(self._plant_context, self._frame_S).translation().tolist()
+        torque_C_S = [t - c for t, c in zip(hand_S[:3], cross3_floats(p_SC, hand_S[3:]))]
         return (deadband3(_rotate(X_WS, torque_C_S), self._params.deadband_torque)
                 + deadband3(_rotate(X_WS, hand_S[3:]), self._params.deadband_force))
 
