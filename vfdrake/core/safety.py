@@ -274,6 +274,134 @@ def _box_outside_normal_and_distance(p, lower, upper):
     return normal, -depths[face]
 
 
+def _largest_linear_step(start, step, bound):
+    """The largest t in [0, 1] with ``start + t * step <= bound``, given ``start <= bound``."""
+    return (bound - start) / step if start + step > bound else 1.0
+
+
+def _largest_norm_step(a, d, bound):
+    """The largest t in [0, 1] with ``|a + t d| <= bound``, given ``|a| <= bound`` (a, d
+    lists of 3 floats)."""
+    A = _dot3(d, d)
+    reach = [ai + di for ai, di in zip(a, d)]
+    if _dot3(reach, reach) <= bound * bound:
+        return 1.0
+    B, C = _dot3(a, d), _dot3(a, a) - bound * bound  # A t^2 + 2 B t + C = 0, C <= 0
+    root = math.sqrt(max(B * B - A * C, 0.0))
+    return -C / (B + root) if B > 0.0 else (root - B) / A
+
+
+class SentCommandCheck:
+    """The final check of the joint velocity a controller sends, against every limit.
+
+    At the TCP position p, with J = J_WC (rows [w; v]) and q the joint positions, the joint
+    velocity v passes when
+
+    - every wall i (normal n_i toward the forbidden side, signed distance s_i):
+      ``n_i . (J v)_v <= max(limit(s_i), 0)``, the wall rule of :class:`WallSet` (behind a
+      wall: no motion deeper, 0);
+    - each part k of the twist (angular, linear): ``|(J v)_k| <= min(max_speed_k,
+      |V_prev,k| + max_acceleration_k * period, max(|G_k| + correction_max_speed_k,
+      |V_prev,k|))``: the speed cap, the speed rising by at most the acceleration cap per
+      tick, and no faster than the hand's guidance G plus the correction's cap unless
+      slowing down from a faster previous twist V_prev;
+    - every joint: ``|v_i| <= v_max_i`` and no approach to a position limit faster than
+      ``distance / joint_limit_time_constant`` (:func:`joint_velocity_scale`).
+
+    Every bound is >= 0, so v = 0 always passes and each constraint holds on a segment
+    from any passing point. A v that fails is replaced by the farthest point toward it on
+    the segment from the previous command, if that one still passes (so the joint
+    acceleration cap is kept), else on the segment from rest (a harder brake, the safe
+    side).
+
+    Args:
+        params: SafetyParams.
+        period: controller period (s).
+        walls: the WallSet of ``params``.
+        q_lower, q_upper: where the joints must stop (lists of floats, +-inf allowed).
+        v_max: joint speed limits (list of floats, inf allowed).
+    """
+
+    def __init__(self, params, period, walls, q_lower, q_upper, v_max):
+        self._walls = walls
+        self._parts = ((slice(0, 3), params.max_angular_speed,
+                        params.max_angular_acceleration * period,
+                        params.correction_max_angular_speed),
+                       (slice(3, 6), params.max_linear_speed,
+                        params.max_linear_acceleration * period,
+                        params.correction_max_linear_speed))
+        self._joint_limits = list(zip(q_lower, q_upper, v_max))
+        self._time_constant = params.joint_limit_time_constant
+
+    def speed_bounds(self, V_previous: list, V_guidance: list | None) -> list:
+        """The bounds on |(J v)_w| and |(J v)_v| (rad/s, m/s); without V_guidance the
+        correction's part is not bounded."""
+        bounds = []
+        for part, max_speed, rise, correction in self._parts:
+            previous = math.hypot(*V_previous[part])
+            bound = min(max_speed, previous + rise)
+            if V_guidance is not None:
+                bound = min(bound, max(math.hypot(*V_guidance[part]) + correction, previous))
+            bounds.append(bound)
+        return bounds
+
+    def joint_bounds(self, q: list) -> list:
+        """Per joint (largest v_i, largest -v_i), both >= 0."""
+        bounds = []
+        for q_i, (lower, upper, limit) in zip(q, self._joint_limits):
+            bounds.append((min(limit, max(upper - q_i, 0.0) / self._time_constant),
+                           min(limit, max(q_i - lower, 0.0) / self._time_constant)))
+        return bounds
+
+    def wall_bounds(self, p_WC) -> list:
+        """[(n, largest n . v)] at p_WC (floats); none without walls."""
+        if self._walls.empty:
+            return []
+        walls = self._walls
+        return [(n, max(walls._limit(s), 0.0)) for n, s in walls._constraints(_floats(p_WC))]
+
+    @staticmethod
+    def _passes(v, u, speeds, joints, walls):
+        """Whether v (with twist u = J v) satisfies every bound."""
+        if math.hypot(*u[:3]) > speeds[0] or math.hypot(*u[3:]) > speeds[1]:
+            return False
+        if any(v_i > high or -v_i > low for v_i, (high, low) in zip(v, joints)):
+            return False
+        linear = u[3:]
+        return all(_dot3(n, linear) <= bound for n, bound in walls)
+
+    @staticmethod
+    def _largest_step(start, step, u_start, u_step, speeds, joints, walls):
+        """The largest t in [0, 1] with start + t step passing, given start passes."""
+        t = min(_largest_norm_step(u_start[:3], u_step[:3], speeds[0]),
+                _largest_norm_step(u_start[3:], u_step[3:], speeds[1]))
+        for v_i, d_i, (high, low) in zip(start, step, joints):
+            t = min(t, _largest_linear_step(v_i, d_i, high), _largest_linear_step(-v_i, -d_i, low))
+        for n, bound in walls:
+            t = min(t, _largest_linear_step(_dot3(n, u_start[3:]), _dot3(n, u_step[3:]), bound))
+        return max(t, 0.0)
+
+    def admissible(self, v: list, previous: list, V_previous: list, V_guidance: list | None,
+                   q: list, J_WC, p_WC) -> list:
+        """v if it passes, else the farthest passing point toward it from ``previous`` (the
+        previous joint command, if it passes now) or from rest (lists of floats; J_WC a
+        (6, n) array; p_WC the TCP position, needed with walls)."""
+        speeds = self.speed_bounds(V_previous, V_guidance)
+        joints = self.joint_bounds(q)
+        walls = self.wall_bounds(p_WC)
+        u = (J_WC @ v).tolist()
+        if self._passes(v, u, speeds, joints, walls):
+            return v
+        start, u_start = [0.0] * len(v), [0.0] * 6
+        u_previous = (J_WC @ previous).tolist()
+        if self._passes(previous, u_previous, speeds, joints, walls):
+            start, u_start = previous, u_previous
+        step = [now - before for now, before in zip(v, start)]
+        t = self._largest_step(start, step, u_start, [a - b for a, b in zip(u, u_start)],
+                               speeds, joints, walls)
+        return [s + t * d for s, d in zip(start, step)]
+
+
 def joint_velocity_scale(v, q, q_lower, q_upper, v_max, time_constant):
     """The factor in [0, 1] that scales the joint velocity ``v`` as a whole (direction
     preserving) so that every ``|v_i| <= v_max_i`` and no joint approaches its position
@@ -361,6 +489,8 @@ class SafetyGovernor:
         self._v_max = [abs(limit) for limit in _floats(v_max)]
         self.memory_size = self._JOINTS + len(self._v_max)
         self.walls = WallSet(params)
+        self.final_check = SentCommandCheck(params, period, self.walls, self._q_lower,
+                                            self._q_upper, self._v_max)
 
     def initial_memory(self):
         return np.zeros(self.memory_size)
@@ -463,15 +593,21 @@ class SafetyGovernor:
         return V
 
     def limit_joint_velocity(self, memory, v, q, J_WC):
-        """The joint velocity to command: moved from the previous one by at most
+        """The joint velocity stage alone: moved from the previous command by at most
         ``max_joint_acceleration * period`` per joint (along the segment between them),
         then scaled as a whole into the joint limits (:func:`joint_velocity_scale`).
         Stores it and the twist ``J_WC v`` it makes. A non-finite v latches
-        NON_FINITE_COMMAND and gives zero."""
+        NON_FINITE_COMMAND and gives zero. (:meth:`command` also re-checks the result
+        against every limit on the twist it makes.)"""
         return np.array(self.limit_joint_velocity_floats(memory, _floats(v), _floats(q), J_WC))
 
     def limit_joint_velocity_floats(self, memory, v: list, q: list, J_WC) -> list:
         """limit_joint_velocity with v, q (and the result) lists of floats."""
+        v = self._joint_stage(memory, v, q)
+        self._store_command(memory, v, J_WC)
+        return v
+
+    def _joint_stage(self, memory, v, q):
         if not _finite(v):
             self._latch(memory, ControllerFault.NON_FINITE_COMMAND)
             return [0.0] * len(v)
@@ -483,7 +619,34 @@ class SafetyGovernor:
             v = [before + (max_step / step) * delta for before, delta in zip(previous, change)]
         scale = joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
                                      self.params.joint_limit_time_constant)
-        v = _scaled(v, scale)
+        return _scaled(v, scale)
+
+    def _store_command(self, memory, v, J_WC):
         memory[self._JOINTS:] = v
         memory[self._V:self._CORRECTION] = (J_WC @ v).tolist()
+
+    def command(self, memory, p_WC, V_guidance, V_correction, q, J_WC, solve):
+        """The joint velocity to send this tick, every limit holding on it (numpy in and out;
+        ``solve(V)`` maps a twist (list of 6 floats) to joint velocities). See
+        :meth:`command_floats`."""
+        return np.array(self.command_floats(
+            memory, None if p_WC is None else _floats(p_WC), _floats(V_guidance),
+            _floats(V_correction), _floats(q), J_WC, lambda V: _floats(solve(V))))
+
+    def command_floats(self, memory, p_WC, V_guidance: list, V_correction: list, q: list,
+                       J_WC, solve) -> list:
+        """The whole tick after :meth:`detect` returned OK: :meth:`limit_twist_floats`,
+        ``solve`` (twist, a list of 6 floats -> joint velocities, a list), the joint stage
+        (:meth:`limit_joint_velocity`), then the final check (:class:`SentCommandCheck`):
+        the result is moved back toward the previous command, or scaled toward rest, until
+        the twist it makes, ``J_WC v``, respects the walls at ``p_WC``, the speed caps and
+        the speed-rise limits, and the joints their limits. Stores it and ``J_WC v``."""
+        previous = _floats(memory[self._JOINTS:])
+        V_previous = _floats(memory[self._V:self._CORRECTION])
+        V = self.limit_twist_floats(memory, p_WC, V_guidance, V_correction)
+        v = self._joint_stage(memory, solve(V), q)
+        if memory[self._FAULT] == 0.0:
+            v = self.final_check.admissible(v, previous, V_previous, V_guidance, q, J_WC,
+                                            p_WC)
+        self._store_command(memory, v, J_WC)
         return v

@@ -174,10 +174,9 @@ class DifferentialIK(LeafSystem):
                 and math.isfinite(J_entries @ J_entries)):
             return self._governor.limit_joint_velocity_floats(memory, [math.nan] * len(q), q, J)
         correction = correction.tolist()
-        V_safe = self._governor.limit_twist_floats(memory, self._wall_position(context), [
-            v - c for v, c in zip(V.tolist(), correction)], correction)
-        return self._governor.limit_joint_velocity_floats(memory, self._solver.solve_floats(
-            J, V_safe, q), q, J)
+        return self._governor.command_floats(
+            memory, self._wall_position(context), [v - c for v, c in zip(V.tolist(), correction)],
+            correction, q, J, lambda V_safe: self._solver.solve_floats(J, V_safe, q))
 
     def _log_latch(self, context, memory):
         names = self.GetSystemPathname().split("::")[1:]  # "::root::controller::diff_ik"
