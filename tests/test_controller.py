@@ -153,6 +153,7 @@ def test_the_controller_acts_on_the_given_joints_only():
         X_WC.rotation(), X_WC.translation() + [0.0, 0.0, 0.01]))
     controller.GetInputPort("robot_state").FixValue(context, np.concatenate([q, np.zeros(8)]))
     controller.GetInputPort("wrench").FixValue(context, np.zeros(6))
+    controller.GetInputPort("status").FixValue(context, [float(WrenchStatus.OK)])
     simulator.AdvanceTo(0.006)  # two ticks
     v = controller.GetOutputPort("v_command").Eval(context)
     assert v.shape == (7,) and np.linalg.norm(v) > 1e-4  # moving toward the target

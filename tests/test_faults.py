@@ -73,7 +73,7 @@ def restore_all(rig):
 
 
 @pytest.mark.parametrize("code", [WrenchStatus.SATURATED, WrenchStatus.NON_FINITE,
-                                  WrenchStatus.STALE, WrenchStatus.IMPLAUSIBLE_JUMP])
+                                  WrenchStatus.STALE])
 def test_ft_chain_status_fault_stops_within_one_tick_and_latches(code):
     rig = moving_rig()
     rig.set("status", [float(code)])

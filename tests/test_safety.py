@@ -162,7 +162,8 @@ def test_stale_check_is_off_by_default():
 
 @pytest.mark.parametrize("status, expected", [
     (0.0, ControllerFault.OK), (float(WrenchStatus.STALE), ControllerFault.STALE),
-    (4.0, ControllerFault.IMPLAUSIBLE_JUMP), (9.0, ControllerFault.UNKNOWN_STATUS),
+    (4.0, ControllerFault.UNKNOWN_STATUS),  # no source reports a jump (the controller checks)
+    (9.0, ControllerFault.UNKNOWN_STATUS),
     (np.nan, ControllerFault.UNKNOWN_STATUS), (1.5, ControllerFault.UNKNOWN_STATUS),
 ])
 def test_status_fault(status, expected):
@@ -175,7 +176,6 @@ EXPECTED_STATUS_FAULTS = {
     "SATURATED": ControllerFault.SATURATED,
     "NON_FINITE": ControllerFault.NON_FINITE,
     "STALE": ControllerFault.STALE,
-    "IMPLAUSIBLE_JUMP": ControllerFault.IMPLAUSIBLE_JUMP,
 }
 
 

@@ -6,7 +6,7 @@ import math
 
 from vfdrake.config.checked import Checked, check_ranges
 from vfdrake.config.timing import CONTROLLER_PERIOD, SERVO_PERIOD
-from vfdrake.core.checks import in_range, require, require_period
+from vfdrake.core.checks import in_range, require, require_int, require_period
 
 OBSERVER_RANGES = {
     "deadband_force": (0.0, 100.0, "N"),
@@ -55,6 +55,11 @@ class ExternalWrenchObserverParams(Checked):
             effort limit sets SATURATED (the joint torque sensor at the end of its range, or
             the drive at its limit: the arm can no longer follow), in [0.01, 10]; default 1
             (est). Actuators without an effort limit never saturate.
+        stale_cycles: STALE after this many consecutive output updates (``output_period``,
+            the controller's 5 ms by default: 10 ms) in which no sample brought new inputs
+            (robot_state and torque_measured bit-identical to the sample before: the robot's
+            feed froze); an integer in [0, 10000], default 2, as the F/T chain's. 0 turns
+            the check off (inputs held fixed on purpose, as in a test of the estimate).
     """
 
     period: float = SERVO_PERIOD
@@ -65,6 +70,7 @@ class ExternalWrenchObserverParams(Checked):
     singular_value_threshold: float = 0.05
     max_damping: float = 0.05
     saturation_fraction: float = 1.0
+    stale_cycles: int = 2
 
     def check(self, path):
         require_period(f"{path}.period", self.period)
@@ -75,3 +81,4 @@ class ExternalWrenchObserverParams(Checked):
         require(in_range(self.gain, 0.1, high), f"{path}.gain",
                 f"a number in [0.1, 1 / period = {high:.4g}] 1/s", self.gain)
         check_ranges(self, path, OBSERVER_RANGES)
+        require_int(f"{path}.stale_cycles", self.stale_cycles, 0, 10000)

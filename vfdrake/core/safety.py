@@ -8,8 +8,9 @@ so no NaN or inf ever leaves it.
 
 The rules, in the order the controller applies them each tick:
 
-1. Faults: a non-OK ``status`` from the F/T chain, or a non-finite, saturated, stale or
-   implausibly jumping wrench, or a non-finite target or robot state, latch a
+1. Faults: a non-OK ``status`` from the wrench source, or a non-finite, saturated,
+   implausibly jumping or (if configured) frozen wrench, or a non-finite target or robot
+   state, latch a
    :class:`ControllerFault` with its reason; the command is zero until re-armed (a rising
    edge of the rearm input, status OK: :meth:`SafetyGovernor.rearm_input`).
 2. Autonomous correction (the ``k_V e_V`` term of eq. 18): speed capped, and its speed
@@ -26,6 +27,12 @@ The rules, in the order the controller applies them each tick:
    whole (direction preserving, so the TCP stays on its commanded direction) so that no
    joint exceeds its velocity limit and none approaches a position limit faster than
    ``distance / time_constant`` (:func:`joint_velocity_scale`).
+6. The final check (:class:`SentCommandCheck`): the joint velocity about to be sent is
+   checked again, with the twist it makes, J_WC v, against rules 3-5 (walls, speed caps,
+   speed rise, correction cap, joint limits), and moved back toward the previous command
+   or toward rest until all hold. The damped least squares near singularities, the frozen
+   joints and the acceleration blend change the twist after rules 2-4 shaped it; only
+   this check makes the limits hold on what the arm is told to do.
 """
 
 import enum
@@ -37,14 +44,14 @@ from vfdrake.core.status import WrenchStatus
 
 
 class ControllerFault(enum.IntEnum):
-    """Why the controller latched a stop (0: armed). The F/T chain's statuses map to codes
-    1-4 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
+    """Why the controller latched a stop (0: armed). The wrench source's statuses map to
+    codes 1-3 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
 
     OK = 0
-    SATURATED = 1  # the F/T chain said SATURATED, or the wrench exceeds max_force/max_torque
-    NON_FINITE = 2  # the F/T chain said NON_FINITE, or NaN or inf in the wrench
-    STALE = 3  # the F/T chain said STALE, or the wrench bit-identical for too long
-    IMPLAUSIBLE_JUMP = 4  # the F/T chain said IMPLAUSIBLE_JUMP, or the wrench jumped
+    SATURATED = 1  # the source said SATURATED, or the wrench exceeds max_force/max_torque
+    NON_FINITE = 2  # the source said NON_FINITE, or NaN or inf in the wrench
+    STALE = 3  # the source said STALE, or (if stale_cycles) the wrench froze
+    IMPLAUSIBLE_JUMP = 4  # the controller's own check: the wrench jumped
     NON_FINITE_TARGET = 5  # NaN or inf in the target pose X_WT
     NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
     UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
@@ -56,21 +63,19 @@ STATUS_FAULTS = {
     WrenchStatus.SATURATED: ControllerFault.SATURATED,
     WrenchStatus.NON_FINITE: ControllerFault.NON_FINITE,
     WrenchStatus.STALE: ControllerFault.STALE,
-    WrenchStatus.IMPLAUSIBLE_JUMP: ControllerFault.IMPLAUSIBLE_JUMP,
 }
-"""The ControllerFault each F/T chain WrenchStatus latches, written out (every member; a
+"""The ControllerFault each wrench source's WrenchStatus latches, written out (every member; a
 status without an entry would latch UNKNOWN_STATUS)."""
 
 FAULT_REASONS = {
     ControllerFault.OK: "armed, no fault",
-    ControllerFault.SATURATED: "the F/T chain reported its sensor saturated, or the wrench "
-                               "exceeded max_force / max_torque",
-    ControllerFault.NON_FINITE: "the F/T chain reported a non-finite sample, or the wrench "
-                                "was NaN or inf",
-    ControllerFault.STALE: "the F/T chain reported no new samples, or the wrench stayed "
+    ControllerFault.SATURATED: "the wrench source reported its sensor saturated, or the "
+                               "wrench exceeded max_force / max_torque",
+    ControllerFault.NON_FINITE: "the wrench source reported a non-finite sample, or the "
+                                "wrench was NaN or inf",
+    ControllerFault.STALE: "the wrench source reported no new samples, or the wrench stayed "
                            "bit-identical for more than stale_cycles ticks",
-    ControllerFault.IMPLAUSIBLE_JUMP: "the F/T chain reported an implausible jump, or the "
-                                      "wrench changed faster than max_force_rate / "
+    ControllerFault.IMPLAUSIBLE_JUMP: "the wrench changed faster than max_force_rate / "
                                       "max_torque_rate",
     ControllerFault.NON_FINITE_TARGET: "the target pose X_WT was NaN or inf",
     ControllerFault.NON_FINITE_STATE: "the robot state [q; v] was NaN or inf",
@@ -452,7 +457,7 @@ _STATUS_OK = float(WrenchStatus.OK)
 
 
 def status_fault(status):
-    """The ControllerFault for an F/T chain ``status`` value (a float holding a code), by
+    """The ControllerFault for a wrench source's ``status`` value (a float holding a code), by
     :data:`STATUS_FAULTS`; UNKNOWN_STATUS for any other value (NaN, fractional, unknown)."""
     return _STATUS_FAULTS.get(float(status), ControllerFault.UNKNOWN_STATUS)
 

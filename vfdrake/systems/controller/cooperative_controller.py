@@ -37,7 +37,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
                              fixture: VirtualFixture, compensation,
                              params: AdmittanceParams | None = None,
                              period: float = CONTROLLER_PERIOD, name: str = "controller",
-                             joints: Sequence[Joint] | None = None):
+                             joints: Sequence[Joint] | None = None,
+                             unchecked_status: bool = False):
     """Adds the cooperative virtual-fixture controller (paper Fig. 3) to ``builder``.
 
     TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
@@ -52,9 +53,11 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
       - ``X_WT`` (abstract RigidTransform): target pose in W (the fixture moves with it).
       - ``robot_state`` (nq + nv): the model plant's [q; v] (every joint, the controlled
         ones and any other).
-      - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
-        latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
-        checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
+      - ``status`` (1): the wrench source's WrenchStatus code; anything but OK stops (zero
+        v_command) and latches ``fault`` until re-armed. Required: left unconnected, the
+        first tick raises a ValueError naming the port (unless ``unchecked_status``). The
+        wrench itself is also checked (NaN/inf, saturation, jumps; bit-identical repeats
+        if ``params.safety.stale_cycles``).
       - ``rearm`` (1): a rising edge (> 0.5 at a tick, not at the one before) with status
         OK clears the latch, once (edge-triggered: holding it high re-arms nothing more and
         every check keeps running); may stay unconnected. A latch is logged once, as a
@@ -89,6 +92,9 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
             ``plant``, in the order of ``v_command``): an arm's joints on a plant that also
             holds a gripper; the others are not moved by the controller (its driver holds
             them) and only their q enters the kinematics. None (default): every joint.
+        unchecked_status: True runs without a ``status`` input, counted as OK (for a
+            wrench source that reports no status, e.g. a fixed test input); the station
+            never uses it. False (default): an unconnected status is an error.
 
     Returns:
         The controller Diagram, already added to ``builder``.
@@ -103,7 +109,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
         f"{compensation}_compensator" if isinstance(compensation, str) else "compensator",
         compensator)
     diff_ik = inner.AddNamedSystem(
-        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety, joints))
+        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety, joints,
+                                  unchecked_status))
 
     X_WC = tcp.GetOutputPort("X_WC")
     inner.Connect(X_WC, projector.GetInputPort("X_WC"))

@@ -51,7 +51,10 @@ class DifferentialIK(LeafSystem):
         controlled ``joints`` (from TcpPose with the same joints).
       - ``robot_state`` (nq + nv): the model plant's [q; v]; the controlled joints' q for
         the joint limits (the whole state is checked for NaN).
-      - ``status`` (1): WrenchStatus code of the measured wrench; unconnected means OK.
+      - ``status`` (1): WrenchStatus code of the measured wrench (the wrench source's
+        ``status`` output). Required: an unconnected status stops the first tick with a
+        ValueError naming the port, unless the system was built with
+        ``unchecked_status=True`` (then it counts as OK; the station never does this).
       - ``rearm`` (1): edge-triggered: a rising edge (> 0.5 at a tick, not at the one
         before) while status is OK clears a latched fault, once; holding it high changes
         nothing (every check keeps running). May stay unconnected.
@@ -91,12 +94,16 @@ class DifferentialIK(LeafSystem):
         safety: SafetyParams (None: the defaults).
         joints: the controlled 1-DOF joints of ``plant``, at least six, in the order of
             ``v_command``; None: every velocity of the plant (then nv >= 6).
+        unchecked_status: run without a ``status`` input (it then counts as OK): for a
+            wrench source that reports no status (a fixed test input); False (default)
+            makes an unconnected status an error.
     """
 
     def __init__(self, plant, params: DifferentialIKParams | None = None,
                  period: float = CONTROLLER_PERIOD, safety: SafetyParams | None = None,
-                 joints=None):
+                 joints=None, unchecked_status: bool = False):
         super().__init__()
+        self._unchecked_status = bool(unchecked_status)
         params = validated(DifferentialIKParams() if params is None else params,
                            DifferentialIKParams, "DifferentialIK.params")
         safety = validated(SafetyParams() if safety is None else safety, SafetyParams,
@@ -178,17 +185,30 @@ class DifferentialIK(LeafSystem):
             memory, self._wall_position(context), [v - c for v, c in zip(V.tolist(), correction)],
             correction, q, J, lambda V_safe: self._solver.solve_floats(J, V_safe, q))
 
-    def _log_latch(self, context, memory):
+    def _status_value(self, context):
+        if self._status.HasValue(context):
+            return self._status.Eval(context)[0]
+        if self._unchecked_status:
+            return _OK
+        raise ValueError(
+            f"{self._path()}: input port 'status' is not connected: connect the wrench "
+            "source's status output (a WrenchStatus code), or build with "
+            "unchecked_status=True to run without one")
+
+    def _path(self):
+        """The system's path without the root ("controller::diff_ik"), or its class name."""
         names = self.GetSystemPathname().split("::")[1:]  # "::root::controller::diff_ik"
         if names and names[0] == "_":  # an unnamed root diagram
             names = names[1:]
-        path = "::".join(name for name in names if name)
-        _LOGGER.warning(latch_message(path or type(self).__name__, SafetyGovernor.fault(memory),
+        return "::".join(name for name in names if name) or type(self).__name__
+
+    def _log_latch(self, context, memory):
+        _LOGGER.warning(latch_message(self._path(), SafetyGovernor.fault(memory),
                                       context.get_time()))
 
     def _update(self, context, discrete_state):
         memory = self._memory(context)
-        status = self._optional(self._status, context, (_OK,))[0]
+        status = self._status_value(context)
         self._governor.rearm_input(memory, self._optional(self._rearm, context, (0.0,))[0],
                                    status)
         was_latched = SafetyGovernor.is_latched(memory)

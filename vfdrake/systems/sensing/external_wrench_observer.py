@@ -20,9 +20,11 @@ from vfdrake.core.wrench_estimation import (
 from vfdrake.robots.arm import require_frame_of
 
 # The memory group (written by the sample event only): the last sample, the residual and
-# cumulative counters (read by the output event, which keeps its own copy of what it saw).
-_SAMPLES, _SATURATED, _NON_FINITE = 0, 1, 2
-_COUNTERS = 3
+# cumulative counters (read by the output event, which keeps its own copy of what it saw,
+# and after it how many output updates in a row saw no new inputs).
+_SAMPLES, _SATURATED, _NON_FINITE, _FRESH = 0, 1, 2, 3
+_COUNTERS = 4
+_STALE_UPDATES = _COUNTERS  # in the seen group
 
 
 class ExternalWrenchObserver(LeafSystem):
@@ -51,13 +53,15 @@ class ExternalWrenchObserver(LeafSystem):
     needs to accelerate itself (M v' + C v) as a push. In the admittance loop the push moves
     the arm, the arm's acceleration torques read as a further push, and the servo's torque
     transients at each controller tick (a new velocity command every 5 ms) appear as wrench
-    steps: the loop oscillates and the controller rightly latches IMPLAUSIBLE_JUMP (README,
+    steps: the loop oscillates and the controller rightly latches its IMPLAUSIBLE_JUMP (README,
     "Arms without a wrist sensor", has the measured run). The momentum observer removes
     those torques with the model's M, C and tau_g.
 
-    Status (vfdrake.core.status.WrenchStatus, precedence NON_FINITE > SATURATED): a
-    non-finite state or torque sample since the last output update, or a measured torque at
-    ``saturation_fraction`` of its effort limit. While not OK the wrench output is zero; a
+    Status (vfdrake.core.status.WrenchStatus, precedence NON_FINITE > SATURATED > STALE): a
+    non-finite state or torque sample since the last output update; a measured torque at
+    ``saturation_fraction`` of its effort limit since then; ``stale_cycles`` output updates
+    in a row without a sample bringing new inputs (robot_state and torque_measured
+    bit-identical to the sample before). While not OK the wrench output is zero; a
     non-finite sample restarts the observer's sampling (the residual is kept).
 
     .. pydrake_system::
@@ -101,14 +105,14 @@ class ExternalWrenchObserver(LeafSystem):
         self._torque_limits = p.saturation_fraction * plant.GetEffortUpperLimits()
         self._damping = _joint_damping(plant)
         self._coefficient = filter_coefficient(p.gain, p.period)
-        self._slices = _memory_layout(n)
+        self._slices = _memory_layout(n, plant.num_actuators())
 
         self._state = self.DeclareVectorInputPort("robot_state", 2 * n)
         self._torque = self.DeclareVectorInputPort("torque_measured", plant.num_actuators())
         self._memory = self.DeclareDiscreteState(self._slices["end"])
         self._wrench = self.DeclareDiscreteState(6)
         self._status = self.DeclareDiscreteState(1)
-        self._seen = self.DeclareDiscreteState(_COUNTERS)
+        self._seen = self.DeclareDiscreteState(_COUNTERS + 1)
         self.DeclareStateOutputPort("wrench", self._wrench)
         self.DeclareStateOutputPort("status", self._status)
         self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._sample)
@@ -126,6 +130,11 @@ class ExternalWrenchObserver(LeafSystem):
             return
         if np.any(np.abs(tau) >= self._torque_limits):
             counters[_SATURATED] += 1
+        inputs = memory[s["inputs"]]  # a view: written through
+        if counters[_SAMPLES] == 0 or not (np.array_equal(inputs[:2 * n], x)
+                                           and np.array_equal(inputs[2 * n:], tau)):
+            counters[_FRESH] += 1
+        inputs[:2 * n], inputs[2 * n:] = x, tau
         plant, plant_context = self._plant, self._plant_context
         plant.SetPositionsAndVelocities(plant_context, x)
         M = plant.CalcMassMatrix(plant_context)
@@ -145,12 +154,17 @@ class ExternalWrenchObserver(LeafSystem):
         memory = context.get_discrete_state(self._memory).get_value()
         counters = memory[self._slices["counters"]]
         seen = context.get_discrete_state(self._seen).get_value()
-        discrete_state.get_mutable_vector(self._seen).SetFromVector(counters)
+        stale_updates = 0.0 if counters[_FRESH] > seen[_FRESH] else seen[_STALE_UPDATES] + 1
+        discrete_state.get_mutable_vector(self._seen).SetFromVector(
+            np.append(counters, stale_updates))
         x = self._state.Eval(context)
+        stale_cycles = self._params.stale_cycles
         if counters[_NON_FINITE] > seen[_NON_FINITE] or not np.all(np.isfinite(x)):
             self._set_output(discrete_state, WrenchStatus.NON_FINITE, np.zeros(6))
         elif counters[_SATURATED] > seen[_SATURATED]:
             self._set_output(discrete_state, WrenchStatus.SATURATED, np.zeros(6))
+        elif stale_cycles and stale_updates >= stale_cycles:
+            self._set_output(discrete_state, WrenchStatus.STALE, np.zeros(6))
         else:
             self._set_output(discrete_state, WrenchStatus.OK,
                              self.CalcWrench(x[:self._n], memory[self._slices["r"]]))
@@ -199,10 +213,12 @@ def _joint_damping(plant):
     return damping
 
 
-def _memory_layout(n):
+def _memory_layout(n, nu):
     """Slices of the memory group: v, bias (tau_g - C v), M (row-major) of the last sample,
-    the residual r and the counters (samples, saturated, non-finite)."""
-    sizes = (("v", n), ("bias", n), ("M", n * n), ("r", n), ("counters", _COUNTERS))
+    the residual r, the counters (samples, saturated, non-finite, samples with new inputs)
+    and the last sample's inputs [q; v; tau] (2 n + nu)."""
+    sizes = (("v", n), ("bias", n), ("M", n * n), ("r", n), ("counters", _COUNTERS),
+             ("inputs", 2 * n + nu))
     slices, start = {}, 0
     for name, size in sizes:
         slices[name] = slice(start, start + size)
