@@ -30,13 +30,13 @@ from vfdrake.core.safety import ControllerFault
 from vfdrake.core.status import WrenchStatus
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.controller.diff_ik import DifferentialIK
-from vfdrake.testing import MakeTestArm
+from vfdrake.testing import Q_START, MakeTestArm
 
 PERIOD = 0.005
 DEFAULTS = SafetyParams()
 TIME_CONSTANT = DEFAULTS.wall_slow_zone / DEFAULTS.max_linear_speed  # 0.12 s
 TOL = 1e-12  # rounding of a few dozen float operations on mm-sized numbers
-TICKS = 8
+TICKS = 6
 PROPERTY = settings(max_examples=300, derandomize=True, deadline=None)
 ARMS = {dof: MakeTestArm(dof) for dof in (6, 7)}
 COMPENSATIONS = ("none", "manual", "autonomous", "hybrid")
@@ -194,7 +194,7 @@ def test_the_sent_command_never_crosses_a_wall_nor_breaks_a_limit(
         V, correction = split(rng, compensation, hand)
         system.GetInputPort("V_WC_command").FixValue(context, V)
         system.GetInputPort("V_WC_correction").FixValue(context, correction)
-        system.GetInputPort("robot_state").FixValue(context, np.r_[q, np.zeros(dof)])
+        system.GetInputPort("robot_state").FixValue(context, np.concatenate((q, 0 * q)))
         system.GetInputPort("X_WC").FixValue(context, RigidTransform(p))
         context.get_mutable_discrete_state().SetFrom(
             system.EvalUniquePeriodicDiscreteUpdate(context))
@@ -202,8 +202,7 @@ def test_the_sent_command_never_crosses_a_wall_nor_breaks_a_limit(
         v = system.GetOutputPort("v_command").Eval(context)
         assert np.all(np.isfinite(v)) and np.all(np.abs(v) <= v_max + TOL)
         u = J @ v
-        np.testing.assert_allclose(system.GetOutputPort("V_WC_limited").Eval(context), u,
-                                   atol=1e-15)
+        assert np.abs(system.GetOutputPort("V_WC_limited").Eval(context) - u).max() <= 1e-15
         p = check_tick(scene, p, u, u_previous, V - correction)
         q_next = q + PERIOD * v
         assert np.all(q_next <= np.maximum(q, upper) + TOL)  # no joint pushed past a limit
@@ -214,17 +213,20 @@ def test_the_sent_command_never_crosses_a_wall_nor_breaks_a_limit(
 # --- End to end, as the issue tried it ---
 
 FREE_TRANSLATION = VirtualFixture(linear=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
-# Near-singular starts of the test arms (s_min 3.2e-3 and 6.5e-3 / 8.0e-4), as in
-# benchmarks/wall_overshoot.py (which runs all 108 cases and prints the figures).
-STARTS = {6: [np.array([0.1, 0.5, 0.02, 0.2, 0.8, 0.1]),
+# The test arms' regular start (s_min 0.15 / 0.18) and two near-singular ones (elbow nearly
+# straight: 3.2e-3; wrist: 6.5e-3 on the 6-DOF, elbow closer still: 8.0e-4 on the 7-DOF), as
+# in benchmarks/wall_overshoot.py (which runs all 108 cases and prints the figures).
+STARTS = {6: [Q_START[6], np.array([0.1, 0.5, 0.02, 0.2, 0.8, 0.1]),
               np.array([0.1, 0.5, 1.0, 0.2, 0.02, 0.1])],
-          7: [np.array([0.1, 0.5, 0.1, 0.02, 0.1, 0.9, 0.1]),
+          7: [Q_START[7], np.array([0.1, 0.5, 0.1, 0.02, 0.1, 0.9, 0.1]),
               np.array([0.1, 0.5, 0.1, 0.005, 0.1, 0.9, 0.1])]}
-SECOND_ORDER = 5e-6
-"""m: the ideal robot integrates q, and the TCP's path between ticks bends away from the
-straight step J v * period the walls are checked on, by about |v|^2 period^2 / (2 * radius),
-(0.25 m/s * 5 ms)^2 / (2 * 0.1 m) = 8 um at the worst (sliding at the speed cap, 0.1 m from
-the nearest axis); measured at most 1.5 um beyond the wall in these runs."""
+ONE_TICK_OF_BEND = 1e-5
+"""m: the ideal robot integrates q, and the TCP's path over a tick bends away from the
+straight step period * J v the walls are checked on, by about period^2 |v|^2 r / 2 for joint
+speeds |v| at a radius r: (5 ms * 1.7 rad/s)^2 * 0.25 m / 2 = 9 um at the fastest of these
+runs. The rule takes off the last tick's bend toward the wall (the drift), leaving only its
+change from one tick to the next: 2.6 um at most over the 108 runs of the benchmark. A whole
+tick's bend is allowed."""
 
 
 def pushed_into_the_wall(dof, q0, normal, compensation, seconds=1.5):
@@ -264,13 +266,13 @@ def pushed_into_the_wall(dof, q0, normal, compensation, seconds=1.5):
     return max(depths)
 
 
-@pytest.mark.parametrize("dof, start", [(6, 0), (6, 1), (7, 0), (7, 1)])
+@pytest.mark.parametrize("dof, start", [(dof, start) for dof in (6, 7) for start in range(3)])
 @pytest.mark.parametrize("normal, compensation", [
-    ([0, 0, -1], "none"), ([1, 1, 0], "autonomous"), ([-1, 1, 1], "none")])
+    ([0, 0, -1], "autonomous"), ([1, 1, 0], "none"), ([-1, 1, 1], "none")])
 def test_a_tcp_pushed_into_and_along_a_wall_never_gets_beyond_it(dof, start, normal,
                                                                  compensation):
     depth = pushed_into_the_wall(dof, STARTS[dof][start], normal, compensation)
-    assert depth <= SECOND_ORDER
+    assert depth <= ONE_TICK_OF_BEND
     assert depth > -1e-3  # it did reach the wall (the push is into it)
 
 

@@ -296,6 +296,9 @@ def _largest_norm_step(a, d, bound):
     return -C / (B + root) if B > 0.0 else (root - B) / A
 
 
+_PROJECTION_SWEEPS = 20  # Hildreth sweeps for several walls (one wall: exact in one)
+
+
 class SentCommandCheck:
     """The final check of the joint velocity a controller sends, against every limit.
 
@@ -337,6 +340,7 @@ class SentCommandCheck:
                         params.correction_max_linear_speed))
         self._joint_limits = list(zip(q_lower, q_upper, v_max))
         self._time_constant = params.joint_limit_time_constant
+        self._period = period
 
     def speed_bounds(self, V_previous: list, V_guidance: list | None) -> list:
         """The bounds on |(J v)_w| and |(J v)_v| (rad/s, m/s); without V_guidance the
@@ -358,12 +362,39 @@ class SentCommandCheck:
                            min(limit, max(q_i - lower, 0.0) / self._time_constant)))
         return bounds
 
-    def wall_bounds(self, p_WC) -> list:
-        """[(n, largest n . v)] at p_WC (floats); none without walls."""
+    def wall_rules(self, p_WC, drift=None) -> list:
+        """[(n, the wall rule: the largest n . v, negative behind the wall: move back)] at
+        p_WC (floats); none without walls. ``drift`` (m, 3 floats): how far the last tick
+        ended from where its twist pointed (p - p_before - period V_before); the part of it
+        toward a wall, expected again this tick, is taken off that wall's rule."""
         if self._walls.empty:
             return []
-        walls = self._walls
-        return [(n, max(walls._limit(s), 0.0)) for n, s in walls._constraints(_floats(p_WC))]
+        walls, period = self._walls, self._period
+        rules = [(n, walls._limit(s)) for n, s in walls._constraints(p_WC)]
+        if drift is None:
+            return rules
+        return [(n, rule - max(_dot3(n, drift), 0.0) / period) for n, rule in rules]
+
+    @staticmethod
+    def _project_onto_walls(v, J_WC, rules, sweeps=_PROJECTION_SWEEPS):
+        """The v closest to ``v`` (least squares in joint space) with every wall rule
+        ``n . (J v)_v <= rule`` (the negative rule behind a wall included), by Hildreth's
+        dual coordinate ascent: exact for one wall, within rounding after a few sweeps for
+        the 2-3 faces of a corner. Keeps the motion along the walls that the hand asked
+        for; what it leaves unmet, the check after it catches."""
+        rows = (np.array([n for n, _ in rules]) @ J_WC[3:]).tolist()  # n^T J_v, one a row
+        squares = [sum(a * a for a in row) for row in rows]
+        x, multipliers = list(v), [0.0] * len(rows)
+        for _ in range(sweeps if len(rows) > 1 else 1):
+            for i, (row, square, (_, rule)) in enumerate(zip(rows, squares, rules)):
+                if square == 0.0:
+                    continue
+                excess = sum(a * xi for a, xi in zip(row, x)) - rule
+                step = max(-multipliers[i], excess / square)
+                if step != 0.0:
+                    multipliers[i] += step
+                    x = [xi - step * a for xi, a in zip(x, row)]
+        return x
 
     @staticmethod
     def _passes(v, u, speeds, joints, walls):
@@ -387,14 +418,18 @@ class SentCommandCheck:
         return max(t, 0.0)
 
     def admissible(self, v: list, previous: list, V_previous: list, V_guidance: list | None,
-                   q: list, J_WC, p_WC) -> list:
+                   q: list, J_WC, p_WC, drift: list | None = None) -> list:
         """v if it passes, else the farthest passing point toward it from ``previous`` (the
         previous joint command, if it passes now) or from rest (lists of floats; J_WC a
         (6, n) array; p_WC the TCP position, needed with walls)."""
         speeds = self.speed_bounds(V_previous, V_guidance)
         joints = self.joint_bounds(q)
-        walls = self.wall_bounds(p_WC)
+        rules = self.wall_rules(p_WC, drift)
+        walls = [(n, max(rule, 0.0)) for n, rule in rules]
         u = (J_WC @ v).tolist()
+        if any(_dot3(n, u[3:]) > rule for n, rule in rules):
+            v = self._project_onto_walls(v, J_WC, rules)
+            u = (J_WC @ v).tolist()
         if self._passes(v, u, speeds, joints, walls):
             return v
         start, u_start = [0.0] * len(v), [0.0] * 6
@@ -484,8 +519,8 @@ class SafetyGovernor:
         v_max: joint velocity limits (rad/s or m/s; inf allowed).
     """
 
-    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _REARM, _JOINTS = (
-        0, 1, 7, 13, 19, 20, 21, 22)
+    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _REARM, _P, _HAS_P, _JOINTS = (
+        0, 1, 7, 13, 19, 20, 21, 22, 25, 26)
 
     def __init__(self, params, period, q_lower, q_upper, v_max):
         params.check_period(period)
@@ -527,6 +562,7 @@ class SafetyGovernor:
         """Zeroes the command's history (twist, correction, joint velocity)."""
         memory[cls._V:cls._WRENCH] = [0.0] * (cls._WRENCH - cls._V)
         memory[cls._JOINTS:] = [0.0] * (len(memory) - cls._JOINTS)
+        memory[cls._HAS_P] = 0.0
 
     def rearm_input(self, memory, level, status):
         """Takes this tick's ``rearm`` input ``level`` (a float) and F/T ``status``: re-arms
@@ -648,10 +684,18 @@ class SafetyGovernor:
         the speed-rise limits, and the joints their limits. Stores it and ``J_WC v``."""
         previous = _floats(memory[self._JOINTS:])
         V_previous = _floats(memory[self._V:self._CORRECTION])
+        drift = None
+        if p_WC is not None:
+            p_WC = _floats(p_WC)
+            if memory[self._HAS_P] != 0.0:
+                drift = [now - (before + self.period * speed) for now, before, speed in
+                         zip(p_WC, memory[self._P:self._HAS_P], V_previous[3:])]
+            memory[self._P:self._HAS_P] = p_WC
+            memory[self._HAS_P] = 1.0
         V = self.limit_twist_floats(memory, p_WC, V_guidance, V_correction)
         v = self._joint_stage(memory, solve(V), q)
         if memory[self._FAULT] == 0.0:
             v = self.final_check.admissible(v, previous, V_previous, V_guidance, q, J_WC,
-                                            p_WC)
+                                            p_WC, drift)
         self._store_command(memory, v, J_WC)
         return v
