@@ -10,7 +10,8 @@ average (other processes inflate even CPU time on 2 shared cores), and where a 6
 robot_state); and, for the 6- and 7-DOF test arms, the cost per tick inside a Simulator
 closing the loop through vfdrake.testing's ideal kinematic robot (1 kHz), less the same loop
 with a constant zero command, the two interleaved round by round (benchmarks/harness.py), so
-the Simulator's per-event work is counted as in the station. Not a test.
+the Simulator's per-event work is counted as in the station; and the tick with a plane wall
+1 mm ahead of the TCP, where the final check of the sent command acts. Not a test.
 
     /work/venv/bin/python benchmarks/bench_controller.py
 """
@@ -25,7 +26,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from vfdrake.config import CONTROLLER_PERIOD
+from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, PlaneWall
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.testing import Q_START, ControllerLoop, IdealKinematicRobot, MakeTestArm
@@ -40,16 +41,22 @@ def best_us_per_call(function, calls):
                                    timer=time.process_time)) / calls
 
 
-def controller_context(dof, compensation):
-    """(controller, context, robot_state port, the states to cycle through)."""
+def controller_context(dof, compensation, wall=False):
+    """(controller, context, robot_state port, the states to cycle through); with ``wall``,
+    a plane 1 mm ahead of the TCP along the push (the final check then acts)."""
     plant, tcp = MakeTestArm(dof)
-    builder = DiagramBuilder()
-    controller = AddCooperativeController(builder, plant, tcp, FIXTURE, compensation)
-    builder.Build()
-    context = controller.CreateDefaultContext()
     plant_context = plant.CreateDefaultContext()
     plant.SetPositions(plant_context, Q_START[dof])
     X_WC = tcp.CalcPoseInWorld(plant_context)
+    params = AdmittanceParams()
+    if wall:
+        params.safety.planes = [PlaneWall(point=(X_WC.translation() + [0, 0.001, 0]).tolist(),
+                                          normal=[0, 1, 0])]
+    builder = DiagramBuilder()
+    controller = AddCooperativeController(builder, plant, tcp, FIXTURE, compensation, params)
+    builder.Build()
+    context = controller.CreateDefaultContext()
+    controller.GetInputPort("status").FixValue(context, [0.0])
     controller.GetInputPort("X_WT").FixValue(context, RigidTransform(
         RollPitchYaw(0.02, 0.01, 0).ToRotationMatrix().multiply(X_WC.rotation()),
         X_WC.translation() + [0, 0, 0.003]))
@@ -59,10 +66,10 @@ def controller_context(dof, compensation):
     return controller, context, robot_state, states
 
 
-def us_after_new_state(dof, compensation, evaluate):
+def us_after_new_state(dof, compensation, evaluate, wall=False):
     """us of CPU of ``evaluate(controller, context)`` after a new robot_state, less the
     FixValue's own cost."""
-    controller, context, robot_state, states = controller_context(dof, compensation)
+    controller, context, robot_state, states = controller_context(dof, compensation, wall)
     index = iter(range(10 ** 9))
 
     def fix_only():
@@ -145,6 +152,10 @@ def main():
         us = us_after_new_state(6, "manual", stage_output(system_name, port_name))
         print(f"  {system_name}.{port_name}: {us:6.1f} us")
     print(f"  diff_ik (whole tick): {us_after_new_state(6, 'manual', tick):6.1f} us")
+    print("with a plane wall 1 mm ahead of the TCP along the push (the twist clipped, the "
+          "final check of the sent command acting):")
+    for dof in (6, 7):
+        print(f"  {dof}-DOF manual: {us_after_new_state(dof, 'manual', tick, wall=True):6.1f} us")
     print("inside a Simulator (loop through the ideal kinematic robot, less the same loop "
           "with a zero command), CPU us per tick, min / median of 7 interleaved rounds:")
     for dof in (6, 7):

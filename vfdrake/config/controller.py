@@ -182,10 +182,14 @@ class SafetyParams(Checked):
             [1, 1e7]
         max_torque_rate: fastest plausible change of the hand's torque (N*m/s) (est).
             [0.1, 1e6]
-        stale_cycles: a wrench bit-for-bit identical for more than this many controller
-            ticks is stale; 0 disables this check (then only the F/T chain's ``status``
-            reports staleness: a noiseless simulated sensor repeats values legitimately).
-            An integer in [0, 10000] (50 s at 200 Hz).
+        stale_cycles: the controller's own check: a wrench bit-for-bit identical for more
+            than this many controller ticks is stale. 0 (default) turns it off: staleness
+            is reported by the wrench source's ``status``, which the controller requires
+            (the F/T chain after 2 of its ticks without a sample, the observer after 2
+            output updates without new inputs), while a bit-identical wrench is legitimate
+            (the deadband holds an untouched handle's at exactly zero; a noiseless
+            simulated sensor or a held test input repeats). For a source whose status
+            cannot see staleness. An integer in [0, 10000] (50 s at 200 Hz).
     """
 
     max_linear_speed: float = 0.25

@@ -317,10 +317,18 @@ class SentCommandCheck:
       ``distance / joint_limit_time_constant`` (:func:`joint_velocity_scale`).
 
     Every bound is >= 0, so v = 0 always passes and each constraint holds on a segment
-    from any passing point. A v that fails is replaced by the farthest point toward it on
-    the segment from the previous command, if that one still passes (so the joint
-    acceleration cap is kept), else on the segment from rest (a harder brake, the safe
-    side).
+    from any passing point. A v that breaks a wall rule is first projected onto the rules
+    (least squares in joint space; behind a wall the rule is negative, so it moves back):
+    the motion along the wall is kept. A v that still fails is replaced by the farthest
+    point toward it on the segment from the previous command, if that one still passes
+    (so the joint acceleration cap is kept), else on the segment from rest (a harder
+    brake, the safe side).
+
+    The walls are checked on the straight step ``period * J v``; the path of a real (or
+    ideal kinematic) arm bends away from it over the tick. With ``drift``, where the TCP
+    is minus where the previous tick's twist pointed, the part of that bend toward a wall
+    is taken off its rule for this tick, so that sliding along a wall does not sink into
+    it tick after tick (docs/safety.md has the measurements).
 
     Args:
         params: SafetyParams.
@@ -419,9 +427,10 @@ class SentCommandCheck:
 
     def admissible(self, v: list, previous: list, V_previous: list, V_guidance: list | None,
                    q: list, J_WC, p_WC, drift: list | None = None) -> list:
-        """v if it passes, else the farthest passing point toward it from ``previous`` (the
-        previous joint command, if it passes now) or from rest (lists of floats; J_WC a
-        (6, n) array; p_WC the TCP position, needed with walls)."""
+        """v if it passes, else its projection onto the wall rules if that passes, else the
+        farthest passing point toward it from ``previous`` (the previous joint command, if
+        it passes now) or from rest (lists of floats; J_WC a (6, n) array; p_WC the TCP
+        position, needed with walls; drift as above, or None)."""
         speeds = self.speed_bounds(V_previous, V_guidance)
         joints = self.joint_bounds(q)
         rules = self.wall_rules(p_WC, drift)

@@ -60,7 +60,8 @@ class DifferentialIK(LeafSystem):
         nothing (every check keeps running). May stay unconnected.
       - ``V_WC_correction`` (6): the part of V_WC_command that is the autonomous correction
         k_V e_V [rad/s; m/s], capped separately; unconnected means none.
-      - ``X_WC`` (abstract RigidTransform): TCP pose in W, m; needed only with walls.
+      - ``X_WC`` (abstract RigidTransform): TCP pose in W, m; needed only with walls (then
+        each tick's position also gives the last tick's drift, see SentCommandCheck).
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W, checked for NaN,
         saturation, staleness and jumps; unconnected means not checked.
       - ``e`` (6): pose error [rad; m]; a non-finite value means a non-finite target;
@@ -79,7 +80,10 @@ class DifferentialIK(LeafSystem):
     JointVelocitySolver (vfdrake.core.velocity_solver) maps it to joints: damped least squares
     near singularities, joints frozen rather than pushed into a position limit, scaling to
     the velocity limits; then the joint acceleration is capped and the whole command slowed
-    smoothly near position limits (SafetyGovernor.limit_joint_velocity). A non-finite twist,
+    smoothly near position limits (SafetyGovernor.limit_joint_velocity); last, the final
+    check (vfdrake.core.safety.SentCommandCheck) makes every limit hold on the twist the
+    command makes, J_WC v: walls, speed caps and rise, the correction's cap, joint limits,
+    whichever stage last changed v (SafetyGovernor.command_floats). A non-finite twist,
     Jacobian or solution latches NON_FINITE_COMMAND.
 
     When a fault latches, one WARNING line goes to Drake's logger (``logging.getLogger(
