@@ -474,6 +474,6 @@ def test_station_tcp_never_crosses_a_wall_while_the_surgeon_pushes_into_it(drive
         y.append(run.p_WC()[1])
         force.append(run.output("F_H_W")[4])
     assert max(force) > 15.0  # N: the surgeon really pushes into the wall
-    assert max(y) < 0.01 + 3e-4  # m: the servo's lag overshoots the command by ~0.12 mm
+    assert max(y) < 0.01 + 3e-4  # m: the lag carried it 0.12 mm beyond before the drift term
     assert abs(y[-1] - 0.01) < 1e-4  # and the arm settles on the wall
     assert run.output("fault")[0] == ControllerFault.OK

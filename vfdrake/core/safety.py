@@ -431,6 +431,10 @@ class SentCommandCheck:
         farthest passing point toward it from ``previous`` (the previous joint command, if
         it passes now) or from rest (lists of floats; J_WC a (6, n) array; p_WC the TCP
         position, needed with walls; drift as above, or None)."""
+        return self.checked(v, previous, V_previous, V_guidance, q, J_WC, p_WC, drift)[0]
+
+    def checked(self, v, previous, V_previous, V_guidance, q, J_WC, p_WC, drift=None):
+        """admissible, returning (v, the twist J_WC v it makes) as lists of floats."""
         speeds = self.speed_bounds(V_previous, V_guidance)
         joints = self.joint_bounds(q)
         rules = self.wall_rules(p_WC, drift)
@@ -440,15 +444,16 @@ class SentCommandCheck:
             v = self._project_onto_walls(v, J_WC, rules)
             u = (J_WC @ v).tolist()
         if self._passes(v, u, speeds, joints, walls):
-            return v
+            return v, u
         start, u_start = [0.0] * len(v), [0.0] * 6
         u_previous = (J_WC @ previous).tolist()
         if self._passes(previous, u_previous, speeds, joints, walls):
             start, u_start = previous, u_previous
         step = [now - before for now, before in zip(v, start)]
-        t = self._largest_step(start, step, u_start, [a - b for a, b in zip(u, u_start)],
-                               speeds, joints, walls)
-        return [s + t * d for s, d in zip(start, step)]
+        u_step = [a - b for a, b in zip(u, u_start)]
+        t = self._largest_step(start, step, u_start, u_step, speeds, joints, walls)
+        return ([s + t * d for s, d in zip(start, step)],
+                [s + t * d for s, d in zip(u_start, u_step)])
 
 
 def joint_velocity_scale(v, q, q_lower, q_upper, v_max, time_constant):
@@ -654,7 +659,7 @@ class SafetyGovernor:
     def limit_joint_velocity_floats(self, memory, v: list, q: list, J_WC) -> list:
         """limit_joint_velocity with v, q (and the result) lists of floats."""
         v = self._joint_stage(memory, v, q)
-        self._store_command(memory, v, J_WC)
+        self._store_command(memory, v, (J_WC @ v).tolist())
         return v
 
     def _joint_stage(self, memory, v, q):
@@ -671,9 +676,10 @@ class SafetyGovernor:
                                      self.params.joint_limit_time_constant)
         return _scaled(v, scale)
 
-    def _store_command(self, memory, v, J_WC):
+    def _store_command(self, memory, v, V):
+        """Remembers the joint command v and the twist V = J_WC v it makes (lists)."""
         memory[self._JOINTS:] = v
-        memory[self._V:self._CORRECTION] = (J_WC @ v).tolist()
+        memory[self._V:self._CORRECTION] = V
 
     def command(self, memory, p_WC, V_guidance, V_correction, q, J_WC, solve):
         """The joint velocity to send this tick, every limit holding on it (numpy in and out;
@@ -703,8 +709,10 @@ class SafetyGovernor:
             memory[self._HAS_P] = 1.0
         V = self.limit_twist_floats(memory, p_WC, V_guidance, V_correction)
         v = self._joint_stage(memory, solve(V), q)
-        if memory[self._FAULT] == 0.0:
-            v = self.final_check.admissible(v, previous, V_previous, V_guidance, q, J_WC,
-                                            p_WC, drift)
-        self._store_command(memory, v, J_WC)
+        if memory[self._FAULT] != 0.0:  # a non-finite solution latched: v is zero
+            self._store_command(memory, v, [0.0] * 6)
+            return v
+        v, V = self.final_check.checked(v, previous, V_previous, V_guidance, q, J_WC, p_WC,
+                                        drift)
+        self._store_command(memory, v, V)
         return v
