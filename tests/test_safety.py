@@ -316,3 +316,67 @@ def test_scenario_safety_errors_are_one_line_and_name_the_field(text, message):
     with pytest.raises(ValueError, match=message) as error:
         ParseScenario(text)
     assert "\n" not in str(error.value)
+
+
+# --- The final check of the sent command (SentCommandCheck) ---
+
+def test_final_check_keeps_a_passing_command_and_moves_back_toward_the_previous_one():
+    governor = make_governor(max_joint_acceleration=100.0)
+    check = governor.final_check
+    J = 0.01 * np.eye(6)  # twist = 0.01 v: within every cap for these v
+    v = [0.5, 0.2, 0, 0, 0, 0]
+    assert check.admissible(v, [0.0] * 6, [0.0] * 6, None, [0.0] * 6, J, None) == v
+    # The linear speed may rise by 2.5 m/s^2 * 5 ms = 12.5 mm/s per tick: from a previous
+    # 2 mm/s twist along x, a jump to 18 mm/s is cut to 14.5 mm/s on the segment from it.
+    previous = [0, 0, 0, 0.2, 0, 0]
+    out = check.admissible([0, 0, 0, 1.8, 0, 0], previous, (J @ previous).tolist(), None,
+                           [0.0] * 6, J, None)
+    np.testing.assert_allclose(out, [0, 0, 0, 1.45, 0, 0], rtol=1e-12)
+
+
+def test_final_check_scales_toward_rest_when_the_previous_command_no_longer_passes():
+    # A plane 0.1 mm ahead along +x: the rule allows 0.1 mm / 0.12 s = 0.83 mm/s toward it.
+    governor = make_governor(planes=[PlaneWall(point=[1e-4, 0, 0], normal=[1, 0, 0])])
+    J = np.eye(6)
+    previous = [0, 0, 0, 0.002, 0, 0]  # 2 mm/s toward the wall: too fast here
+    out = governor.final_check.admissible([0, 0, 0, 0.004, 0.0, 0], previous,
+                                          previous, None, [0.0] * 6, J, [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(out, [0, 0, 0, 1e-4 / 0.12, 0, 0], rtol=1e-12)
+
+
+def test_final_check_projects_onto_a_wall_keeping_the_slide_and_moves_back_from_behind():
+    governor = make_governor(planes=[PlaneWall(point=[0, 0, 0], normal=[1, 0, 0])])
+    J = np.eye(6)
+    # 1 mm behind the plane (x = 1 mm), pushing on into it and sliding along y.
+    out = governor.final_check.admissible([0, 0, 0, 0.001, 0.001, 0], [0.0] * 6,
+                                          [0, 0, 0, 0, 0.001, 0], None, [0.0] * 6, J,
+                                          [0.001, 0.0, 0.0])
+    np.testing.assert_allclose(out, [0, 0, 0, -0.001 / 0.12, 0.001, 0], rtol=1e-12)
+
+
+def test_the_issue_25_case_the_sent_command_respects_the_wall_at_a_near_singularity():
+    """s_min = 0.01, the TCP 0.1 mm from a plane, a twist into and along the wall: the
+    command the governor sends (damped least squares of the limited twist, then the joint
+    stage) approaches at most the 0.83 mm/s the wall allows; the stages alone gave up to
+    36.7 mm/s more over these 50 cases."""
+    from vfdrake.config import DifferentialIKParams
+    from vfdrake.core.velocity_solver import JointVelocitySolver
+    rng = np.random.default_rng(0)
+    limits = (-np.full(6, 10.0), np.full(6, 10.0), np.full(6, 10.0))
+    for _ in range(50):
+        U, _, Vt = np.linalg.svd(rng.normal(size=(6, 6)))
+        J = (U * np.r_[np.sort(rng.uniform(0.3, 1.5, 5))[::-1], 0.01]) @ Vt
+        n = rng.normal(size=3)
+        n /= np.linalg.norm(n)
+        tangent = np.cross(n, rng.normal(size=3))
+        tangent /= np.linalg.norm(tangent)
+        governor = SafetyGovernor(SafetyParams(planes=[PlaneWall(point=list(1e-4 * n),
+                                                                 normal=list(n))]),
+                                  PERIOD, *limits)
+        solver = JointVelocitySolver(*limits, DifferentialIKParams(), PERIOD)
+        memory = governor.initial_memory()
+        V = np.r_[rng.normal(size=3) * 0.1, 0.05 * n + 0.15 * tangent]
+        for _ in range(40):
+            v = governor.command(memory, np.zeros(3), V, np.zeros(6), np.zeros(6), J,
+                                 lambda V_safe: solver.solve(J, np.array(V_safe), np.zeros(6)))
+            assert n @ (J @ v)[3:] <= 1e-4 / 0.12 + 1e-15
