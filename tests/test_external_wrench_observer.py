@@ -11,7 +11,8 @@ Bounds asserted (deadband off unless stated; K_O = 62.8 1/s, the default):
   and the PA10; the residual lags J^T F as J changes); the quasi-static estimate
   J^+T (-tau_g - tau) on the same runs is off by 3.1-9.3 N.
 - NaN and saturated torques set the status and zero the wrench; finite samples recover;
-  inputs frozen for two output updates set STALE, a live feed clears it.
+  inputs frozen for two output updates while the arm moves set STALE, a live feed clears
+  it; an arm at rest may repeat its state.
 - iiwa14 (DRAKE_MODELS), the controller in the loop, a 5 N push along the fixture: with the
   quasi-static estimate the wrench oscillates and the controller latches within 0.1 s; with
   the observer no fault and the TCP follows the push.
@@ -161,7 +162,8 @@ def _sine(n):
 class HeldArm:
     """The observer alone on the 7-DOF test arm, inputs fixed: at rest at q with the torques
     that hold it against gravity and ``wrench`` at C (tau = -tau_g - J^T F). Fixed inputs
-    are what a frozen feed looks like, so the stale check is off unless ``stale_cycles``."""
+    with a velocity are what a frozen feed looks like, so the stale check is off unless
+    ``stale_cycles``."""
 
     def __init__(self, wrench=F_TRUE, params=NO_DEADBAND, stale_cycles=0):
         self.plant, self.C = MakeTestArm(7)
@@ -271,20 +273,23 @@ def test_non_finite_and_saturated_torques_set_the_status_and_zero_the_wrench():
     assert arm.output("status")[0] == WrenchStatus.NON_FINITE
 
 
-def test_inputs_frozen_for_stale_cycles_output_updates_are_stale():
-    """Default stale_cycles = 2: the publication at t = 0 sees no sample yet, the one at
-    0.005 s the first samples; from then on the inputs never change, so the updates at
-    0.010 and 0.015 s see no new inputs and the second of them reports STALE; new inputs
-    make it OK at the next update."""
+def test_inputs_frozen_for_stale_cycles_output_updates_while_moving_are_stale():
+    """Default stale_cycles = 2. An arm at rest (v = 0) may repeat its state: OK. A state
+    that reports motion but never changes is a frozen feed: the publication at 0.100 s sees
+    the first such samples, those at 0.105 and 0.110 s none new, and the second of them
+    reports STALE; new inputs make it OK at the next update."""
     arm = HeldArm(stale_cycles=ExternalWrenchObserverParams().stale_cycles)
-    assert arm.run_to(0.0101).output("status")[0] == WrenchStatus.OK
-    assert arm.run_to(0.0151).output("status")[0] == WrenchStatus.STALE
-    assert np.all(arm.output("wrench") == 0.0)
-    arm.run_to(0.1)
-    assert arm.output("status")[0] == WrenchStatus.STALE
-    arm.set(np.concatenate([arm.q, np.zeros(7)]), arm.holding + 1e-9)  # a live feed again
+    assert arm.run_to(0.0951).output("status")[0] == WrenchStatus.OK  # at rest, repeating
+    moving = np.concatenate([arm.q, np.full(7, 0.1)])  # 0.1 rad/s on every joint
+    arm.set(moving, arm.holding)
     assert arm.run_to(0.1051).output("status")[0] == WrenchStatus.OK
-    assert arm.run_to(0.1151).output("status")[0] == WrenchStatus.STALE  # frozen again
+    assert arm.run_to(0.1101).output("status")[0] == WrenchStatus.STALE
+    assert np.all(arm.output("wrench") == 0.0)
+    arm.run_to(0.2)
+    assert arm.output("status")[0] == WrenchStatus.STALE
+    arm.set(moving + 1e-9, arm.holding)  # a live feed again
+    assert arm.run_to(0.2051).output("status")[0] == WrenchStatus.OK
+    assert arm.run_to(0.2151).output("status")[0] == WrenchStatus.STALE  # frozen again
 
 
 ARMS = {6: TestArmParams(6, wrench_source="observer"),

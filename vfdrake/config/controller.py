@@ -186,10 +186,10 @@ class SafetyParams(Checked):
             than this many controller ticks is stale. 0 (default) turns it off: staleness
             is reported by the wrench source's ``status``, which the controller requires
             (the F/T chain after 2 of its ticks without a sample, the observer after 2
-            output updates without new inputs), while a bit-identical wrench is legitimate
-            (the deadband holds an untouched handle's at exactly zero; a noiseless
-            simulated sensor or a held test input repeats). For a source whose status
-            cannot see staleness. An integer in [0, 10000] (50 s at 200 Hz).
+            output updates without new inputs while the arm moves), while a bit-identical
+            wrench is legitimate (the deadband holds an untouched handle's at exactly zero;
+            a noiseless simulated sensor or a held test input repeats). For a source whose
+            status cannot see staleness. An integer in [0, 10000] (50 s at 200 Hz).
     """
 
     max_linear_speed: float = 0.25

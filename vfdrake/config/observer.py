@@ -57,9 +57,10 @@ class ExternalWrenchObserverParams(Checked):
             (est). Actuators without an effort limit never saturate.
         stale_cycles: STALE after this many consecutive output updates (``output_period``,
             the controller's 5 ms by default: 10 ms) in which no sample brought new inputs
-            (robot_state and torque_measured bit-identical to the sample before: the robot's
-            feed froze); an integer in [0, 10000], default 2, as the F/T chain's. 0 turns
-            the check off (inputs held fixed on purpose, as in a test of the estimate).
+            while the arm moves (robot_state and torque_measured bit-identical to the
+            sample before with a non-zero velocity: the robot's feed froze; an arm at rest
+            may repeat its state exactly); an integer in [0, 10000], default 2, as the F/T
+            chain's. 0 turns the check off (inputs held fixed on purpose).
     """
 
     period: float = SERVO_PERIOD

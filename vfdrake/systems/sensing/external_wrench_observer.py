@@ -21,7 +21,7 @@ from vfdrake.robots.arm import require_frame_of
 
 # The memory group (written by the sample event only): the last sample, the residual and
 # cumulative counters (read by the output event, which keeps its own copy of what it saw,
-# and after it how many output updates in a row saw no new inputs).
+# and after it how many output updates in a row saw no new inputs while the arm moved).
 _SAMPLES, _SATURATED, _NON_FINITE, _FRESH = 0, 1, 2, 3
 _COUNTERS = 4
 _STALE_UPDATES = _COUNTERS  # in the seen group
@@ -60,8 +60,10 @@ class ExternalWrenchObserver(LeafSystem):
     Status (vfdrake.core.status.WrenchStatus, precedence NON_FINITE > SATURATED > STALE): a
     non-finite state or torque sample since the last output update; a measured torque at
     ``saturation_fraction`` of its effort limit since then; ``stale_cycles`` output updates
-    in a row without a sample bringing new inputs (robot_state and torque_measured
-    bit-identical to the sample before). While not OK the wrench output is zero; a
+    in a row without a sample bringing new inputs while the arm moves (robot_state and
+    torque_measured bit-identical to the sample before although the reported velocity is
+    not zero: the robot's feed froze; an arm at rest, v exactly 0, may repeat its state, as
+    a simulated one holding still does). While not OK the wrench output is zero; a
     non-finite sample restarts the observer's sampling (the residual is kept).
 
     .. pydrake_system::
@@ -131,8 +133,9 @@ class ExternalWrenchObserver(LeafSystem):
         if np.any(np.abs(tau) >= self._torque_limits):
             counters[_SATURATED] += 1
         inputs = memory[s["inputs"]]  # a view: written through
-        if counters[_SAMPLES] == 0 or not (np.array_equal(inputs[:2 * n], x)
-                                           and np.array_equal(inputs[2 * n:], tau)):
+        frozen = (counters[_SAMPLES] > 0 and np.array_equal(inputs[:2 * n], x)
+                  and np.array_equal(inputs[2 * n:], tau))
+        if not frozen or not np.any(x[n:]):  # (an arm at rest may repeat its state)
             counters[_FRESH] += 1
         inputs[:2 * n], inputs[2 * n:] = x, tau
         plant, plant_context = self._plant, self._plant_context
