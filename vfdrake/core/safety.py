@@ -8,8 +8,9 @@ so no NaN or inf ever leaves it.
 
 The rules, in the order the controller applies them each tick:
 
-1. Faults: a non-OK ``status`` from the F/T chain, or a non-finite, saturated, stale or
-   implausibly jumping wrench, or a non-finite target or robot state, latch a
+1. Faults: a non-OK ``status`` from the wrench source, or a non-finite, saturated,
+   implausibly jumping or (if configured) frozen wrench, or a non-finite target or robot
+   state, latch a
    :class:`ControllerFault` with its reason; the command is zero until re-armed (a rising
    edge of the rearm input, status OK: :meth:`SafetyGovernor.rearm_input`).
 2. Autonomous correction (the ``k_V e_V`` term of eq. 18): speed capped, and its speed
@@ -26,6 +27,12 @@ The rules, in the order the controller applies them each tick:
    whole (direction preserving, so the TCP stays on its commanded direction) so that no
    joint exceeds its velocity limit and none approaches a position limit faster than
    ``distance / time_constant`` (:func:`joint_velocity_scale`).
+6. The final check (:class:`SentCommandCheck`): the joint velocity about to be sent is
+   checked again, with the twist it makes, J_WC v, against rules 3-5 (walls, speed caps,
+   speed rise, correction cap, joint limits), and moved back toward the previous command
+   or toward rest until all hold. The damped least squares near singularities, the frozen
+   joints and the acceleration blend change the twist after rules 2-4 shaped it; only
+   this check makes the limits hold on what the arm is told to do.
 """
 
 import enum
@@ -37,14 +44,14 @@ from vfdrake.core.status import WrenchStatus
 
 
 class ControllerFault(enum.IntEnum):
-    """Why the controller latched a stop (0: armed). The F/T chain's statuses map to codes
-    1-4 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
+    """Why the controller latched a stop (0: armed). The wrench source's statuses map to
+    codes 1-3 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
 
     OK = 0
-    SATURATED = 1  # the F/T chain said SATURATED, or the wrench exceeds max_force/max_torque
-    NON_FINITE = 2  # the F/T chain said NON_FINITE, or NaN or inf in the wrench
-    STALE = 3  # the F/T chain said STALE, or the wrench bit-identical for too long
-    IMPLAUSIBLE_JUMP = 4  # the F/T chain said IMPLAUSIBLE_JUMP, or the wrench jumped
+    SATURATED = 1  # the source said SATURATED, or the wrench exceeds max_force/max_torque
+    NON_FINITE = 2  # the source said NON_FINITE, or NaN or inf in the wrench
+    STALE = 3  # the source said STALE, or (if stale_cycles) the wrench froze
+    IMPLAUSIBLE_JUMP = 4  # the controller's own check: the wrench jumped
     NON_FINITE_TARGET = 5  # NaN or inf in the target pose X_WT
     NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
     UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
@@ -56,21 +63,19 @@ STATUS_FAULTS = {
     WrenchStatus.SATURATED: ControllerFault.SATURATED,
     WrenchStatus.NON_FINITE: ControllerFault.NON_FINITE,
     WrenchStatus.STALE: ControllerFault.STALE,
-    WrenchStatus.IMPLAUSIBLE_JUMP: ControllerFault.IMPLAUSIBLE_JUMP,
 }
-"""The ControllerFault each F/T chain WrenchStatus latches, written out (every member; a
+"""The ControllerFault each wrench source's WrenchStatus latches, written out (every member; a
 status without an entry would latch UNKNOWN_STATUS)."""
 
 FAULT_REASONS = {
     ControllerFault.OK: "armed, no fault",
-    ControllerFault.SATURATED: "the F/T chain reported its sensor saturated, or the wrench "
-                               "exceeded max_force / max_torque",
-    ControllerFault.NON_FINITE: "the F/T chain reported a non-finite sample, or the wrench "
-                                "was NaN or inf",
-    ControllerFault.STALE: "the F/T chain reported no new samples, or the wrench stayed "
+    ControllerFault.SATURATED: "the wrench source reported its sensor saturated, or the "
+                               "wrench exceeded max_force / max_torque",
+    ControllerFault.NON_FINITE: "the wrench source reported a non-finite sample, or the "
+                                "wrench was NaN or inf",
+    ControllerFault.STALE: "the wrench source reported no new samples, or the wrench stayed "
                            "bit-identical for more than stale_cycles ticks",
-    ControllerFault.IMPLAUSIBLE_JUMP: "the F/T chain reported an implausible jump, or the "
-                                      "wrench changed faster than max_force_rate / "
+    ControllerFault.IMPLAUSIBLE_JUMP: "the wrench changed faster than max_force_rate / "
                                       "max_torque_rate",
     ControllerFault.NON_FINITE_TARGET: "the target pose X_WT was NaN or inf",
     ControllerFault.NON_FINITE_STATE: "the robot state [q; v] was NaN or inf",
@@ -274,6 +279,183 @@ def _box_outside_normal_and_distance(p, lower, upper):
     return normal, -depths[face]
 
 
+def _largest_linear_step(start, step, bound):
+    """The largest t in [0, 1] with ``start + t * step <= bound``, given ``start <= bound``."""
+    return (bound - start) / step if start + step > bound else 1.0
+
+
+def _largest_norm_step(a, d, bound):
+    """The largest t in [0, 1] with ``|a + t d| <= bound``, given ``|a| <= bound`` (a, d
+    lists of 3 floats)."""
+    A = _dot3(d, d)
+    reach = [ai + di for ai, di in zip(a, d)]
+    if _dot3(reach, reach) <= bound * bound:
+        return 1.0
+    B, C = _dot3(a, d), _dot3(a, a) - bound * bound  # A t^2 + 2 B t + C = 0, C <= 0
+    root = math.sqrt(max(B * B - A * C, 0.0))
+    return -C / (B + root) if B > 0.0 else (root - B) / A
+
+
+_PROJECTION_SWEEPS = 20  # Hildreth sweeps for several walls (one wall: exact in one)
+
+
+class SentCommandCheck:
+    """The final check of the joint velocity a controller sends, against every limit.
+
+    At the TCP position p, with J = J_WC (rows [w; v]) and q the joint positions, the joint
+    velocity v passes when
+
+    - every wall i (normal n_i toward the forbidden side, signed distance s_i):
+      ``n_i . (J v)_v <= max(limit(s_i), 0)``, the wall rule of :class:`WallSet` (behind a
+      wall: no motion deeper, 0);
+    - each part k of the twist (angular, linear): ``|(J v)_k| <= min(max_speed_k,
+      |V_prev,k| + max_acceleration_k * period, max(|G_k| + correction_max_speed_k,
+      |V_prev,k|))``: the speed cap, the speed rising by at most the acceleration cap per
+      tick, and no faster than the hand's guidance G plus the correction's cap unless
+      slowing down from a faster previous twist V_prev;
+    - every joint: ``|v_i| <= v_max_i`` and no approach to a position limit faster than
+      ``distance / joint_limit_time_constant`` (:func:`joint_velocity_scale`).
+
+    Every bound is >= 0, so v = 0 always passes and each constraint holds on a segment
+    from any passing point. A v that breaks a wall rule is first projected onto the rules
+    (least squares in joint space; behind a wall the rule is negative, so it moves back):
+    the motion along the wall is kept. A v that still fails is replaced by the farthest
+    point toward it on the segment from the previous command, if that one still passes
+    (so the joint acceleration cap is kept), else on the segment from rest (a harder
+    brake, the safe side).
+
+    The walls are checked on the straight step ``period * J v``; the path of a real (or
+    ideal kinematic) arm bends away from it over the tick. With ``drift``, where the TCP
+    is minus where the previous tick's twist pointed, the part of that bend toward a wall
+    is taken off its rule for this tick, so that sliding along a wall does not sink into
+    it tick after tick (docs/safety.md has the measurements).
+
+    Args:
+        params: SafetyParams.
+        period: controller period (s).
+        walls: the WallSet of ``params``.
+        q_lower, q_upper: where the joints must stop (lists of floats, +-inf allowed).
+        v_max: joint speed limits (list of floats, inf allowed).
+    """
+
+    def __init__(self, params, period, walls, q_lower, q_upper, v_max):
+        self._walls = walls
+        self._parts = ((slice(0, 3), params.max_angular_speed,
+                        params.max_angular_acceleration * period,
+                        params.correction_max_angular_speed),
+                       (slice(3, 6), params.max_linear_speed,
+                        params.max_linear_acceleration * period,
+                        params.correction_max_linear_speed))
+        self._joint_limits = list(zip(q_lower, q_upper, v_max))
+        self._time_constant = params.joint_limit_time_constant
+        self._period = period
+
+    def speed_bounds(self, V_previous: list, V_guidance: list | None) -> list:
+        """The bounds on |(J v)_w| and |(J v)_v| (rad/s, m/s); without V_guidance the
+        correction's part is not bounded."""
+        bounds = []
+        for part, max_speed, rise, correction in self._parts:
+            previous = math.hypot(*V_previous[part])
+            bound = min(max_speed, previous + rise)
+            if V_guidance is not None:
+                bound = min(bound, max(math.hypot(*V_guidance[part]) + correction, previous))
+            bounds.append(bound)
+        return bounds
+
+    def joint_bounds(self, q: list) -> list:
+        """Per joint (largest v_i, largest -v_i), both >= 0."""
+        bounds = []
+        for q_i, (lower, upper, limit) in zip(q, self._joint_limits):
+            bounds.append((min(limit, max(upper - q_i, 0.0) / self._time_constant),
+                           min(limit, max(q_i - lower, 0.0) / self._time_constant)))
+        return bounds
+
+    def wall_rules(self, p_WC, drift=None) -> list:
+        """[(n, the wall rule: the largest n . v, negative behind the wall: move back)] at
+        p_WC (floats); none without walls. ``drift`` (m, 3 floats): how far the last tick
+        ended from where its twist pointed (p - p_before - period V_before); the part of it
+        toward a wall, expected again this tick, is taken off that wall's rule."""
+        if self._walls.empty:
+            return []
+        walls, period = self._walls, self._period
+        rules = [(n, walls._limit(s)) for n, s in walls._constraints(p_WC)]
+        if drift is None:
+            return rules
+        return [(n, rule - max(_dot3(n, drift), 0.0) / period) for n, rule in rules]
+
+    @staticmethod
+    def _project_onto_walls(v, J_WC, rules, sweeps=_PROJECTION_SWEEPS):
+        """The v closest to ``v`` (least squares in joint space) with every wall rule
+        ``n . (J v)_v <= rule`` (the negative rule behind a wall included), by Hildreth's
+        dual coordinate ascent: exact for one wall, within rounding after a few sweeps for
+        the 2-3 faces of a corner. Keeps the motion along the walls that the hand asked
+        for; what it leaves unmet, the check after it catches."""
+        rows = (np.array([n for n, _ in rules]) @ J_WC[3:]).tolist()  # n^T J_v, one a row
+        squares = [sum(a * a for a in row) for row in rows]
+        x, multipliers = list(v), [0.0] * len(rows)
+        for _ in range(sweeps if len(rows) > 1 else 1):
+            for i, (row, square, (_, rule)) in enumerate(zip(rows, squares, rules)):
+                if square == 0.0:
+                    continue
+                excess = sum(a * xi for a, xi in zip(row, x)) - rule
+                step = max(-multipliers[i], excess / square)
+                if step != 0.0:
+                    multipliers[i] += step
+                    x = [xi - step * a for xi, a in zip(x, row)]
+        return x
+
+    @staticmethod
+    def _passes(v, u, speeds, joints, walls):
+        """Whether v (with twist u = J v) satisfies every bound."""
+        if math.hypot(*u[:3]) > speeds[0] or math.hypot(*u[3:]) > speeds[1]:
+            return False
+        if any(v_i > high or -v_i > low for v_i, (high, low) in zip(v, joints)):
+            return False
+        linear = u[3:]
+        return all(_dot3(n, linear) <= bound for n, bound in walls)
+
+    @staticmethod
+    def _largest_step(start, step, u_start, u_step, speeds, joints, walls):
+        """The largest t in [0, 1] with start + t step passing, given start passes."""
+        t = min(_largest_norm_step(u_start[:3], u_step[:3], speeds[0]),
+                _largest_norm_step(u_start[3:], u_step[3:], speeds[1]))
+        for v_i, d_i, (high, low) in zip(start, step, joints):
+            t = min(t, _largest_linear_step(v_i, d_i, high), _largest_linear_step(-v_i, -d_i, low))
+        for n, bound in walls:
+            t = min(t, _largest_linear_step(_dot3(n, u_start[3:]), _dot3(n, u_step[3:]), bound))
+        return max(t, 0.0)
+
+    def admissible(self, v: list, previous: list, V_previous: list, V_guidance: list | None,
+                   q: list, J_WC, p_WC, drift: list | None = None) -> list:
+        """v if it passes, else its projection onto the wall rules if that passes, else the
+        farthest passing point toward it from ``previous`` (the previous joint command, if
+        it passes now) or from rest (lists of floats; J_WC a (6, n) array; p_WC the TCP
+        position, needed with walls; drift as above, or None)."""
+        return self.checked(v, previous, V_previous, V_guidance, q, J_WC, p_WC, drift)[0]
+
+    def checked(self, v, previous, V_previous, V_guidance, q, J_WC, p_WC, drift=None):
+        """admissible, returning (v, the twist J_WC v it makes) as lists of floats."""
+        speeds = self.speed_bounds(V_previous, V_guidance)
+        joints = self.joint_bounds(q)
+        rules = self.wall_rules(p_WC, drift)
+        walls = [(n, max(rule, 0.0)) for n, rule in rules]
+        u = (J_WC @ v).tolist()
+        if any(_dot3(n, u[3:]) > rule for n, rule in rules):
+            v = self._project_onto_walls(v, J_WC, rules)
+            u = (J_WC @ v).tolist()
+        if self._passes(v, u, speeds, joints, walls):
+            return v, u
+        start, u_start = [0.0] * len(v), [0.0] * 6
+        u_previous = (J_WC @ previous).tolist()
+        if self._passes(previous, u_previous, speeds, joints, walls):
+            start, u_start = previous, u_previous
+        step = [now - before for now, before in zip(v, start)]
+        u_step = [a - b for a, b in zip(u, u_start)]
+        t = self._largest_step(start, step, u_start, u_step, speeds, joints, walls)
+        return ([s + t * d for s, d in zip(start, step)],
+                [s + t * d for s, d in zip(u_start, u_step)])
+
+
 def joint_velocity_scale(v, q, q_lower, q_upper, v_max, time_constant):
     """The factor in [0, 1] that scales the joint velocity ``v`` as a whole (direction
     preserving) so that every ``|v_i| <= v_max_i`` and no joint approaches its position
@@ -324,7 +506,7 @@ _STATUS_OK = float(WrenchStatus.OK)
 
 
 def status_fault(status):
-    """The ControllerFault for an F/T chain ``status`` value (a float holding a code), by
+    """The ControllerFault for a wrench source's ``status`` value (a float holding a code), by
     :data:`STATUS_FAULTS`; UNKNOWN_STATUS for any other value (NaN, fractional, unknown)."""
     return _STATUS_FAULTS.get(float(status), ControllerFault.UNKNOWN_STATUS)
 
@@ -351,8 +533,8 @@ class SafetyGovernor:
         v_max: joint velocity limits (rad/s or m/s; inf allowed).
     """
 
-    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _REARM, _JOINTS = (
-        0, 1, 7, 13, 19, 20, 21, 22)
+    _FAULT, _V, _CORRECTION, _WRENCH, _REPEATS, _HAS_WRENCH, _REARM, _P, _HAS_P, _JOINTS = (
+        0, 1, 7, 13, 19, 20, 21, 22, 25, 26)
 
     def __init__(self, params, period, q_lower, q_upper, v_max):
         params.check_period(period)
@@ -361,6 +543,8 @@ class SafetyGovernor:
         self._v_max = [abs(limit) for limit in _floats(v_max)]
         self.memory_size = self._JOINTS + len(self._v_max)
         self.walls = WallSet(params)
+        self.final_check = SentCommandCheck(params, period, self.walls, self._q_lower,
+                                            self._q_upper, self._v_max)
 
     def initial_memory(self):
         return np.zeros(self.memory_size)
@@ -392,6 +576,7 @@ class SafetyGovernor:
         """Zeroes the command's history (twist, correction, joint velocity)."""
         memory[cls._V:cls._WRENCH] = [0.0] * (cls._WRENCH - cls._V)
         memory[cls._JOINTS:] = [0.0] * (len(memory) - cls._JOINTS)
+        memory[cls._HAS_P] = 0.0
 
     def rearm_input(self, memory, level, status):
         """Takes this tick's ``rearm`` input ``level`` (a float) and F/T ``status``: re-arms
@@ -463,15 +648,21 @@ class SafetyGovernor:
         return V
 
     def limit_joint_velocity(self, memory, v, q, J_WC):
-        """The joint velocity to command: moved from the previous one by at most
+        """The joint velocity stage alone: moved from the previous command by at most
         ``max_joint_acceleration * period`` per joint (along the segment between them),
         then scaled as a whole into the joint limits (:func:`joint_velocity_scale`).
         Stores it and the twist ``J_WC v`` it makes. A non-finite v latches
-        NON_FINITE_COMMAND and gives zero."""
+        NON_FINITE_COMMAND and gives zero. (:meth:`command` also re-checks the result
+        against every limit on the twist it makes.)"""
         return np.array(self.limit_joint_velocity_floats(memory, _floats(v), _floats(q), J_WC))
 
     def limit_joint_velocity_floats(self, memory, v: list, q: list, J_WC) -> list:
         """limit_joint_velocity with v, q (and the result) lists of floats."""
+        v = self._joint_stage(memory, v, q)
+        self._store_command(memory, v, (J_WC @ v).tolist())
+        return v
+
+    def _joint_stage(self, memory, v, q):
         if not _finite(v):
             self._latch(memory, ControllerFault.NON_FINITE_COMMAND)
             return [0.0] * len(v)
@@ -483,7 +674,45 @@ class SafetyGovernor:
             v = [before + (max_step / step) * delta for before, delta in zip(previous, change)]
         scale = joint_velocity_scale(v, q, self._q_lower, self._q_upper, self._v_max,
                                      self.params.joint_limit_time_constant)
-        v = _scaled(v, scale)
+        return _scaled(v, scale)
+
+    def _store_command(self, memory, v, V):
+        """Remembers the joint command v and the twist V = J_WC v it makes (lists)."""
         memory[self._JOINTS:] = v
-        memory[self._V:self._CORRECTION] = (J_WC @ v).tolist()
+        memory[self._V:self._CORRECTION] = V
+
+    def command(self, memory, p_WC, V_guidance, V_correction, q, J_WC, solve):
+        """The joint velocity to send this tick, every limit holding on it (numpy in and out;
+        ``solve(V)`` maps a twist (list of 6 floats) to joint velocities). See
+        :meth:`command_floats`."""
+        return np.array(self.command_floats(
+            memory, None if p_WC is None else _floats(p_WC), _floats(V_guidance),
+            _floats(V_correction), _floats(q), J_WC, lambda V: _floats(solve(V))))
+
+    def command_floats(self, memory, p_WC, V_guidance: list, V_correction: list, q: list,
+                       J_WC, solve) -> list:
+        """The whole tick after :meth:`detect` returned OK: :meth:`limit_twist_floats`,
+        ``solve`` (twist, a list of 6 floats -> joint velocities, a list), the joint stage
+        (:meth:`limit_joint_velocity`), then the final check (:class:`SentCommandCheck`):
+        the result is moved back toward the previous command, or scaled toward rest, until
+        the twist it makes, ``J_WC v``, respects the walls at ``p_WC``, the speed caps and
+        the speed-rise limits, and the joints their limits. Stores it and ``J_WC v``."""
+        previous = _floats(memory[self._JOINTS:])
+        V_previous = _floats(memory[self._V:self._CORRECTION])
+        drift = None
+        if p_WC is not None:
+            p_WC = _floats(p_WC)
+            if memory[self._HAS_P] != 0.0:
+                drift = [now - (before + self.period * speed) for now, before, speed in
+                         zip(p_WC, memory[self._P:self._HAS_P], V_previous[3:])]
+            memory[self._P:self._HAS_P] = p_WC
+            memory[self._HAS_P] = 1.0
+        V = self.limit_twist_floats(memory, p_WC, V_guidance, V_correction)
+        v = self._joint_stage(memory, solve(V), q)
+        if memory[self._FAULT] != 0.0:  # a non-finite solution latched: v is zero
+            self._store_command(memory, v, [0.0] * 6)
+            return v
+        v, V = self.final_check.checked(v, previous, V_previous, V_guidance, q, J_WC, p_WC,
+                                        drift)
+        self._store_command(memory, v, V)
         return v

@@ -51,13 +51,17 @@ class DifferentialIK(LeafSystem):
         controlled ``joints`` (from TcpPose with the same joints).
       - ``robot_state`` (nq + nv): the model plant's [q; v]; the controlled joints' q for
         the joint limits (the whole state is checked for NaN).
-      - ``status`` (1): WrenchStatus code of the measured wrench; unconnected means OK.
+      - ``status`` (1): WrenchStatus code of the measured wrench (the wrench source's
+        ``status`` output). Required: an unconnected status stops the first tick with a
+        ValueError naming the port, unless the system was built with
+        ``unchecked_status=True`` (then it counts as OK; the station never does this).
       - ``rearm`` (1): edge-triggered: a rising edge (> 0.5 at a tick, not at the one
         before) while status is OK clears a latched fault, once; holding it high changes
         nothing (every check keeps running). May stay unconnected.
       - ``V_WC_correction`` (6): the part of V_WC_command that is the autonomous correction
         k_V e_V [rad/s; m/s], capped separately; unconnected means none.
-      - ``X_WC`` (abstract RigidTransform): TCP pose in W, m; needed only with walls.
+      - ``X_WC`` (abstract RigidTransform): TCP pose in W, m; needed only with walls (then
+        each tick's position also gives the last tick's drift, see SentCommandCheck).
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W, checked for NaN,
         saturation, staleness and jumps; unconnected means not checked.
       - ``e`` (6): pose error [rad; m]; a non-finite value means a non-finite target;
@@ -76,7 +80,10 @@ class DifferentialIK(LeafSystem):
     JointVelocitySolver (vfdrake.core.velocity_solver) maps it to joints: damped least squares
     near singularities, joints frozen rather than pushed into a position limit, scaling to
     the velocity limits; then the joint acceleration is capped and the whole command slowed
-    smoothly near position limits (SafetyGovernor.limit_joint_velocity). A non-finite twist,
+    smoothly near position limits (SafetyGovernor.limit_joint_velocity); last, the final
+    check (vfdrake.core.safety.SentCommandCheck) makes every limit hold on the twist the
+    command makes, J_WC v: walls, speed caps and rise, the correction's cap, joint limits,
+    whichever stage last changed v (SafetyGovernor.command_floats). A non-finite twist,
     Jacobian or solution latches NON_FINITE_COMMAND.
 
     When a fault latches, one WARNING line goes to Drake's logger (``logging.getLogger(
@@ -91,12 +98,16 @@ class DifferentialIK(LeafSystem):
         safety: SafetyParams (None: the defaults).
         joints: the controlled 1-DOF joints of ``plant``, at least six, in the order of
             ``v_command``; None: every velocity of the plant (then nv >= 6).
+        unchecked_status: run without a ``status`` input (it then counts as OK): for a
+            wrench source that reports no status (a fixed test input); False (default)
+            makes an unconnected status an error.
     """
 
     def __init__(self, plant, params: DifferentialIKParams | None = None,
                  period: float = CONTROLLER_PERIOD, safety: SafetyParams | None = None,
-                 joints=None):
+                 joints=None, unchecked_status: bool = False):
         super().__init__()
+        self._unchecked_status = bool(unchecked_status)
         params = validated(DifferentialIKParams() if params is None else params,
                            DifferentialIKParams, "DifferentialIK.params")
         safety = validated(SafetyParams() if safety is None else safety, SafetyParams,
@@ -174,22 +185,34 @@ class DifferentialIK(LeafSystem):
                 and math.isfinite(J_entries @ J_entries)):
             return self._governor.limit_joint_velocity_floats(memory, [math.nan] * len(q), q, J)
         correction = correction.tolist()
-        V_safe = self._governor.limit_twist_floats(memory, self._wall_position(context), [
-            v - c for v, c in zip(V.tolist(), correction)], correction)
-        return self._governor.limit_joint_velocity_floats(memory, self._solver.solve_floats(
-            J, V_safe, q), q, J)
+        return self._governor.command_floats(
+            memory, self._wall_position(context), [v - c for v, c in zip(V.tolist(), correction)],
+            correction, q, J, lambda V_safe: self._solver.solve_floats(J, V_safe, q))
 
-    def _log_latch(self, context, memory):
+    def _status_value(self, context):
+        if self._status.HasValue(context):
+            return self._status.Eval(context)[0]
+        if self._unchecked_status:
+            return _OK
+        raise ValueError(
+            f"{self._path()}: input port 'status' is not connected: connect the wrench "
+            "source's status output (a WrenchStatus code), or build with "
+            "unchecked_status=True to run without one")
+
+    def _path(self):
+        """The system's path without the root ("controller::diff_ik"), or its class name."""
         names = self.GetSystemPathname().split("::")[1:]  # "::root::controller::diff_ik"
         if names and names[0] == "_":  # an unnamed root diagram
             names = names[1:]
-        path = "::".join(name for name in names if name)
-        _LOGGER.warning(latch_message(path or type(self).__name__, SafetyGovernor.fault(memory),
+        return "::".join(name for name in names if name) or type(self).__name__
+
+    def _log_latch(self, context, memory):
+        _LOGGER.warning(latch_message(self._path(), SafetyGovernor.fault(memory),
                                       context.get_time()))
 
     def _update(self, context, discrete_state):
         memory = self._memory(context)
-        status = self._optional(self._status, context, (_OK,))[0]
+        status = self._status_value(context)
         self._governor.rearm_input(memory, self._optional(self._rearm, context, (0.0,))[0],
                                    status)
         was_latched = SafetyGovernor.is_latched(memory)
