@@ -29,6 +29,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput, Sine
 
 from vfdrake.config import AdmittanceParams, validate
+from vfdrake.config.checked import deferred_validation
 from vfdrake.config.observer import ExternalWrenchObserverParams
 from vfdrake.config.robot import RobotParams
 from vfdrake.core.fixtures import VirtualFixture
@@ -204,7 +205,10 @@ def test_bad_params_name_the_field(field, value, message):
     with pytest.raises(ValueError, match=f"ExternalWrenchObserverParams.{message}"):
         ExternalWrenchObserverParams(**{field: value})
     params = ExternalWrenchObserverParams()
-    setattr(params, field, value)  # changed after construction: the block checks again
+    with pytest.raises(ValueError, match=f"ExternalWrenchObserverParams.{message}"):
+        setattr(params, field, value)  # an assignment validates
+    with deferred_validation():
+        setattr(params, field, value)  # changed unchecked: the block checks again
     plant, C = MakeTestArm(6)
     with pytest.raises(ValueError, match=f"ExternalWrenchObserver.params.{message}"):
         ExternalWrenchObserver(plant, C, params)

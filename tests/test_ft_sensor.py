@@ -20,6 +20,7 @@ from pydrake.multibody.tree import (
 )
 
 from vfdrake.config import FTSensorParams
+from vfdrake.config.checked import deferred_validation
 from vfdrake.config.faults import SensorFaultParams
 from vfdrake.robots import mini45
 from vfdrake.systems.sensing.ft_sensor import FTSensor
@@ -279,7 +280,8 @@ def test_bad_faults_are_named():
     with pytest.raises(TypeError, match="FTSensor.faults: expected a list"):
         FTSensor(weld, faults=SensorFaultParams())
     fault = SensorFaultParams()
-    fault.kind = "glitch"  # changed after construction
+    with deferred_validation():
+        fault.kind = "glitch"  # changed after construction, unchecked
     with pytest.raises(ValueError, match=r"FTSensor.faults\[0\].kind: expected one of"):
         FTSensor(weld, faults=[fault])
     with pytest.raises(ValueError, match="SensorFaultParams.duration: expected "):

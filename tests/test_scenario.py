@@ -119,8 +119,13 @@ def test_unreadable_or_empty_files_are_one_line_errors_naming_the_file(tmp_path,
 
 def test_a_changed_scenario_is_checked_again_where_it_is_used():
     from vfdrake.config import validate
+    from vfdrake.config.checked import deferred_validation
     scenario = ParseScenario("{}")
-    scenario.hand.mass = -1.0  # configs are mutable; consumers validate what they get
+    with pytest.raises(ValueError, match=r"^HandParams\.mass: expected"):
+        scenario.hand.mass = -1.0  # an assignment validates
+    assert scenario.hand.mass != -1.0  # and keeps the old value
+    with deferred_validation():
+        scenario.hand.mass = -1.0  # a config changed unchecked: consumers validate it
     with pytest.raises(ValueError,
                        match=r"^hand\.mass: expected a number in \[0.05, 20\] kg, got -1.0$"):
         validate(scenario, "")

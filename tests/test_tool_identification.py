@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RollPitchYaw, RotationMatrix
 
-from vfdrake.config import FTSensorParams, validate
+from vfdrake.config import FTSensorParams
 from vfdrake.robots import mini45
 from vfdrake.robots.tool_identification import (
     STANDARD_GRAVITY_W,
@@ -87,9 +87,8 @@ def test_configs_load_from_yaml_and_name_bad_fields():
         ToolParams(p_SScm=[0.0, 0.1])
     with pytest.raises(ValueError, match="noise_std"):
         FTSensorParams(noise_std=[0.1] * 5)
-    loaded = yaml_load_typed(schema=FTSensorParams, data="sample_period: -1.0\n")
     with pytest.raises(ValueError, match=r"FTSensorParams\.sample_period: expected a period"):
-        validate(loaded)
+        yaml_load_typed(schema=FTSensorParams, data="sample_period: -1.0\n")
 
 
 def test_calibration_is_mini45_shaped_and_well_conditioned():

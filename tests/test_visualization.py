@@ -263,8 +263,10 @@ def test_rejects_a_non_fixture(pa10):
 
 def test_rejects_params_changed_after_construction(pa10):
     plant, model = pa10
+    from vfdrake.config.checked import deferred_validation
     params = VisualizationParams()
-    params.publish_period = -1.0
+    with deferred_validation():
+        params.publish_period = -1.0
     with pytest.raises(ValueError, match=r"^VisualizationParams\.publish_period: expected"):
         FixtureVisualizer(FakeMeshcat(), plant, model.C, VirtualFixture(linear=[[1, 0, 0]]),
                           params)

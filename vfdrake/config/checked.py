@@ -5,11 +5,21 @@ path)``; ``validate`` walks nested configs (and lists of them) first, then calls
 the outer one, so each rule is written once and every message names its dotted path in the
 form ``'<path>.<field>: expected <form>, got <value>'``.
 
-``validate`` runs at construction (``Checked.__post_init__``), in the YAML loader (Drake's
-``yaml_load_typed`` assigns fields after construction, so it cannot run there) and in every
-consumer that accepts a config (a block given a config someone built and then changed).
+``validate`` runs at construction (``Checked.__post_init__``), at every assignment of a field
+afterwards (``Checked.__setattr__``: so Drake's ``yaml_load_typed``, which builds the default
+and then assigns the file's fields one by one in field order, validates too), in the project's
+YAML loader and in every consumer that accepts a config.
+
+An assignment raises as soon as its error cannot depend on the fields declared after the
+assigned one (those ``yaml_load_typed`` may still write; tried by scaling each). An error a
+later field may change (``bandwidth_hz`` above the Nyquist limit of ``period``, declared
+after it) waits for the next assignment, so a file may set both in any order; a config left
+invalid that way is still refused by ``validate`` in the loader and by every consumer. So is
+an empty list or None, which ``yaml_load_typed`` writes as a placeholder before the value.
 """
 
+import contextlib
+import contextvars
 import dataclasses
 
 from vfdrake.core.checks import require_number
@@ -29,6 +39,22 @@ class Checked:
 
     def __post_init__(self):
         validate(self)
+        object.__setattr__(self, "_constructed", True)
+
+    def __setattr__(self, name: str, value) -> None:
+        """Assigns, then validates as the module docstring says (the old value is restored
+        when it raises)."""
+        old = self.__dict__.get(name, _MISSING)
+        object.__setattr__(self, name, value)
+        if not self.__dict__.get("_constructed") or _DEFERRED.get() or value is None or (
+                isinstance(value, list) and not value):
+            return  # dataclass __init__ (__post_init__ validates), or a loader's placeholder
+        try:
+            validate(self)
+        except ValueError:
+            if _rule_is_settled(self, name):
+                _restore(self, name, old)
+                raise
 
     def check(self, path: str) -> None:
         """Raises ValueError naming ``path.<field>`` for the first bad field of this class."""
@@ -62,6 +88,76 @@ def validate(obj: Checked, path: str | None = None) -> Checked:
                     validate(item, f"{inner}[{i}]")
     obj.check(path)
     return obj
+
+
+_MISSING = object()
+_DEFERRED = contextvars.ContextVar("vfdrake_deferred_validation", default=False)
+
+
+@contextlib.contextmanager
+def deferred_validation():
+    """Within it, assignments do not validate: for a loader that validates the whole file
+    afterwards, naming each field by its dotted path from the file's root."""
+    token = _DEFERRED.set(True)
+    try:
+        yield
+    finally:
+        _DEFERRED.reset(token)
+
+
+
+def _restore(obj, name, old):
+    if old is _MISSING:
+        object.__delattr__(obj, name)
+    else:
+        object.__setattr__(obj, name, old)
+
+
+_TRIAL_SCALES = (0.0, -1.0, 1e-6, 1e-3, 1e3, 1e6)
+
+
+def _first_error(obj) -> str | None:
+    try:
+        validate(obj, "")
+    except (ValueError, TypeError, ArithmeticError) as error:
+        return f"{type(error).__name__}: {error}"
+    return None
+
+
+def _trials(value) -> list:
+    """Other values of a later field that may change a rule's outcome: a number or list of
+    numbers scaled, a string emptied, a nested config at its defaults."""
+    if isinstance(value, str):
+        return ["", value + "_"]
+    if isinstance(value, Checked):
+        return [type(value)()]
+    numbers = value if isinstance(value, list) else [value]
+    if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in numbers):
+        return []
+    scaled = [[type(x)(x * scale) for x in numbers] for scale in _TRIAL_SCALES]
+    return scaled if isinstance(value, list) else [trial[0] for trial in scaled]
+
+
+def _rule_is_settled(obj: Checked, assigned: str) -> bool:
+    """Whether the error ``obj`` now has stays whatever values the fields declared after
+    ``assigned`` take (tried: each such field scaled, one at a time; a trial that makes
+    another field fail first says nothing)."""
+    names = [field.name for field in dataclasses.fields(obj)]
+    if assigned not in names:
+        return True
+    error = _first_error(obj)
+    where = error.split(":")[1]  # "ValueError: <path>.<field>: expected ..."
+    for name in names[names.index(assigned) + 1:]:
+        value = getattr(obj, name)
+        try:
+            for trial in _trials(value):
+                object.__setattr__(obj, name, trial)
+                outcome = _first_error(obj)
+                if outcome is None or (outcome != error and outcome.split(":")[1] == where):
+                    return False
+        finally:
+            object.__setattr__(obj, name, value)
+    return True
 
 
 def check_ranges(obj: Checked, path: str, ranges: dict) -> None:

@@ -8,10 +8,11 @@ nests deeper than ``MAX_DEPTH`` (32) levels, expands (through aliases) to more t
 the schema (an unknown or ill-typed key is a ValueError naming its dotted path:
 ``hand.stiffness: expected a number, got 'x'``; a pose's ``translation``, ``!Rpy {deg}`` and
 keys too: ``X_WT.translation: expected a list of 3 numbers, got [0.6, 0.0]``); then Drake's
-``yaml_load_typed`` reads the file into the config dataclasses, and ``validate`` checks every
-value (``yaml_load_typed`` assigns fields after construction, so ``__post_init__`` saw the
-defaults only). Every error is one line of at most ``MAX_MESSAGE`` characters that starts
-with the file's name; the values it quotes are shortened (``vfdrake.core.checks.quote``).
+``yaml_load_typed`` reads the file into the config dataclasses (their assignment checks
+deferred, ``vfdrake.config.checked.deferred_validation``), and ``validate`` checks every value
+once, naming each field by its dotted path from the file's root. Every error is one line of
+at most ``MAX_MESSAGE`` characters that starts with the file's name; the values it quotes are
+shortened (``vfdrake.core.checks.quote``).
 """
 
 import dataclasses
@@ -22,7 +23,7 @@ import yaml
 from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_load_typed
 
-from vfdrake.config.checked import field_path, validate
+from vfdrake.config.checked import deferred_validation, field_path, validate
 from vfdrake.config.transform import ROTATION_FORMS
 from vfdrake.core.checks import MAX_QUOTED, is_real, quote
 
@@ -113,7 +114,8 @@ def _load(schema, text):
         raise ValueError(f"expected a mapping of {schema.__name__} fields "
                          f"({', '.join(f.name for f in dataclasses.fields(schema))}), got {got}")
     _check_keys(data, schema, "")
-    config = yaml_load_typed(schema=schema, data=text)
+    with deferred_validation():  # validate names each field by its path from the root
+        config = yaml_load_typed(schema=schema, data=text)
     return validate(config, "")
 
 
