@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake.config import AdmittanceParams
+from vfdrake.config.checked import deferred_validation
 from vfdrake.core.fixtures import VirtualFixture, deviation_error
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots.arm import AddRobot
@@ -177,15 +178,17 @@ def test_bad_joint_selections_are_clear_errors():
 
 
 def test_a_bad_yaml_loaded_config_is_rejected_naming_the_field():
-    """yaml_load_typed sets fields after construction, so the controller validates again."""
+    """yaml_load_typed refuses it; one changed unchecked is refused by the controller."""
     plant, tcp = MakeTestArm(6)
     for data, message in [
-            ("{safety: {max_linear_speed: -1}}", "params.safety.max_linear_speed: expected"),
+            ("{safety: {max_linear_speed: -1}}", "safety.max_linear_speed: expected"),
             ("{safety: {planes: [{point: [0, 1]}]}}",
-             r"params.safety.planes\[0\].point: expected a list of 3"),
-            ("{diff_ik: {velocity_limit_scale: 2}}",
-             "params.diff_ik.velocity_limit_scale: expected"),
-            ("{k_d: 3}", "params.k_d: expected")]:
-        params = yaml_load_typed(schema=AdmittanceParams, data=data)
-        with pytest.raises(ValueError, match=message):
+             r"safety.planes\[0\].point: expected a list of 3"),
+            ("{diff_ik: {velocity_limit_scale: 2}}", "diff_ik.velocity_limit_scale: expected"),
+            ("{k_d: 3}", "k_d: expected")]:
+        with pytest.raises(ValueError, match=message.split(".")[-1]):
+            yaml_load_typed(schema=AdmittanceParams, data=data)
+        with deferred_validation():
+            params = yaml_load_typed(schema=AdmittanceParams, data=data)
+        with pytest.raises(ValueError, match="params." + message):
             AddCooperativeController(DiagramBuilder(), plant, tcp, ALONG_Y, "none", params)

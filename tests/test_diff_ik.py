@@ -207,5 +207,10 @@ def test_a_floating_plant_is_rejected():
     plant = MultibodyPlant(0.0)
     plant.AddRigidBody("free", SpatialInertia.SolidSphereWithMass(1.0, 0.1))
     plant.Finalize()
-    with pytest.raises(ValueError, match="DifferentialIK.plant: expected nq == nv"):
+    with pytest.raises(ValueError, match=r"DifferentialIK.model_instance: the plant has nq=7 "
+                                         r"!= nv=6 \(a floating body.*pass the arm's model"):
         DifferentialIK(plant)
+    with pytest.raises(ValueError, match=r"DifferentialIK.model_instance: expected an arm "
+                                         r".*nq == nv\), got 'DefaultModelInstance' with nq=7"):
+        DifferentialIK(plant, model_instance=plant.GetModelInstanceByName(
+            "DefaultModelInstance"))

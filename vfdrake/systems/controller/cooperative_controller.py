@@ -3,7 +3,7 @@
 from collections.abc import Sequence
 
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Frame, Joint
+from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex
 from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, validated
@@ -17,15 +17,15 @@ from vfdrake.systems.controller.tcp_pose import TcpPose
 from vfdrake.systems.controller.vf_projector import VFProjector
 
 
-def _validate(plant, tcp_frame, fixture, params, period, joints):
+def _validate(plant, tcp_frame, fixture, params, period, joints, model_instance):
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
         raise ValueError("plant: expected a finalized MultibodyPlant (the controller's model)")
-    if plant.num_positions() != plant.num_velocities() or (
-            joints is None and plant.num_velocities() < MIN_CONTROLLED_JOINTS):
+    # raises naming the joints, or the instance (nq != nv without one)
+    selection = JointSelection(plant, joints, "AddCooperativeController", model_instance)
+    if selection.size < MIN_CONTROLLED_JOINTS:
         raise ValueError(
-            "plant: expected an arm with nq == nv >= 6 (no floating bodies), got "
-            f"nq={plant.num_positions()}, nv={plant.num_velocities()}")
-    JointSelection(plant, joints, "AddCooperativeController")  # raises naming the joints
+            f"plant: expected an arm with nq == nv >= {MIN_CONTROLLED_JOINTS} (the controller "
+            f"commands a 6-D twist), got nq={selection.nq}, nv={selection.nv}")
     require_frame_of(plant, tcp_frame, "tcp_frame")
     if not isinstance(fixture, VirtualFixture):
         raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
@@ -37,7 +37,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
                              fixture: VirtualFixture, compensation,
                              params: AdmittanceParams | None = None,
                              period: float = CONTROLLER_PERIOD, name: str = "controller",
-                             joints: Sequence[Joint] | None = None):
+                             joints: Sequence[Joint] | None = None,
+                             model_instance: ModelInstanceIndex | None = None):
     """Adds the cooperative virtual-fixture controller (paper Fig. 3) to ``builder``.
 
     TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
@@ -51,7 +52,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W.
       - ``X_WT`` (abstract RigidTransform): target pose in W (the fixture moves with it).
       - ``robot_state`` (nq + nv): the model plant's [q; v] (every joint, the controlled
-        ones and any other).
+        ones and any other), or with ``model_instance`` that instance's [q; v] alone (wire
+        ``plant.get_state_output_port(model_instance)``).
       - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
         latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
         checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
@@ -74,8 +76,9 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     Args:
         builder: the DiagramBuilder to add to.
         plant: a finalized MultibodyPlant used as the controller's model: any arm with
-            nq == nv >= 6 (the simulated plant itself is fine; the controller uses its own
-            context).
+            nq == nv >= 6, or a plant holding more (free bodies, a gripper, a second arm)
+            with ``model_instance`` (the simulated plant itself is fine; the controller
+            uses its own context, the other instances at their default state).
         tcp_frame: the plant's Frame of the TCP C.
         fixture: a VirtualFixture.
         compensation: a registered law's name: "none" (eq. 6), "manual" (eqs. 15-17),
@@ -88,22 +91,28 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
         joints: the joints the controller acts on (at least six distinct 1-DOF joints of
             ``plant``, in the order of ``v_command``): an arm's joints on a plant that also
             holds a gripper; the others are not moved by the controller (its driver holds
-            them) and only their q enters the kinematics. None (default): every joint.
+            them) and only their q enters the kinematics. None (default): every joint
+            (of ``model_instance`` if given).
+        model_instance: the arm's ModelInstanceIndex in ``plant``: ``robot_state`` is then
+            that instance's state alone, as Drake's MakeHardwareStation drivers read it.
+            None (default): the whole plant's state, which needs nq == nv (a plant with a
+            floating body is refused, naming this argument).
 
     Returns:
         The controller Diagram, already added to ``builder``.
     """
     params = AdmittanceParams() if params is None else params
-    _validate(plant, tcp_frame, fixture, params, period, joints)
+    _validate(plant, tcp_frame, fixture, params, period, joints, model_instance)
     compensator = make_compensator(compensation, params, period)
     inner = DiagramBuilder()
-    tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame, joints))
+    tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame, joints, model_instance))
     projector = inner.AddNamedSystem("vf_projector", VFProjector(fixture))
     compensator = inner.AddNamedSystem(
         f"{compensation}_compensator" if isinstance(compensation, str) else "compensator",
         compensator)
     diff_ik = inner.AddNamedSystem(
-        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety, joints))
+        "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety, joints,
+                                  model_instance))
 
     X_WC = tcp.GetOutputPort("X_WC")
     inner.Connect(X_WC, projector.GetInputPort("X_WC"))

@@ -49,8 +49,9 @@ class DifferentialIK(LeafSystem):
       - ``V_WC_command`` (6): the compensator's twist of C in W, [w (rad/s); v (m/s)].
       - ``J_WC`` (6 m): Jacobian of C in W, 6 x m row-major, the columns of the m
         controlled ``joints`` (from TcpPose with the same joints).
-      - ``robot_state`` (nq + nv): the model plant's [q; v]; the controlled joints' q for
-        the joint limits (the whole state is checked for NaN).
+      - ``robot_state`` (nq + nv): the model plant's [q; v], or with ``model_instance``
+        that instance's alone; the controlled joints' q for the joint limits (the whole
+        state is checked for NaN).
       - ``status`` (1): WrenchStatus code of the measured wrench; unconnected means OK.
       - ``rearm`` (1): edge-triggered: a rising edge (> 0.5 at a tick, not at the one
         before) while status is OK clears a latched fault, once; holding it high changes
@@ -84,31 +85,29 @@ class DifferentialIK(LeafSystem):
     (vfdrake.core.safety.latch_message); none while armed or while it stays latched.
 
     Args:
-        plant: the finalized model MultibodyPlant (nq == nv); the controlled joints'
-            position and velocity limits are used.
+        plant: the finalized model MultibodyPlant (nq == nv, or of ``model_instance``);
+            the controlled joints' position and velocity limits are used.
         params: DifferentialIKParams (None: the defaults).
         period: s, the controller tick (0.005: 200 Hz).
         safety: SafetyParams (None: the defaults).
         joints: the controlled 1-DOF joints of ``plant``, at least six, in the order of
-            ``v_command``; None: every velocity of the plant (then nv >= 6).
+            ``v_command``; None: every velocity of the state read (then nv >= 6).
+        model_instance: the arm's ModelInstanceIndex, whose state alone ``robot_state``
+            carries; None: the whole plant's state.
     """
 
     def __init__(self, plant, params: DifferentialIKParams | None = None,
                  period: float = CONTROLLER_PERIOD, safety: SafetyParams | None = None,
-                 joints=None):
+                 joints=None, model_instance=None):
         super().__init__()
         params = validated(DifferentialIKParams() if params is None else params,
                            DifferentialIKParams, "DifferentialIK.params")
         safety = validated(SafetyParams() if safety is None else safety, SafetyParams,
                            "DifferentialIK.safety")
-        nv = plant.num_velocities()
-        if plant.num_positions() != nv:
-            raise ValueError(f"DifferentialIK.plant: expected nq == nv (revolute or prismatic "
-                             f"joints only), got nq={plant.num_positions()}, nv={nv}")
         require_period("DifferentialIK.period", period)
-        selection = JointSelection(plant, joints, "DifferentialIK")
-        self._nq = nv
-        self._q_indices = None if selection.every else selection.positions.tolist()
+        selection = JointSelection(plant, joints, "DifferentialIK", model_instance)
+        self._nq = selection.nq
+        self._q_indices = None if selection.every else selection.state_positions.tolist()
         q_lower = plant.GetPositionLowerLimits()[selection.positions]
         q_upper = plant.GetPositionUpperLimits()[selection.positions]
         v_upper = plant.GetVelocityUpperLimits()[selection.velocities]
@@ -119,7 +118,7 @@ class DifferentialIK(LeafSystem):
                                         v_limit)
         self._V = self.DeclareVectorInputPort("V_WC_command", 6)
         self._J = self.DeclareVectorInputPort("J_WC", 6 * selection.size)
-        self._state = self.DeclareVectorInputPort("robot_state", self._nq + nv)
+        self._state = self.DeclareVectorInputPort("robot_state", selection.nq + selection.nv)
         self._status = self.DeclareVectorInputPort("status", 1)
         self._rearm = self.DeclareVectorInputPort("rearm", 1)
         self._correction = self.DeclareVectorInputPort("V_WC_correction", 6)

@@ -24,7 +24,9 @@ class TcpPose(LeafSystem):
         - J_WC
 
     Ports:
-      - ``robot_state`` (nq + nv): the model plant's [q (rad or m); v (rad/s or m/s)].
+      - ``robot_state`` (nq + nv): the model plant's [q (rad or m); v (rad/s or m/s)], or
+        with ``model_instance`` that instance's alone (``plant.get_state_output_port(
+        model_instance)``; the plant's other instances stay at their default positions).
       - ``X_WC`` (abstract RigidTransform): pose of ``tcp_frame`` C in the world W, m.
       - ``J_WC`` (6 m): J_WC with V_WC = J_WC v_c, rows [w; v] in W, 6 x m row-major, the
         columns of the m controlled ``joints`` (rad/s and m/s per unit joint velocity; m = nv
@@ -40,10 +42,13 @@ class TcpPose(LeafSystem):
         plant: a finalized MultibodyPlant, the controller's model of the arm.
         tcp_frame: a Frame of ``plant``, the TCP C.
         joints: the controlled 1-DOF joints of ``plant`` (J_WC's columns, in that order);
-            None: every velocity of the plant.
+            None: every velocity of the state read.
+        model_instance: the arm's ModelInstanceIndex in ``plant``, whose state alone is read
+            (a plant with free bodies, a gripper or another arm); None: the whole plant's
+            state (then nq == nv).
     """
 
-    def __init__(self, plant, tcp_frame, joints=None):
+    def __init__(self, plant, tcp_frame, joints=None, model_instance=None):
         super().__init__()
         self._plant = plant
         self._frame = tcp_frame
@@ -51,12 +56,11 @@ class TcpPose(LeafSystem):
         self._q_set = None  # the bytes of the q the plant context holds
         self._world = plant.world_frame()
         self._origin = np.zeros(3)
-        self._nq = plant.num_positions()
-        selection = JointSelection(plant, joints, "TcpPose")
+        self._selection = selection = JointSelection(plant, joints, "TcpPose", model_instance)
+        self._nq = selection.nq
         self._columns = None if selection.every else selection.velocities
         self._m = selection.size
-        self._state = self.DeclareVectorInputPort(
-            "robot_state", self._nq + plant.num_velocities())
+        self._state = self.DeclareVectorInputPort("robot_state", selection.nq + selection.nv)
         self.DeclareAbstractOutputPort(
             "X_WC", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose,
             {self._state.ticket()})
@@ -70,7 +74,7 @@ class TcpPose(LeafSystem):
         if key != self._q_set:
             if not np.isfinite(q).all():  # MultibodyPlant would abort the process
                 return False
-            self._plant.SetPositions(self._plant_context, q)
+            self._selection.set_positions(self._plant, self._plant_context, q)
             self._q_set = key
         return True
 

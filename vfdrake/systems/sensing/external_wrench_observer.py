@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Frame, JacobianWrtVariable
+from pydrake.multibody.tree import Frame, JacobianWrtVariable, ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import validated
@@ -18,6 +18,7 @@ from vfdrake.core.wrench_estimation import (
     wrench_from_joint_torque,
 )
 from vfdrake.robots.arm import require_frame_of
+from vfdrake.systems.controller.joint_selection import JointSelection
 
 # The memory group (written by the sample event only): the last sample, the residual and
 # cumulative counters (read by the output event, which keeps its own copy of what it saw).
@@ -71,40 +72,53 @@ class ExternalWrenchObserver(LeafSystem):
         - status
 
     Ports:
-        robot_state (nq + nv): the model plant's [q; v], rad, m, rad/s, m/s.
+        robot_state (nq + nv): the model plant's [q; v], rad, m, rad/s, m/s; with
+            ``model_instance`` that instance's alone (``plant.get_state_output_port(
+            model_instance)``).
         torque_measured (nu): each actuator's torque (N*m, or N for a prismatic joint) over
-            the last plant step, in actuator order: in simulation the plant's
-            ``get_net_actuation_output_port()`` (what the drive applied, friction modelled
-            as actuation included: what a link-side joint torque sensor reads).
+            the last plant step, in actuator order (of ``model_instance``'s actuators if
+            given): in simulation the plant's ``get_net_actuation_output_port()`` (or
+            ``(model_instance)``: what the drive applied, friction modelled as actuation
+            included: what a link-side joint torque sensor reads).
         wrench (6): [tau; f] the hand applies to the tool, about C, expressed in W, N*m, N.
         status (1): WrenchStatus code as a float.
     """
 
     def __init__(self, plant: MultibodyPlant, tcp_frame: Frame,
-                 params: ExternalWrenchObserverParams | None = None):
+                 params: ExternalWrenchObserverParams | None = None,
+                 model_instance: ModelInstanceIndex | None = None):
         """
         Args:
-            plant: finalized MultibodyPlant model of the robot (nq == nv; kept for its
-                dynamics and kinematics; the simulated plant itself is fine).
+            plant: finalized MultibodyPlant model of the robot (nq == nv, or any plant with
+                ``model_instance``; kept for its dynamics and kinematics; the simulated
+                plant itself is fine).
             tcp_frame: the plant's TCP frame C.
             params: ExternalWrenchObserverParams (None: the defaults).
+            model_instance: the arm's ModelInstanceIndex: the observer then reads that
+                instance's state and actuators alone and uses the instance's block of the
+                mass matrix and bias (the other instances at their default state, as if
+                welded: exact for an arm fixed to the world); None: the whole plant.
         """
         super().__init__()
-        n = _check_model(plant, tcp_frame)
+        selection = _check_model(plant, tcp_frame, model_instance)
+        n = selection.nv
         self._params = p = validated(
             ExternalWrenchObserverParams() if params is None else params,
             ExternalWrenchObserverParams, "ExternalWrenchObserver.params")
         self._plant, self._frame_C, self._n = plant, tcp_frame, n
         self._plant_context = plant.CreateDefaultContext()
-        B = plant.MakeActuationMatrix()  # None when the identity (tau is then B tau)
-        self._B = None if np.array_equal(B, np.eye(n)) else B
-        self._torque_limits = p.saturation_fraction * plant.GetEffortUpperLimits()
-        self._damping = _joint_damping(plant)
+        self._instance = model_instance
+        self._v_of = None if selection.every else selection.velocities  # into the plant's v
+        actuators = _actuator_indices(plant, model_instance)
+        B = plant.MakeActuationMatrix()[selection.velocities][:, actuators]
+        self._B = None if np.array_equal(B, np.eye(n)) else B  # None: tau is B tau
+        self._torque_limits = p.saturation_fraction * plant.GetEffortUpperLimits()[actuators]
+        self._damping = _joint_damping(plant)[selection.velocities]
         self._coefficient = filter_coefficient(p.gain, p.period)
         self._slices = _memory_layout(n)
 
         self._state = self.DeclareVectorInputPort("robot_state", 2 * n)
-        self._torque = self.DeclareVectorInputPort("torque_measured", plant.num_actuators())
+        self._torque = self.DeclareVectorInputPort("torque_measured", len(actuators))
         self._memory = self.DeclareDiscreteState(self._slices["end"])
         self._wrench = self.DeclareDiscreteState(6)
         self._status = self.DeclareDiscreteState(1)
@@ -126,11 +140,7 @@ class ExternalWrenchObserver(LeafSystem):
             return
         if np.any(np.abs(tau) >= self._torque_limits):
             counters[_SATURATED] += 1
-        plant, plant_context = self._plant, self._plant_context
-        plant.SetPositionsAndVelocities(plant_context, x)
-        M = plant.CalcMassMatrix(plant_context)
-        bias = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(
-            plant_context)
+        M, bias = self._dynamics(x)
         v = x[n:]
         if counters[_SAMPLES] > 0:
             sample = momentum_torque(memory[s["M"]].reshape(n, n), memory[s["v"]], v,
@@ -139,6 +149,20 @@ class ExternalWrenchObserver(LeafSystem):
             memory[s["r"]] = filter_step(memory[s["r"]], sample, self._coefficient)
         memory[s["v"]], memory[s["bias"]], memory[s["M"]] = v, bias, M.reshape(-1)
         counters[_SAMPLES] += 1
+
+    def _dynamics(self, x):
+        """The mass matrix and tau_g - C v at the state x, of the state's velocities."""
+        plant, plant_context = self._plant, self._plant_context
+        if self._instance is None:
+            plant.SetPositionsAndVelocities(plant_context, x)
+        else:
+            plant.SetPositionsAndVelocities(plant_context, self._instance, x)
+        M = plant.CalcMassMatrix(plant_context)
+        bias = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(
+            plant_context)
+        if self._v_of is None:
+            return M, bias
+        return M[np.ix_(self._v_of, self._v_of)], bias[self._v_of]
 
     def _publish(self, context, discrete_state):
         """The wrench and status outputs from the residual (writes its own groups only)."""
@@ -157,13 +181,19 @@ class ExternalWrenchObserver(LeafSystem):
 
     def CalcWrench(self, q, tau_ext) -> np.ndarray:
         """The wrench [tau; f] at C in W (6, N*m and N, deadbands applied) whose joint
-        torques best match ``tau_ext`` (nv, generalised forces) at positions ``q``."""
+        torques best match ``tau_ext`` (nv, generalised forces) at positions ``q`` (of the
+        model instance if one was given)."""
         p = self._params
-        self._plant.SetPositions(self._plant_context, q)
+        if self._instance is None:
+            self._plant.SetPositions(self._plant_context, q)
+        else:
+            self._plant.SetPositions(self._plant_context, self._instance, q)
         world = self._plant.world_frame()
         J = self._plant.CalcJacobianSpatialVelocity(
             self._plant_context, JacobianWrtVariable.kV, self._frame_C, np.zeros(3), world,
             world)
+        if self._v_of is not None:
+            J = J[:, self._v_of]
         F = wrench_from_joint_torque(J, tau_ext, p.singular_value_threshold, p.max_damping)
         return np.concatenate([deadband(F[:3], p.deadband_torque),
                                deadband(F[3:], p.deadband_force)])
@@ -178,15 +208,23 @@ class ExternalWrenchObserver(LeafSystem):
         discrete_state.get_mutable_vector(self._status).SetAtIndex(0, float(status))
 
 
-def _check_model(plant, tcp_frame):
-    """Returns nv after checking the plant (finalized, nq == nv) and that C is its frame."""
+def _check_model(plant, tcp_frame, model_instance):
+    """The state read (a JointSelection of every velocity) after checking the plant
+    (finalized; nq == nv, of the instance if given) and that C is its frame."""
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
         raise ValueError("plant: expected a finalized MultibodyPlant (the robot's model)")
-    if plant.num_positions() != plant.num_velocities():
-        raise ValueError("plant: expected an arm with nq == nv (no floating bodies), got "
-                         f"nq={plant.num_positions()}, nv={plant.num_velocities()}")
+    selection = JointSelection(plant, None, "ExternalWrenchObserver", model_instance)
     require_frame_of(plant, tcp_frame, "tcp_frame")
-    return plant.num_velocities()
+    return selection
+
+
+def _actuator_indices(plant, model_instance):
+    """The indices into the plant's actuation vector u of the instance's actuators (all of
+    them without an instance), in actuator order."""
+    if model_instance is None:
+        return np.arange(plant.num_actuators())
+    return plant.GetActuationFromArray(
+        model_instance, np.arange(plant.num_actuators(), dtype=float)).astype(int)
 
 
 def _joint_damping(plant):
