@@ -26,6 +26,8 @@ _EXPORTS = {
     "ControllerFault": "vfdrake.core.safety",
     "SafetyGovernor": "vfdrake.core.safety",
     "CompensationMode": "vfdrake.core.admittance",
+    "AdmittanceLaw": "vfdrake.core.admittance",
+    "CompensationLaw": "vfdrake.core.compensation_law",
     "WrenchStatus": "vfdrake.core.status",
     # config
     "AdmittanceParams": "vfdrake.config",
@@ -59,6 +61,9 @@ _EXPORTS = {
     "AddCooperativeController": "vfdrake.systems.controller.cooperative_controller",
     "register_compensation": "vfdrake.systems.controller.compensations",
     "compensation_names": "vfdrake.systems.controller.compensations",
+    "compensations": "vfdrake.systems.controller.compensations",
+    "CompensationRegistry": "vfdrake.systems.controller.compensations",
+    "LawCompensator": "vfdrake.systems.controller.law_compensator",
     "CompensatorBase": "vfdrake.systems.controller.compensator_base",
     # sim
     "Scenario": "vfdrake.sim.scenario",

@@ -14,6 +14,7 @@ _EXPORTS = {
     "ManualCompensator": "vfdrake.systems.controller.manual_compensator",
     "AutonomousCompensator": "vfdrake.systems.controller.autonomous_compensator",
     "HybridCompensator": "vfdrake.systems.controller.hybrid_compensator",
+    "LawCompensator": "vfdrake.systems.controller.law_compensator",
     "DifferentialIK": "vfdrake.systems.controller.diff_ik",
     "TcpPose": "vfdrake.systems.controller.tcp_pose",
     # sensing/: the F/T chain

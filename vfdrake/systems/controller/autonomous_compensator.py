@@ -1,9 +1,11 @@
 """AutonomousCompensator: guidance plus the robot's own correction along V (eq. 18)."""
 
-from vfdrake.systems.controller.compensator_base import CompensatorBase
+from vfdrake.core.compensation_law import AutonomousLaw
+from vfdrake.systems.controller.compensator_base import checked_params
+from vfdrake.systems.controller.law_compensator import LawCompensator
 
 
-class AutonomousCompensator(CompensatorBase):
+class AutonomousCompensator(LawCompensator):
     """``V_WC = A C_U (P_U + C_V P_V) gamma + k_V e_V`` (eq. 18); k_V = 0 is eq. 6 ("none").
 
     .. pydrake_system::
@@ -24,10 +26,12 @@ class AutonomousCompensator(CompensatorBase):
     gains), ``V_WC_command`` (6, rad/s; m/s, at C in W), ``V_WC_correction`` (6, its
     k_V e_V part). Direct feedthrough, stateless.
 
+    The law is ``vfdrake.core.compensation_law.AutonomousLaw``.
+
     Args:
         params: AdmittanceParams (None: the defaults). For "none" pass k_V = 0.
     """
 
-    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
-        correction = self._law.correction(e_V, R_WC)
-        return self._law.guidance(gamma, P_U, P_V, R_WC) + correction, correction
+    def __init__(self, params=None):
+        params = checked_params("AutonomousCompensator", params)
+        super().__init__(AutonomousLaw(params), params)

@@ -8,9 +8,13 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 from vfdrake.config import AdmittanceParams
 from vfdrake.config.checked import validated
 from vfdrake.core.admittance import AdmittanceLaw
+from vfdrake.core.compensation_law import NO_CORRECTION
 
-NO_CORRECTION = np.zeros(6)
-"""V_WC_correction when the robot does not move on its own (manual compensation)."""
+
+def checked_params(owner: str, params) -> AdmittanceParams:
+    """``params`` (None: the defaults) checked as ``<owner>.params``."""
+    return validated(AdmittanceParams() if params is None else params, AdmittanceParams,
+                     f"{owner}.params")
 
 
 class CompensatorBase(LeafSystem):
@@ -27,29 +31,33 @@ class CompensatorBase(LeafSystem):
         the autonomous correction k_V e_V [rad/s; m/s] (zero for manual compensation), so
         that DifferentialIK can cap it (vfdrake.core.safety.cap_correction).
 
-    Subclasses implement ``_twists(context, gamma, P_U, P_V, e_V, R_WC)`` returning
-    ``(V_WC_command, V_WC_correction)``; both outputs share one computation per context. A
-    subclass whose correction is always zero sets ``ZERO_CORRECTION = True``: then
-    ``V_WC_correction`` is computed once and ``V_WC_command`` straight from the law (one
-    Python call per tick instead of three).
+    A user's law is not a subclass: it is a ``vfdrake.CompensationLaw`` (a pure function
+    object), which ``LawCompensator`` wraps. Inside the package, subclasses implement
+    ``_twists(context, gamma, P_U, P_V, e_V, R_WC)`` returning ``(V_WC_command,
+    V_WC_correction)``; both outputs share one computation per context. A subclass whose
+    correction is always zero passes ``zero_correction=True``: then ``V_WC_correction`` is
+    computed once and ``V_WC_command`` straight from the law (one Python call per tick
+    instead of three).
 
     Args:
         params: AdmittanceParams (None: the defaults).
+        zero_correction: whether V_WC_correction is always zero (None: the class's
+            ``ZERO_CORRECTION``).
     """
 
     ZERO_CORRECTION = False
     """Whether V_WC_correction is always zero (the robot never moves on its own)."""
 
-    def __init__(self, params=None):
+    def __init__(self, params=None, zero_correction: bool | None = None):
         super().__init__()
-        self._law = AdmittanceLaw(validated(AdmittanceParams() if params is None else params,
-                                            AdmittanceParams, f"{type(self).__name__}.params"))
+        self._law = AdmittanceLaw(checked_params(type(self).__name__, params))
+        self._needs_rotation = self._law.needs_tcp_rotation
         self._wrench = self.DeclareVectorInputPort("wrench", 6)
         self._P_U = self.DeclareVectorInputPort("P_U", 36)
         self._P_V = self.DeclareVectorInputPort("P_V", 36)
         self._e_V = self.DeclareVectorInputPort("e_V", 6)
         self._X_WC = self.DeclareAbstractInputPort("X_WC", AbstractValue.Make(RigidTransform()))
-        if self.ZERO_CORRECTION:
+        if self.ZERO_CORRECTION if zero_correction is None else zero_correction:
             self.DeclareVectorOutputPort("V_WC_command", 6, self._calc_command)
             self.DeclareVectorOutputPort(
                 "V_WC_correction", 6, lambda context, output: output.SetFromVector(NO_CORRECTION),
@@ -63,7 +71,7 @@ class CompensatorBase(LeafSystem):
             self.DeclareVectorOutputPort(name, 6, self._output(part), {self._results.ticket()})
 
     def _rotation_if_needed(self, context):
-        if not self._law.needs_tcp_rotation:
+        if not self._needs_rotation:
             return None
         if not self._X_WC.HasValue(context):
             raise ValueError(

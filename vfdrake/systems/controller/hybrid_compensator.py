@@ -5,7 +5,8 @@ import numpy as np
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams
 from vfdrake.core.admittance import MANUAL
 from vfdrake.core.checks import require_period
-from vfdrake.systems.controller.compensator_base import NO_CORRECTION, CompensatorBase
+from vfdrake.core.compensation_law import AutonomousLaw, ManualLaw
+from vfdrake.systems.controller.compensator_base import CompensatorBase
 
 
 class HybridCompensator(CompensatorBase):
@@ -48,6 +49,8 @@ class HybridCompensator(CompensatorBase):
                  period: float = CONTROLLER_PERIOD):
         super().__init__(params)
         require_period("HybridCompensator.period", period)
+        self._manual = ManualLaw(self._law.params)
+        self._autonomous = AutonomousLaw(self._law.params)
         self._mode = self.DeclareDiscreteState(np.array([float(MANUAL)]))
         self.DeclareStateOutputPort("mode", self._mode)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._store_mode)
@@ -61,7 +64,5 @@ class HybridCompensator(CompensatorBase):
             0, float(self._current_mode(context)))
 
     def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
-        if self._current_mode(context) == MANUAL:
-            return self._law.manual(gamma, P_U, e_V, R_WC), NO_CORRECTION
-        correction = self._law.correction(e_V, R_WC)
-        return self._law.guidance(gamma, P_U, P_V, R_WC) + correction, correction
+        law = self._manual if self._current_mode(context) == MANUAL else self._autonomous
+        return law.twists(gamma, P_U, P_V, e_V, R_WC)

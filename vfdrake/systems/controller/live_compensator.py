@@ -9,7 +9,7 @@ from pydrake.common.value import AbstractValue
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, validated
 from vfdrake.core.admittance import MANUAL, AdmittanceLaw
 from vfdrake.core.checks import require_choice, require_period
-from vfdrake.systems.controller.compensations import make_compensator
+from vfdrake.systems.controller.compensations import make_law
 from vfdrake.systems.controller.compensator_base import CompensatorBase
 
 LIVE_COMPENSATIONS = ("none", "manual", "autonomous", "hybrid")
@@ -42,8 +42,8 @@ class LiveCompensator(CompensatorBase):
     The settings (a LiveSettings) are an abstract parameter of the context, changed between
     two ``AdvanceTo`` calls with ``set_settings``; a batch run builds its named compensator
     instead and is untouched. At each evaluation it applies the registered law of that name
-    ("none", "manual", "autonomous": the systems ``AddCooperativeController`` builds for
-    those names, built with the settings' gains and kept for reuse); "hybrid" switches
+    ("none", "manual", "autonomous": the CompensationLaws ``AddCooperativeController`` wraps
+    for those names, built with the settings' gains and kept for reuse); "hybrid" switches
     between the manual and the autonomous law on the weighted error norm with
     HybridCompensator's hysteresis (``AdmittanceLaw.next_mode``), its mode being discrete
     state stored at each controller tick, restarting in manual whenever hybrid is selected
@@ -120,7 +120,7 @@ class LiveCompensator(CompensatorBase):
         return settings
 
     def _laws(self, settings):
-        """(AdmittanceLaw, {name: compensator}) for ``settings``: the registered laws it
+        """(AdmittanceLaw, {name: CompensationLaw}) for ``settings``: the registered laws it
         applies ("manual" and "autonomous" for hybrid), built with its gains."""
         built = self._built.get(settings)
         if built is None:
@@ -130,7 +130,7 @@ class LiveCompensator(CompensatorBase):
             names = (("manual", "autonomous") if settings.compensation == "hybrid"
                      else (settings.compensation,))
             built = (AdmittanceLaw(params),
-                     {name: make_compensator(name, params, self._period) for name in names})
+                     {name: make_law(name, params, self._period) for name in names})
             if len(self._built) >= _MAX_BUILT:
                 self._built.clear()
             self._built[settings] = built
@@ -148,13 +148,13 @@ class LiveCompensator(CompensatorBase):
 
     def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
         settings = self._settings_in(context)
-        law, compensators = self._laws(settings)
+        law, laws = self._laws(settings)
         name = settings.compensation
         if name == "hybrid":
             name = "manual" if self._hybrid_mode(context, law, e_V) == MANUAL else "autonomous"
         if R_WC is None and law.needs_tcp_rotation:  # per-component live gains
             R_WC = self._X_WC.Eval(context).rotation().matrix()
-        return compensators[name]._twists(context, gamma, P_U, P_V, e_V, R_WC)
+        return laws[name].twists(gamma, P_U, P_V, e_V, R_WC)
 
 
 def _settings_form(value):

@@ -1,9 +1,11 @@
 """ManualCompensator: the push redirected toward the fixture (eqs. 15-17, after Bettini)."""
 
-from vfdrake.systems.controller.compensator_base import NO_CORRECTION, CompensatorBase
+from vfdrake.core.compensation_law import ManualLaw
+from vfdrake.systems.controller.compensator_base import checked_params
+from vfdrake.systems.controller.law_compensator import LawCompensator
 
 
-class ManualCompensator(CompensatorBase):
+class ManualCompensator(LawCompensator):
     """``V_WC = A C_U (P_Ue + C_V P_Ve) gamma_e`` (eqs. 15-17): moves only while pushed.
 
     The preferred direction is redefined as ``D_e = (1 - k_d) P_U gamma + k_d |gamma| e_V``
@@ -32,11 +34,12 @@ class ManualCompensator(CompensatorBase):
     gains), ``V_WC_command`` (6, rad/s; m/s, at C in W), ``V_WC_correction`` (6, always
     zero: nothing moves unless pushed). Direct feedthrough, stateless.
 
+    The law is ``vfdrake.core.compensation_law.ManualLaw``.
+
     Args:
         params: AdmittanceParams (None: the defaults).
     """
 
-    ZERO_CORRECTION = True
-
-    def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
-        return self._law.manual(gamma, P_U, e_V, R_WC), NO_CORRECTION
+    def __init__(self, params=None):
+        params = checked_params("ManualCompensator", params)
+        super().__init__(ManualLaw(params), params)
