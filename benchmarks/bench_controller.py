@@ -54,7 +54,7 @@ def controller_context(dof, compensation):
         RollPitchYaw(0.02, 0.01, 0).ToRotationMatrix().multiply(X_WC.rotation()),
         X_WC.translation() + [0, 0, 0.003]))
     controller.GetInputPort("wrench").FixValue(context, [0.1, 0, 0.3, 0.5, 8.0, -0.4])
-    robot_state = controller.GetInputPort("robot_state")
+    robot_state = controller.GetInputPort("estimated_state")
     states = [np.concatenate((Q_START[dof] + 1e-4 * i, np.zeros(dof))) for i in range(TICKS)]
     return controller, context, robot_state, states
 

@@ -49,9 +49,9 @@ def make_stage(stage):
         builder.AddSystem(plant)
         servo = builder.AddSystem(JointVelocityServo(plant))
         command = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
-        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
+        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("estimated_state"))
         builder.Connect(command.get_output_port(), servo.GetInputPort("v_command"))
-        builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        builder.Connect(servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
         if stage == 1:
             builder.AddSystem(_NoOpEvent())
         if stage >= 2:

@@ -40,8 +40,8 @@ def make_loop(make_source, params):
         plant = builder.AddSystem(MakePA10Plant()[0])
         servo = builder.AddSystem(JointVelocityServo(plant, params))
         source = builder.AddSystem(make_source())
-        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
-        builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("estimated_state"))
+        builder.Connect(servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
         builder.Connect(source.get_output_port(0), servo.GetInputPort("v_command"))
 
         def initialize(context):

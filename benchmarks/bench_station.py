@@ -117,8 +117,8 @@ def make_bare(q0, servo_params, idle=()):
         plant.SetDefaultPositions(q0)
         servo = builder.AddSystem(JointVelocityServo(plant, servo_params))
         hold = builder.AddSystem(ConstantVectorSource(np.zeros(plant.num_velocities())))
-        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
-        builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        builder.Connect(plant.get_state_output_port(), servo.GetInputPort("estimated_state"))
+        builder.Connect(servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
         builder.Connect(hold.get_output_port(), servo.GetInputPort("v_command"))
         for period in idle:
             builder.AddSystem(IdleSystem(period))

@@ -102,8 +102,16 @@ def test_the_controller_exposes_the_documented_ports():
               for i in range(rig.controller.num_input_ports())]
     outputs = [rig.controller.get_output_port(i).get_name()
                for i in range(rig.controller.num_output_ports())]
-    assert inputs == ["wrench", "X_WT", "robot_state", "status", "rearm"]
+    assert inputs == ["wrench", "X_WT", "estimated_state", "status", "rearm"]
     assert outputs == ["v_command", "V_WC_command", "e", "e_V", "fault", "X_WC", "V_WC_limited"]
+
+
+def test_the_old_state_port_name_is_a_deprecated_alias():
+    rig = Rig(6, ALONG_Y, "none")
+    with pytest.warns(DeprecationWarning, match="'robot_state' is now 'estimated_state'"):
+        port = rig.controller.GetInputPort("robot_state")
+    assert port.get_index() == rig.controller.GetInputPort("estimated_state").get_index()
+    assert rig.controller.HasInputPort("robot_state")
 
 
 def test_bad_arguments_raise_clear_errors():
@@ -152,7 +160,7 @@ def test_the_controller_acts_on_the_given_joints_only():
     X_WC = model.C.CalcPoseInWorld(plant_context)
     controller.GetInputPort("X_WT").FixValue(context, RigidTransform(
         X_WC.rotation(), X_WC.translation() + [0.0, 0.0, 0.01]))
-    controller.GetInputPort("robot_state").FixValue(context, np.concatenate([q, np.zeros(8)]))
+    controller.GetInputPort("estimated_state").FixValue(context, np.concatenate([q, np.zeros(8)]))
     controller.GetInputPort("wrench").FixValue(context, np.zeros(6))
     simulator.AdvanceTo(0.006)  # two ticks
     v = controller.GetOutputPort("v_command").Eval(context)

@@ -69,8 +69,8 @@ class ArmRig:
         plant.SetDefaultPositions(NominalPositions(plant))  # the PA10's (others: home)
         self.plant = plant
         self.servo = builder.AddSystem(JointVelocityServo(plant, joints=self.model.joints))
-        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("robot_state"))
-        builder.Connect(self.servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("estimated_state"))
+        builder.Connect(self.servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
         builder.Connect(builder.AddSystem(_push(self.model.C, wrench)).get_output_port(),
                         plant.get_applied_spatial_force_input_port())
         self.observer = builder.AddSystem(ExternalWrenchObserver(plant, self.model.C, params))
@@ -90,7 +90,7 @@ class ArmRig:
             builder.Connect(estimate.GetOutputPort("wrench"),
                             self.controller.GetInputPort("wrench"))
             builder.Connect(plant.get_state_output_port(),
-                            self.controller.GetInputPort("robot_state"))
+                            self.controller.GetInputPort("estimated_state"))
             builder.ExportInput(self.controller.GetInputPort("X_WT"), "X_WT")
             self.fault_log = LogVectorOutput(self.controller.GetOutputPort("fault"), builder,
                                              0.005)

@@ -345,7 +345,7 @@ class PA10Chain:
                 builder.Connect(self.block.GetOutputPort(name),
                                 self.controller.GetInputPort(name))
             builder.Connect(self.plant.get_state_output_port(),
-                            self.controller.GetInputPort("robot_state"))
+                            self.controller.GetInputPort("estimated_state"))
         self.simulator = Simulator(builder.Build())
         root = self.simulator.get_mutable_context()
         self.plant_context = self.plant.GetMyMutableContextFromRoot(root)
@@ -433,7 +433,7 @@ def test_pa10_nan_stops_the_controller():
         builder.Connect(block.GetOutputPort(name), controller.GetInputPort(name))
     builder.ExportInput(block.GetInputPort("ft_samples"), "ft_samples")
     builder.ExportInput(block.GetInputPort("robot_state"), "robot_state")
-    builder.ExportInput(controller.GetInputPort("robot_state"), "controller_state")
+    builder.ExportInput(controller.GetInputPort("estimated_state"), "controller_state")
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()

@@ -37,8 +37,8 @@ def _run(driver_class, command, joints=None, seconds=0.5):
     driver = builder.AddSystem(driver_class(plant, joints=joints))
     source = builder.AddSystem(ConstantVectorSource(command))
     builder.Connect(source.get_output_port(), driver.GetInputPort("v_command"))
-    builder.Connect(plant.get_state_output_port(), driver.GetInputPort("robot_state"))
-    builder.Connect(driver.GetOutputPort("torque"), plant.get_actuation_input_port())
+    builder.Connect(plant.get_state_output_port(), driver.GetInputPort("estimated_state"))
+    builder.Connect(driver.GetOutputPort("actuation"), plant.get_actuation_input_port())
     simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyContextFromRoot(context)
@@ -66,8 +66,8 @@ def test_ports_and_an_under_actuated_plant_is_refused(tmp_path):
     plant = _arm()
     driver = InverseDynamicsDriver(plant, joints=[plant.GetJointByName("joint2")])
     assert driver.GetInputPort("v_command").size() == 1
-    assert driver.GetInputPort("robot_state").size() == 14
-    assert driver.GetOutputPort("torque").size() == 7
+    assert driver.GetInputPort("estimated_state").size() == 14
+    assert driver.GetOutputPort("actuation").size() == 7
     urdf = (MODELS_DIR / "test_arms" / "test_arm7.urdf").read_text()
     path = tmp_path / "wrist_passive.urdf"  # joint7 without its transmission
     path.write_text("\n".join(line for line in urdf.splitlines()

@@ -229,7 +229,7 @@ def test_controller_output_is_finite_and_within_limits_for_any_input(
                                                  .get_discrete_state())
     rpy, p = target
     controller.GetInputPort("X_WT").FixValue(context, RigidTransform(RollPitchYaw(rpy), p))
-    controller.GetInputPort("robot_state").FixValue(context, np.r_[q, np.zeros(6)])
+    controller.GetInputPort("estimated_state").FixValue(context, np.r_[q, np.zeros(6)])
     controller.GetInputPort("status").FixValue(context, [0.0])
     for _ in range(ticks):
         controller.GetInputPort("wrench").FixValue(context, wrench / ticks)

@@ -36,11 +36,11 @@ def _simulate(v_command_source, duration, params=None, hold_gravity=True):
     plant = builder.AddSystem(MakePA10Plant()[0])
     servo = builder.AddSystem(JointVelocityServo(plant, params))
     source = builder.AddSystem(v_command_source)
-    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
-    builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("estimated_state"))
+    builder.Connect(servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
     builder.Connect(source.get_output_port(0), servo.GetInputPort("v_command"))
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, PA10_SERVO_PERIOD)
-    torque_log = LogVectorOutput(servo.GetOutputPort("torque"), builder, PA10_SERVO_PERIOD)
+    torque_log = LogVectorOutput(servo.GetOutputPort("actuation"), builder, PA10_SERVO_PERIOD)
     simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
@@ -122,8 +122,12 @@ def test_bad_plant_or_pose_raise_clear_errors(plant):
 def test_ports_and_gains_from_nominal_inertia(plant):
     servo = JointVelocityServo(plant)
     assert servo.GetInputPort("v_command").size() == N
-    assert servo.GetInputPort("robot_state").size() == 2 * N
-    assert servo.GetOutputPort("torque").size() == N
+    with pytest.warns(DeprecationWarning, match="'torque' is now 'actuation'"):
+        assert servo.GetOutputPort("torque").size() == N  # the old names, for one release
+    with pytest.warns(DeprecationWarning, match="'robot_state' is now 'estimated_state'"):
+        assert servo.GetInputPort("robot_state").size() == 2 * N
+    assert servo.GetInputPort("estimated_state").size() == 2 * N
+    assert servo.GetOutputPort("actuation").size() == N
     np.testing.assert_array_equal(servo.torque_limits, [200, 200, 80, 15, 15, 10])
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, PA10_NOMINAL_Q)
@@ -141,8 +145,8 @@ def test_torque_is_pi_of_velocity_error_then_saturated(plant):
     context = servo.CreateDefaultContext()
     v_command = np.array([0.01, -0.02, 0.03, 10.0, -0.04, 0.05])
     servo.GetInputPort("v_command").FixValue(context, v_command)
-    servo.GetInputPort("robot_state").FixValue(context, np.zeros(2 * N))
-    torque = servo.GetOutputPort("torque").Eval(context)
+    servo.GetInputPort("estimated_state").FixValue(context, np.zeros(2 * N))
+    torque = servo.GetOutputPort("actuation").Eval(context)
     expected = np.clip(servo.kp * v_command, -servo.torque_limits, servo.torque_limits)
     np.testing.assert_allclose(torque, expected)
     assert torque[3] == 15.0  # E2's cap
@@ -197,7 +201,7 @@ def _servo_alone(plant, params, v_command, v):
     simulator = Simulator(servo)
     context = simulator.get_mutable_context()
     servo.GetInputPort("v_command").FixValue(context, v_command)
-    servo.GetInputPort("robot_state").FixValue(context, np.concatenate([np.zeros(N), v]))
+    servo.GetInputPort("estimated_state").FixValue(context, np.concatenate([np.zeros(N), v]))
     return servo, simulator
 
 
@@ -209,12 +213,12 @@ def test_leaky_integral_settles_to_torque_kp_plus_ki_tl_times_the_error(plant):
     params = JointVelocityServoParams(dead_time_cycles=0, integral_leak_time_constant=leak)
     servo, simulator = _servo_alone(plant, params, error, np.zeros(N))
     simulator.AdvanceTo(20 * leak)
-    torque = servo.GetOutputPort("torque").Eval(simulator.get_context())
+    torque = servo.GetOutputPort("actuation").Eval(simulator.get_context())
     np.testing.assert_allclose(torque, (servo.kp + servo.ki * leak) * error, rtol=1e-6)
     pure, simulator = _servo_alone(plant, dataclasses.replace(
         params, integral_leak_time_constant=math.inf), error, np.zeros(N))
     simulator.AdvanceTo(20 * leak)
-    torque = pure.GetOutputPort("torque").Eval(simulator.get_context())
+    torque = pure.GetOutputPort("actuation").Eval(simulator.get_context())
     np.testing.assert_allclose(torque, (pure.kp + pure.ki * 20 * leak) * error, rtol=1e-3)
 
 
@@ -237,7 +241,7 @@ def test_joint_friction_is_coulomb_above_the_velocity_scale_linear_below(plant):
     v = np.array([0.5, -0.5, 0.025, -0.025, 1.0, 0.0])  # v_s = 0.05 rad/s
     servo, simulator = _servo_alone(plant, params, v, v)
     np.testing.assert_allclose(servo.coulomb_friction, 0.04 * servo.torque_limits)
-    torque = servo.GetOutputPort("torque").Eval(simulator.get_context())
+    torque = servo.GetOutputPort("actuation").Eval(simulator.get_context())
     f_c = servo.coulomb_friction
     np.testing.assert_allclose(torque, [-f_c[0], f_c[1], -0.5 * f_c[2], 0.5 * f_c[3], -f_c[4], 0])
 
@@ -273,12 +277,12 @@ def test_a_subset_of_joints_is_commanded_and_the_others_are_held_still():
     joints = [plant.GetJointByName(f"joint{i}") for i in range(1, 7)]
     servo = builder.AddSystem(JointVelocityServo(plant, joints=joints))
     assert servo.GetInputPort("v_command").size() == 6
-    assert servo.GetOutputPort("torque").size() == 7
+    assert servo.GetOutputPort("actuation").size() == 7
     assert [joint.name() for joint in servo.joints] == [f"joint{i}" for i in range(1, 7)]
     command = builder.AddSystem(ConstantVectorSource(np.full(6, 0.1)))
     builder.Connect(command.get_output_port(), servo.GetInputPort("v_command"))
-    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("robot_state"))
-    builder.Connect(servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+    builder.Connect(plant.get_state_output_port(), servo.GetInputPort("estimated_state"))
+    builder.Connect(servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
     simulator = Simulator(builder.Build())
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyContextFromRoot(context)

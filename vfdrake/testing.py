@@ -96,7 +96,7 @@ class ControllerLoop:
         robot = builder.AddSystem(IdealKinematicRobot(Q_START[dof]))
         self.controller = AddCooperativeController(
             builder, self.plant, tcp, fixture, compensation, params)
-        builder.Connect(robot.get_output_port(), self.controller.GetInputPort("robot_state"))
+        builder.Connect(robot.get_output_port(), self.controller.GetInputPort("estimated_state"))
         builder.Connect(self.controller.GetOutputPort("v_command"), robot.get_input_port())
         for name in ("wrench", "X_WT", "status", "rearm"):
             builder.ExportInput(self.controller.GetInputPort(name), name)

@@ -123,8 +123,8 @@ class PA10Station(Diagram):
         plant.SetDefaultPositions(self.q0)
 
         self.servo = builder.AddNamedSystem("servo", driver)
-        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("robot_state"))
-        builder.Connect(self.servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("estimated_state"))
+        builder.Connect(self.servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
         self.controller_plant, self.controller_model = self._controller_model()
         measured_state = self._measured_state(builder)
         wrench_source = self._add_wrench_source(builder, measured_state)
@@ -149,7 +149,7 @@ class PA10Station(Diagram):
         builder.Connect(wrench_source.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(wrench_source.GetOutputPort("status"), controller.GetInputPort("status"))
         builder.Connect(target.get_output_port(), controller.GetInputPort("X_WT"))
-        builder.Connect(measured_state, controller.GetInputPort("robot_state"))
+        builder.Connect(measured_state, controller.GetInputPort("estimated_state"))
         builder.Connect(controller.GetOutputPort("v_command"), self.servo.GetInputPort("v_command"))
 
         builder.ExportOutput(plant.get_state_output_port(), "robot_state")

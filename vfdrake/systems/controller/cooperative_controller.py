@@ -4,7 +4,7 @@ from collections.abc import Sequence
 
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, validated
 from vfdrake.core.checks import require_period
@@ -15,6 +15,20 @@ from vfdrake.systems.controller.diff_ik import DifferentialIK
 from vfdrake.systems.controller.joint_selection import MIN_CONTROLLED_JOINTS, JointSelection
 from vfdrake.systems.controller.tcp_pose import TcpPose
 from vfdrake.systems.controller.vf_projector import VFProjector
+from vfdrake.systems.port_names import RenamedPorts
+
+
+class CooperativeController(RenamedPorts, Diagram):
+    """The Diagram ``AddCooperativeController`` returns: its ports are documented there. The
+    state input's old name ``robot_state`` still resolves (deprecated, see
+    vfdrake.systems.port_names)."""
+
+    RENAMED_INPUTS = {"robot_state": "estimated_state"}
+
+    def __init__(self, builder: DiagramBuilder, name: str):
+        super().__init__()
+        builder.BuildInto(self)
+        self.set_name(name)
 
 
 def _validate(plant, tcp_frame, fixture, params, period, joints, model_instance):
@@ -51,9 +65,10 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     Input ports:
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W.
       - ``X_WT`` (abstract RigidTransform): target pose in W (the fixture moves with it).
-      - ``robot_state`` (nq + nv): the model plant's [q; v] (every joint, the controlled
+      - ``estimated_state`` (nq + nv): the model plant's [q; v] (every joint, the controlled
         ones and any other), or with ``model_instance`` that instance's [q; v] alone (wire
-        ``plant.get_state_output_port(model_instance)``).
+        ``plant.get_state_output_port(model_instance)``); Drake's name, as
+        InverseDynamicsController's (``robot_state`` before, deprecated alias).
       - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
         latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
         checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
@@ -94,12 +109,13 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
             them) and only their q enters the kinematics. None (default): every joint
             (of ``model_instance`` if given).
         model_instance: the arm's ModelInstanceIndex in ``plant``: ``robot_state`` is then
-            that instance's state alone, as Drake's MakeHardwareStation drivers read it.
+            that instance's state alone, as Drake's MakeHardwareStation drivers read it
+            (``estimated_state``).
             None (default): the whole plant's state, which needs nq == nv (a plant with a
             floating body is refused, naming this argument).
 
     Returns:
-        The controller Diagram, already added to ``builder``.
+        The controller Diagram (a CooperativeController), already added to ``builder``.
     """
     params = AdmittanceParams() if params is None else params
     _validate(plant, tcp_frame, fixture, params, period, joints, model_instance)
@@ -130,8 +146,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     inner.ExportInput(compensator.GetInputPort("wrench"), "wrench")
     inner.ConnectInput("wrench", diff_ik.GetInputPort("wrench"))
     inner.ExportInput(projector.GetInputPort("X_WT"), "X_WT")
-    inner.ExportInput(tcp.GetInputPort("robot_state"), "robot_state")
-    inner.ConnectInput("robot_state", diff_ik.GetInputPort("robot_state"))
+    inner.ExportInput(tcp.GetInputPort("robot_state"), "estimated_state")
+    inner.ConnectInput("estimated_state", diff_ik.GetInputPort("robot_state"))
     inner.ExportInput(diff_ik.GetInputPort("status"), "status")
     inner.ExportInput(diff_ik.GetInputPort("rearm"), "rearm")
     inner.ExportOutput(diff_ik.GetOutputPort("v_command"), "v_command")
@@ -141,6 +157,4 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     inner.ExportOutput(diff_ik.GetOutputPort("fault"), "fault")
     inner.ExportOutput(X_WC, "X_WC")
     inner.ExportOutput(diff_ik.GetOutputPort("V_WC_limited"), "V_WC_limited")
-    diagram = inner.Build()
-    diagram.set_name(name)
-    return builder.AddSystem(diagram)
+    return builder.AddSystem(CooperativeController(inner, name))

@@ -21,9 +21,10 @@ from vfdrake.systems.drivers.joint_velocity_servo import (
     command_selection,
     controlled_joints,
 )
+from vfdrake.systems.port_names import RenamedPorts
 
 
-class InverseDynamicsDriver(Diagram):
+class InverseDynamicsDriver(RenamedPorts, Diagram):
     """The velocity command, integrated, tracked by Drake's InverseDynamicsController.
 
     .. pydrake_system::
@@ -31,14 +32,14 @@ class InverseDynamicsDriver(Diagram):
         name: InverseDynamicsDriver
         input_ports:
         - v_command
-        - robot_state
+        - estimated_state
         output_ports:
-        - torque
+        - actuation
 
     - ``v_command`` (m): velocities (rad/s, or m/s) of the controlled ``joints``, in that
       order, as JointVelocityServo's.
-    - ``robot_state`` (nq + nv): the plant's state [q; v].
-    - ``torque`` (nu): actuator torques (N·m, or N), within the effort limits, for the
+    - ``estimated_state`` (nq + nv): the plant's state [q; v].
+    - ``actuation`` (nu): actuator torques (N·m, or N), within the effort limits, for the
       plant's actuation input.
 
     The desired velocity v_d is ``v_command`` on the controlled joints and 0 on the others
@@ -51,8 +52,15 @@ class InverseDynamicsDriver(Diagram):
     dead time, integral leak and friction belong to the PA10's velocity servo. Everything
     runs in Drake's C++ blocks.
 
-    The plant must be fully actuated (one actuator per joint velocity).
+    The plant must be fully actuated (one actuator per joint velocity): in a plant with free
+    bodies, a gripper's or other arms' instances, the driver takes a control plant of the arm
+    alone (as MakeHardwareStation's drivers do) whose ``estimated_state`` is the simulated
+    plant's ``get_state_output_port(arm)`` and whose ``actuation`` feeds its
+    ``get_actuation_input_port(arm)``.
     """
+
+    RENAMED_INPUTS = {"robot_state": "estimated_state"}  # Drake's names; old ones deprecated
+    RENAMED_OUTPUTS = {"torque": "actuation"}
 
     def __init__(self, plant: MultibodyPlant, params: JointVelocityServoParams | None = None,
                  joints: Sequence[Joint] | None = None):
@@ -68,9 +76,12 @@ class InverseDynamicsDriver(Diagram):
         actuated = actuated_velocities(plant)
         n = plant.num_velocities()
         if len(actuated) != n or plant.num_positions() != n:
-            raise ValueError("plant: expected one actuator per joint velocity and nq == nv (the "
-                             "InverseDynamicsDriver needs a fully actuated arm; use the "
-                             "joint_velocity_servo driver)")
+            raise ValueError(
+                "plant: expected one actuator per joint velocity and nq == nv (the "
+                "InverseDynamicsDriver needs a fully actuated arm: for a plant with free "
+                "bodies or other arms pass a control plant of the arm alone, as "
+                "MakeHardwareStation does, and wire the arm's get_state_output_port(arm) and "
+                "get_actuation_input_port(arm); or use the joint_velocity_servo driver)")
         self.joints = controlled_joints(plant, joints)
         self._plant = plant
         # v_command -> v_d (nv): the actuators' selection mapped back to velocities.
@@ -91,8 +102,8 @@ class InverseDynamicsDriver(Diagram):
         builder.Connect(desired.get_output_port(), controller.get_input_port_desired_state())
         builder.Connect(controller.get_output_port_control(), saturation.get_input_port())
         builder.ExportInput(expand.get_input_port(), "v_command")
-        builder.ExportInput(controller.get_input_port_estimated_state(), "robot_state")
-        builder.ExportOutput(saturation.get_output_port(), "torque")
+        builder.ExportInput(controller.get_input_port_estimated_state(), "estimated_state")
+        builder.ExportOutput(saturation.get_output_port(), "actuation")
         builder.BuildInto(self)
 
     def Hold(self, root_context: Context, plant_context: Context) -> None:

@@ -18,13 +18,14 @@ from pydrake.systems.primitives import (
 
 from vfdrake.config import JointVelocityServoParams, validated
 from vfdrake.robots.pa10 import NominalPositions
+from vfdrake.systems.port_names import RenamedPorts
 
 # -3 dB bandwidth of T(s) = (a s + b) / (s^2 + a s + b) with b = a^2 / 4, in units of a
 # (the root of k^4 - 1.5 k^2 - 1/16 = 0; see JointVelocityServo).
 _BANDWIDTH_PER_A = np.sqrt((1.5 + np.sqrt(2.5)) / 2)
 
 
-class JointVelocityServo(Diagram):
+class JointVelocityServo(RenamedPorts, Diagram):
     """Per-joint PI velocity loop with torque limits and anti-windup, one block for the plant.
 
     .. pydrake_system::
@@ -32,16 +33,16 @@ class JointVelocityServo(Diagram):
         name: JointVelocityServo
         input_ports:
         - v_command
-        - robot_state
+        - estimated_state
         output_ports:
-        - torque
+        - actuation
 
     - ``v_command`` (m): commanded velocities v_c (rad/s, or m/s for a prismatic joint) of
       the controlled ``joints``, in that order (by default every actuated joint, in the
       order of the plant's v: for the PA10, the plant's v).
-    - ``robot_state`` (nq + nv): the plant's state [q; v] (rad, rad/s), from its state
+    - ``estimated_state`` (nq + nv): the plant's state [q; v] (rad, rad/s), from its state
       output port.
-    - ``torque`` (nu): actuator torques (N·m, or N) for the plant's actuation input, in
+    - ``actuation`` (nu): actuator torques (N·m, or N) for the plant's actuation input, in
       actuator order: the driver's torque, within the effort limits and delayed by
       ``dead_time_cycles`` periods, plus the joint friction (if any).
 
@@ -78,6 +79,9 @@ class JointVelocityServo(Diagram):
         coulomb_friction: Coulomb friction torques f_c (N·m), shape (nu,).
         joints: the controlled joints, in the order of ``v_command``.
     """
+
+    RENAMED_INPUTS = {"robot_state": "estimated_state"}  # Drake's names; old ones deprecated
+    RENAMED_OUTPUTS = {"torque": "actuation"}
 
     def __init__(self, plant: MultibodyPlant, params: JointVelocityServoParams | None = None,
                  joints: Sequence[Joint] | None = None):
@@ -140,8 +144,8 @@ class JointVelocityServo(Diagram):
             select_v = np.hstack([np.zeros((n, m + nq)), select_velocity])  # [v_c; q; v] -> v
             torque = self._add_friction(builder, inputs, torque, select_v, params)
         builder.ExportInput(inputs.get_input_port(0), "v_command")
-        builder.ExportInput(inputs.get_input_port(1), "robot_state")
-        builder.ExportOutput(torque, "torque")
+        builder.ExportInput(inputs.get_input_port(1), "estimated_state")
+        builder.ExportOutput(torque, "actuation")
         builder.BuildInto(self)
         return integrator, delay
 
