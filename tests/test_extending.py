@@ -148,16 +148,19 @@ def test_an_installed_packages_law_is_a_compensation(installed_law):
         0.004 * np.exp(-1.0), rel=0.1)
 
 
+SCENARIO = textwrap.dedent("""\
+    name: half_rate
+    duration: 0.6
+    X_WT: { translation: [0.621, 0.0, 0.548], rotation: !Rpy { deg: [-90.0, 0.0, -90.0] } }
+    tcp: flange
+    compensation: half_rate
+    fixture: { linear: [[0.0, 1.0, 0.0]], frame: world }
+    """)
+
+
 def test_vfdrake_run_uses_an_installed_law(installed_law, tmp_path):
     scenario = tmp_path / "half_rate.yaml"
-    scenario.write_text(textwrap.dedent("""\
-        name: half_rate
-        duration: 0.6
-        X_WT: { translation: [0.621, 0.0, 0.548], rotation: !Rpy { deg: [-90.0, 0.0, -90.0] } }
-        tcp: flange
-        compensation: half_rate
-        fixture: { linear: [[0.0, 1.0, 0.0]], frame: world }
-        """))
+    scenario.write_text(SCENARIO)
     root = pathlib.Path(__file__).resolve().parents[1]  # this tree's vfdrake
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(installed_law), str(root)]))
     done = subprocess.run([sys.executable, "-m", "vfdrake.cli", "run", str(scenario), "--out",
@@ -165,3 +168,19 @@ def test_vfdrake_run_uses_an_installed_law(installed_law, tmp_path):
                           timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     assert (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_a_sweep_runs_an_installed_law_in_its_worker(installed_law, tmp_path):
+    """A sweep's worker processes (``workers=2``, forked) build the installed law by name
+    (a Dask worker would find it the same way, where the package is installed)."""
+    from vfdrake.experiments.executors import make_executor
+    base = tmp_path / "base.yaml"
+    base.write_text(SCENARIO)
+    (tmp_path / "sweep.yaml").write_text(
+        "scenario: base.yaml\nseeds: [0]\noptions: { compensation: [half_rate, none] }\n"
+        "metrics: [mean_position_error_mm]\n")
+    config = vfdrake.load_sweep(tmp_path / "sweep.yaml")
+    with make_executor(workers=2) as executor:
+        rows = vfdrake.run_sweep(config, executor)
+    assert [(row["compensation"], row["status"]) for row in rows] == [
+        ("half_rate", "ok"), ("none", "ok")], rows

@@ -22,13 +22,18 @@ import numpy as np
 import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import AddMultibodyPlant, ExternallyAppliedSpatialForce
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    ExternallyAppliedSpatialForce,
+    MultibodyPlant,
+)
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput, Sine
 
-from vfdrake.config import AdmittanceParams, validate
+from vfdrake.config import SERVO_PERIOD, AdmittanceParams, validate
 from vfdrake.config.checked import deferred_validation
 from vfdrake.config.observer import ExternalWrenchObserverParams
 from vfdrake.config.robot import RobotParams
@@ -39,10 +44,13 @@ from vfdrake.robots.pa10 import MakePA10PlantConfig, NominalPositions
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 from vfdrake.systems.sensing.external_wrench_observer import ExternalWrenchObserver
-from vfdrake.testing import MakeTestArm, TestArmParams
+from vfdrake.testing import MODELS, MakeTestArm, TestArmParams
 
 F_TRUE = np.array([0.3, -0.2, 0.1, 5.0, -3.0, 8.0])  # [tau; f] at C in W, N*m and N
-NO_DEADBAND = ExternalWrenchObserverParams(deadband_force=0.0, deadband_torque=0.0)
+# the test arm's model is continuous: the observer's period is given (the simulated plant's)
+AT_SERVO_RATE = ExternalWrenchObserverParams(period=SERVO_PERIOD)
+NO_DEADBAND = ExternalWrenchObserverParams(period=SERVO_PERIOD, deadband_force=0.0,
+                                           deadband_torque=0.0)
 
 
 def _push(C, wrench):
@@ -187,7 +195,7 @@ class HeldArm:
 
 def test_ports_and_sizes():
     plant, C = MakeTestArm(7)
-    observer = ExternalWrenchObserver(plant, C)
+    observer = ExternalWrenchObserver(plant, C, AT_SERVO_RATE)
     assert observer.GetInputPort("robot_state").size() == 14
     assert observer.GetInputPort("torque_measured").size() == 7
     assert observer.GetOutputPort("wrench").size() == 6
@@ -203,8 +211,8 @@ def test_ports_and_sizes():
 ])
 def test_bad_params_name_the_field(field, value, message):
     with pytest.raises(ValueError, match=f"ExternalWrenchObserverParams.{message}"):
-        ExternalWrenchObserverParams(**{field: value})
-    params = ExternalWrenchObserverParams()
+        ExternalWrenchObserverParams(period=SERVO_PERIOD, **{field: value})
+    params = ExternalWrenchObserverParams(period=SERVO_PERIOD)
     with pytest.raises(ValueError, match=f"ExternalWrenchObserverParams.{message}"):
         setattr(params, field, value)  # an assignment validates
     with deferred_validation():
@@ -212,6 +220,27 @@ def test_bad_params_name_the_field(field, value, message):
     plant, C = MakeTestArm(6)
     with pytest.raises(ValueError, match=f"ExternalWrenchObserver.params.{message}"):
         ExternalWrenchObserver(plant, C, params)
+
+
+def test_the_period_is_the_model_plants_step():
+    plant = MultibodyPlant(0.001)
+    Parser(plant).AddModels(str(MODELS / "test_arm6.urdf"))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link"))
+    plant.Finalize()
+    C = plant.GetFrameByName("link6")
+    observer = ExternalWrenchObserver(plant, C)  # period 0: the plant's step
+    assert observer.sample_period == 0.001
+    with pytest.raises(ValueError, match=r"^ExternalWrenchObserver.params.period \(0.002 s\) "
+                                         r"disagrees with the model plant's time_step \(0.001 "
+                                         r"s\)"):
+        ExternalWrenchObserver(plant, C, ExternalWrenchObserverParams(period=0.002))
+    with pytest.raises(ValueError, match=r"ExternalWrenchObserver.params.gain: expected a "
+                                         r"number in \[0.1, 1 / period = 1000\]"):
+        ExternalWrenchObserver(plant, C, ExternalWrenchObserverParams(gain=2000.0))
+    continuous, C = MakeTestArm(6)
+    with pytest.raises(ValueError, match=r"params.period: expected a period in s for a "
+                                         r"continuous model plant"):
+        ExternalWrenchObserver(continuous, C)
 
 
 def test_rejects_a_plant_that_is_not_finalized_and_a_foreign_frame():
@@ -237,10 +266,10 @@ def test_the_estimate_is_a_first_order_lag_of_time_constant_one_over_the_gain():
 
 
 def test_default_deadband_zeroes_a_held_arm_and_shrinks_a_push():
-    assert np.all(HeldArm(np.zeros(6), ExternalWrenchObserverParams()).run_to(0.3)
+    assert np.all(HeldArm(np.zeros(6), AT_SERVO_RATE).run_to(0.3)
                   .output("wrench") == 0.0)
     push = np.array([0.0, 0.0, 0.0, 0.0, 5.0, 0.0])
-    wrench = HeldArm(push, ExternalWrenchObserverParams()).run_to(0.3).output("wrench")
+    wrench = HeldArm(push, AT_SERVO_RATE).run_to(0.3).output("wrench")
     np.testing.assert_allclose(wrench, [0, 0, 0, 0, 4.7, 0], atol=1e-9)  # 5 N - 0.3 N
 
 

@@ -315,3 +315,27 @@ def test_the_probes_reach_every_config_class_and_admitted_entries_are_fields():
     probed = {(cls.__name__, name) for cls, name, _, _ in FIELD_PROBES}
     assert {cls.__name__ for cls in CONFIG_CLASSES} == {c for c, _ in probed}
     assert set(ADMITTED) <= probed
+
+
+@pytest.mark.parametrize("text, message", [
+    ("preprocessing: {period: 0.01}", r"^preprocessing.period \(0.01 s\) disagrees with the "
+     r"controller's period \(0.005 s, CONTROLLER_PERIOD\)"),
+    ("sensor: {update_period: 0.01}", r"^sensor.update_period \(0.01 s\) disagrees with the "
+     r"controller's period \(0.005 s"),
+    ("robot: {wrench_source: observer, observer: {output_period: 0.01}}",
+     r"^robot.observer.output_period \(0.01 s\) disagrees with the controller's period"),
+    ("sensor: {sample_period: 0.0005}", r"^sensor.sample_period \(0.0005 s\) is shorter than "
+     r"the plant's time_step \(servo.period, 0.000650195 s\)"),
+])
+def test_clocks_that_disagree_are_refused_when_the_station_is_built(text, message):
+    from vfdrake.sim.station import MakeStation
+    with pytest.raises(ValueError, match=message):
+        MakeStation(ParseScenario(text))
+
+
+def test_the_plant_steps_at_the_servo_period():
+    from vfdrake.sim.station import MakeStation
+    station = MakeStation(ParseScenario(
+        "{servo: {period: 0.001, bandwidth_hz: 20.0}, sensor: {sample_period: 0.001}, "
+        "X_WT: {translation: [0.621, 0.0, 0.548], rotation: !Rpy {deg: [-90.0, 0.0, -90.0]}}}"))
+    assert station.plant.time_step() == 0.001

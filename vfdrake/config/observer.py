@@ -5,8 +5,8 @@ import dataclasses
 import math
 
 from vfdrake.config.checked import Checked, check_ranges
-from vfdrake.config.timing import CONTROLLER_PERIOD, SERVO_PERIOD
-from vfdrake.core.checks import in_range, require, require_period
+from vfdrake.config.timing import CONTROLLER_PERIOD
+from vfdrake.core.checks import MIN_PERIOD, in_range, require, require_period
 
 OBSERVER_RANGES = {
     "deadband_force": (0.0, 100.0, "N"),
@@ -28,17 +28,20 @@ class ExternalWrenchObserverParams(Checked):
     """Configuration of ``ExternalWrenchObserver``.
 
     Args:
-        period: the momentum observer's sample period h (s), in [1e-5, 1]; default the
-            plant's step, 1/1538 s (``SERVO_PERIOD``): at the plant's own step each torque
-            sample is the one the plant applied over that step, and the discrete momentum
-            balance closes to rounding on a discrete MultibodyPlant; at any other period the
-            torque between samples is missed (on the 7-DOF test arm under a 0.3 rad/s sine
-            command: 0.3 N of error in the raw estimate at 200 Hz, 1.1 N at 1 kHz, against
-            1e-13 N at the plant's step).
+        period: the momentum observer's sample period h (s): 0 (the default) for the model
+            plant's step, read from ``plant.time_step()`` when the observer is built; or a
+            period in [1e-5, 1], which on a discrete model plant must equal its step (the
+            observer refuses another, naming both) and on a continuous one is needed. At the
+            plant's own step each torque sample is the one the plant applied over that step,
+            and the discrete momentum balance closes to rounding on a discrete
+            MultibodyPlant; at any other period the torque between samples is missed (on the
+            7-DOF test arm under a 0.3 rad/s sine command: 0.3 N of error in the raw
+            estimate at 200 Hz, 1.1 N at 1 kHz, against 1e-13 N at the plant's step).
         output_period: period (s) at which ``wrench`` and ``status`` are updated, in
             [period, 1]; default the controller's 200 Hz (``CONTROLLER_PERIOD``), as the F/T
-            chain's outputs.
-        gain: the observer gain K_O (1/s), in [0.1, 1 / period]: the estimate follows the
+            chain's outputs (the station refuses another than its controller's tick).
+        gain: the observer gain K_O (1/s), in [0.1, 1 / period] (checked against the
+            plant's step when ``period`` is 0): the estimate follows the
             external torque as a first-order filter with time constant 1 / K_O (63 % after
             1 / K_O, 99 % after 4.6 / K_O); default 2 pi 10 = 62.8 1/s (16 ms; 99 % in
             73 ms), the F/T chain's 10 Hz filter (est).
@@ -57,7 +60,7 @@ class ExternalWrenchObserverParams(Checked):
             (est). Actuators without an effort limit never saturate.
     """
 
-    period: float = SERVO_PERIOD
+    period: float = 0.0
     output_period: float = CONTROLLER_PERIOD
     gain: float = DEFAULT_GAIN
     deadband_force: float = 0.3
@@ -67,11 +70,21 @@ class ExternalWrenchObserverParams(Checked):
     saturation_fraction: float = 1.0
 
     def check(self, path):
-        require_period(f"{path}.period", self.period)
+        require(self.period == 0.0 or in_range(self.period, MIN_PERIOD, 1.0), f"{path}.period",
+                f"0 (the plant's step) or a period in [{MIN_PERIOD:g}, 1] s", self.period)
         require_period(f"{path}.output_period", self.output_period)
-        require(in_range(self.output_period, self.period, 1.0), f"{path}.output_period",
-                f"a period in [period = {self.period:.4g}, 1] s", self.output_period)
-        high = 1.0 / self.period
+        if self.period != 0.0:
+            self.check_period(self.period, path)
+        else:
+            require(in_range(self.gain, 0.1, 1.0 / MIN_PERIOD), f"{path}.gain",
+                    f"a number in [0.1, {1.0 / MIN_PERIOD:g}] 1/s", self.gain)
+        check_ranges(self, path, OBSERVER_RANGES)
+
+    def check_period(self, period: float, path: str = "ExternalWrenchObserverParams") -> None:
+        """Raises ValueError unless output_period and gain suit the sample period ``period``
+        (s: ``period``, or the plant's step it stands for)."""
+        require(in_range(self.output_period, period, 1.0), f"{path}.output_period",
+                f"a period in [period = {period:.4g}, 1] s", self.output_period)
+        high = 1.0 / period
         require(in_range(self.gain, 0.1, high), f"{path}.gain",
                 f"a number in [0.1, 1 / period = {high:.4g}] 1/s", self.gain)
-        check_ranges(self, path, OBSERVER_RANGES)

@@ -75,12 +75,15 @@ class Scenario(Checked):
         sensor: FTSensorParams of the simulated mini45 (its ``seed`` is replaced by
             ``seed``); used with the F/T sensor (``robot.wrench_source: ft_sensor``).
         preprocessing: FTPreprocessorParams of the 200 Hz F/T chain; with the F/T sensor.
+            Its ``period`` (and ``sensor.update_period``, or the observer's
+            ``output_period``) must be the controller's 0.005 s (vfdrake.sim.clocks).
         faults: SensorFaultParams, sensor faults injected into the simulated mini45 at given
             times (NaN, saturation, freeze, spike) to rehearse them; none by default. Needs
             the F/T sensor: empty with ``robot.wrench_source: observer``.
         servo: JointVelocityServoParams of the robot's joint velocity driver
             (``robot.driver``; the inverse-dynamics driver uses its ``bandwidth_hz`` and
-            ``period`` only).
+            ``period`` only). Its ``period`` is also the simulated plant's step (one clock;
+            ``sensor.sample_period`` may not be shorter).
         log_period: period of the logged signals, s, in [1e-4, 1] (faster than the plant's
             1538 Hz step it logs nothing new).
         model_error: KinematicModelErrorParams, how the controller's model of the arm differs

@@ -27,6 +27,7 @@ from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
 from vfdrake.robots.arm import AddRobot, SolveRobotStart
 from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
+from vfdrake.sim.clocks import check_clocks
 from vfdrake.sim.hand_motion import VoluntaryMotion
 from vfdrake.sim.scenario import Scenario
 from vfdrake.sim.surgeon import SimulatedSurgeon
@@ -110,7 +111,10 @@ class PA10Station(Diagram):
         self.scenario = scenario
         self.meshcat = meshcat
         builder = DiagramBuilder()
-        plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
+        # one clock each (vfdrake.sim.clocks): the plant steps at the servo's period
+        plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(scenario.servo.period),
+                                               builder)
+        check_clocks(scenario, plant.time_step(), CONTROLLER_PERIOD)
         model = AddRobot(plant, scenario.robot, self._X_EC())
         plant.Finalize()
         self.plant, self.scene_graph, self.model = plant, scene_graph, model

@@ -31,8 +31,8 @@ class ExternalWrenchObserver(LeafSystem):
     momentum observer, then the pseudo-inverse of J_WC^T (``vfdrake.core.wrench_estimation``
     has the maths and the references).
 
-    Every ``period`` (the plant's step by default) the residual r, the external joint torque
-    filtered with time constant 1 / ``gain``, takes one step of
+    Every ``period`` (the model plant's step, ``plant.time_step()``, by default) the residual
+    r, the external joint torque filtered with time constant 1 / ``gain``, takes one step of
     ``r' = K_O (tau_ext - r)`` with ``tau_ext = M_k (v_{k+1} - v_k) / h - tau - (tau_g - C v)_k
     + D v_{k+1}``: the mass matrix, gravity, Coriolis and joint damping from the model plant,
     tau the measured torques (``B tau_measured``). No joint acceleration is differentiated:
@@ -114,7 +114,8 @@ class ExternalWrenchObserver(LeafSystem):
         self._B = None if np.array_equal(B, np.eye(n)) else B  # None: tau is B tau
         self._torque_limits = p.saturation_fraction * plant.GetEffortUpperLimits()[actuators]
         self._damping = _joint_damping(plant)[selection.velocities]
-        self._coefficient = filter_coefficient(p.gain, p.period)
+        self._period = _sample_period(plant, p)
+        self._coefficient = filter_coefficient(p.gain, self._period)
         self._slices = _memory_layout(n)
 
         self._state = self.DeclareVectorInputPort("robot_state", 2 * n)
@@ -125,7 +126,7 @@ class ExternalWrenchObserver(LeafSystem):
         self._seen = self.DeclareDiscreteState(_COUNTERS)
         self.DeclareStateOutputPort("wrench", self._wrench)
         self.DeclareStateOutputPort("status", self._status)
-        self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._sample)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._sample)
         self.DeclarePeriodicDiscreteUpdateEvent(p.output_period, 0.0, self._publish)
 
     def _sample(self, context, discrete_state):
@@ -145,7 +146,7 @@ class ExternalWrenchObserver(LeafSystem):
         if counters[_SAMPLES] > 0:
             sample = momentum_torque(memory[s["M"]].reshape(n, n), memory[s["v"]], v,
                                      memory[s["bias"]], tau if self._B is None else self._B @ tau,
-                                     -self._damping * v, self._params.period)
+                                     -self._damping * v, self._period)
             memory[s["r"]] = filter_step(memory[s["r"]], sample, self._coefficient)
         memory[s["v"]], memory[s["bias"]], memory[s["M"]] = v, bias, M.reshape(-1)
         counters[_SAMPLES] += 1
@@ -198,6 +199,11 @@ class ExternalWrenchObserver(LeafSystem):
         return np.concatenate([deadband(F[:3], p.deadband_torque),
                                deadband(F[3:], p.deadband_force)])
 
+    @property
+    def sample_period(self) -> float:
+        """s: the momentum observer's sample period (the model plant's step by default)."""
+        return self._period
+
     def residual(self, context) -> np.ndarray:
         """The residual r (nv): the filtered external generalised force, in ``context``."""
         memory = context.get_discrete_state(self._memory).get_value()
@@ -216,6 +222,22 @@ def _check_model(plant, tcp_frame, model_instance):
     selection = JointSelection(plant, None, "ExternalWrenchObserver", model_instance)
     require_frame_of(plant, tcp_frame, "tcp_frame")
     return selection
+
+
+def _sample_period(plant, params):
+    """The sample period: the model plant's step, which ``params.period`` (s) may repeat."""
+    step, period = plant.time_step(), params.period
+    path = "ExternalWrenchObserver.params"
+    if step == 0.0 and period == 0.0:
+        raise ValueError(f"{path}.period: expected a period in s for a continuous model plant "
+                         "(time_step 0; 0 means the plant's step), got 0.0")
+    if step > 0.0 and period not in (0.0, step):
+        raise ValueError(f"{path}.period ({period:.6g} s) disagrees with the model plant's "
+                         f"time_step ({step:.6g} s): the momentum observer is exact at the "
+                         "plant's step only; give 0 (the default: the plant's step)")
+    period = period or step
+    params.check_period(period, path)
+    return period
 
 
 def _actuator_indices(plant, model_instance):
