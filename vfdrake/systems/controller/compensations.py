@@ -14,6 +14,7 @@ leak a name into the next. See README, "Extending vfdrake".
 
 import contextlib
 import dataclasses
+import sys
 from collections.abc import Callable, Iterator
 from importlib.metadata import entry_points
 
@@ -99,8 +100,17 @@ def compensations() -> CompensationRegistry:
 
 
 def _installed() -> dict:
-    """The entry points of group ``vfdrake.compensations`` by name (not loaded)."""
-    return {entry.name: entry for entry in entry_points(group=ENTRY_POINT_GROUP)}
+    """The entry points of group ``vfdrake.compensations`` by name (not loaded), read again
+    only when ``sys.path`` changed (a scan costs tens of ms; a scenario's check asks)."""
+    path = tuple(sys.path)
+    if _INSTALLED.get("path") != path:
+        _INSTALLED["path"] = path
+        _INSTALLED["entries"] = {
+            entry.name: entry for entry in entry_points(group=ENTRY_POINT_GROUP)}
+    return _INSTALLED["entries"]
+
+
+_INSTALLED: dict = {}  # the last scan: {"path": sys.path as a tuple, "entries": {...}}
 
 
 def register_compensation(name: str, factory: CompensatorFactory,
