@@ -10,8 +10,9 @@ from pydrake.math import RigidTransform
 
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams
 from vfdrake.core.admittance import AUTONOMOUS, MANUAL
+from vfdrake.core.compensation_law import CompensationLaw
 from vfdrake.core.fixtures import VirtualFixture, projection_matrices
-from vfdrake.systems.controller.compensations import make_compensator
+from vfdrake.systems.controller.compensations import make_compensator, make_law
 from vfdrake.systems.controller.live_compensator import LIVE_COMPENSATIONS, LiveCompensator
 
 P_U, P_V = projection_matrices(VirtualFixture(linear=[[0, 1, 0]]).direction_matrix(
@@ -50,6 +51,27 @@ def test_each_live_setting_equals_the_named_compensator(name, wrench, e):
     for got, expected in zip(outputs(live, context),
                              outputs(named, context_of(named, wrench, e_V))):
         np.testing.assert_array_equal(got, expected)
+
+
+@pytest.mark.parametrize("name", ["none", "manual", "autonomous"])
+@given(wrench=vectors, e=vectors)
+def test_each_live_setting_applies_the_registered_pure_law(name, wrench, e):
+    """The law a live setting applies is the registry's CompensationLaw, evaluated on the
+    numbers alone (no system built, no context passed)."""
+    e_V = P_V @ e * 1e-3
+    live = LiveCompensator(PARAMS, compensation="none")
+    context = context_of(live, wrench, e_V)
+    live.set_settings(context, compensation=name)
+    law = make_law(name, PARAMS, CONTROLLER_PERIOD)
+    assert isinstance(law, CompensationLaw)
+    for got, expected in zip(outputs(live, context), law.twists(wrench, P_U, P_V, e_V, None)):
+        np.testing.assert_array_equal(got, expected)
+
+
+def test_hybrid_is_a_system_not_a_pure_law():
+    with pytest.raises(TypeError, match="'hybrid': expected a CompensationLaw, its factory "
+                                        "builds a system"):
+        make_law("hybrid", PARAMS, CONTROLLER_PERIOD)
 
 
 @given(wrench=vectors, e=vectors, k_d=st.floats(0, 1), k_V=st.floats(0, 50),
