@@ -184,3 +184,15 @@ def test_a_sweep_runs_an_installed_law_in_its_worker(installed_law, tmp_path):
         rows = vfdrake.run_sweep(config, executor)
     assert [(row["compensation"], row["status"]) for row in rows] == [
         ("half_rate", "ok"), ("none", "ok")], rows
+
+
+def test_the_old_subclass_form_still_runs_with_a_deprecation_warning():
+    from vfdrake.systems.controller.compensator_base import CompensatorBase
+
+    class OldStyle(CompensatorBase):
+        def _twists(self, context, gamma, P_U, P_V, e_V, R_WC):
+            return np.zeros(6), np.zeros(6)
+
+    with pytest.warns(DeprecationWarning, match="write a vfdrake.CompensationLaw"):
+        law = OldStyle()
+    assert deviation_after(law, 0.1) == pytest.approx(0.004)  # no correction at all

@@ -1,5 +1,7 @@
 """CompensatorBase: the ports and input handling every compensator system shares."""
 
+import warnings
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
@@ -50,6 +52,11 @@ class CompensatorBase(LeafSystem):
 
     def __init__(self, params=None, zero_correction: bool | None = None):
         super().__init__()
+        if not type(self)._twists.__module__.startswith("vfdrake."):
+            warnings.warn(f"{type(self).__name__}: a CompensatorBase subclass overriding "
+                          "_twists is deprecated and will stop working in the next release; "
+                          "write a vfdrake.CompensationLaw (README, 'Extending vfdrake')",
+                          DeprecationWarning, stacklevel=2)
         self._law = AdmittanceLaw(checked_params(type(self).__name__, params))
         self._needs_rotation = self._law.needs_tcp_rotation
         self._wrench = self.DeclareVectorInputPort("wrench", 6)
