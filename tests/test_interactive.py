@@ -360,7 +360,8 @@ def test_in_the_pivot_scenario_turning_the_hand_pivots_the_tool_about_its_tip(me
     session.finish()
 
 
-def test_a_session_needs_a_live_compensation(meshcat):
+def test_a_session_needs_a_live_compensation(meshcat, compensation_registry):
+    compensation_registry.register("my_law", lambda params, period: None)  # not a live one
     scenario = ParseScenario(ALONG_Y_SCENARIO + "compensation: hybrid\n")
     scenario.compensation = "my_law"
     with pytest.raises(ValueError, match="compensation: expected one of \\('none', 'manual'"):
