@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from vfdrake.config import AdmittanceParams
+from vfdrake.config.checked import deferred_validation
 from vfdrake.core.fixtures import VirtualFixture, deviation_error
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots.arm import AddRobot
@@ -101,8 +102,16 @@ def test_the_controller_exposes_the_documented_ports():
               for i in range(rig.controller.num_input_ports())]
     outputs = [rig.controller.get_output_port(i).get_name()
                for i in range(rig.controller.num_output_ports())]
-    assert inputs == ["wrench", "X_WT", "robot_state", "status", "rearm"]
+    assert inputs == ["wrench", "X_WT", "estimated_state", "status", "rearm"]
     assert outputs == ["v_command", "V_WC_command", "e", "e_V", "fault", "X_WC", "V_WC_limited"]
+
+
+def test_the_old_state_port_name_is_a_deprecated_alias():
+    rig = Rig(6, ALONG_Y, "none")
+    with pytest.warns(DeprecationWarning, match="'robot_state' is now 'estimated_state'"):
+        port = rig.controller.GetInputPort("robot_state")
+    assert port.get_index() == rig.controller.GetInputPort("estimated_state").get_index()
+    assert rig.controller.HasInputPort("robot_state")
 
 
 def test_bad_arguments_raise_clear_errors():
@@ -151,7 +160,7 @@ def test_the_controller_acts_on_the_given_joints_only():
     X_WC = model.C.CalcPoseInWorld(plant_context)
     controller.GetInputPort("X_WT").FixValue(context, RigidTransform(
         X_WC.rotation(), X_WC.translation() + [0.0, 0.0, 0.01]))
-    controller.GetInputPort("robot_state").FixValue(context, np.concatenate([q, np.zeros(8)]))
+    controller.GetInputPort("estimated_state").FixValue(context, np.concatenate([q, np.zeros(8)]))
     controller.GetInputPort("wrench").FixValue(context, np.zeros(6))
     controller.GetInputPort("status").FixValue(context, [float(WrenchStatus.OK)])
     simulator.AdvanceTo(0.006)  # two ticks
@@ -178,15 +187,17 @@ def test_bad_joint_selections_are_clear_errors():
 
 
 def test_a_bad_yaml_loaded_config_is_rejected_naming_the_field():
-    """yaml_load_typed sets fields after construction, so the controller validates again."""
+    """yaml_load_typed refuses it; one changed unchecked is refused by the controller."""
     plant, tcp = MakeTestArm(6)
     for data, message in [
-            ("{safety: {max_linear_speed: -1}}", "params.safety.max_linear_speed: expected"),
+            ("{safety: {max_linear_speed: -1}}", "safety.max_linear_speed: expected"),
             ("{safety: {planes: [{point: [0, 1]}]}}",
-             r"params.safety.planes\[0\].point: expected a list of 3"),
-            ("{diff_ik: {velocity_limit_scale: 2}}",
-             "params.diff_ik.velocity_limit_scale: expected"),
-            ("{k_d: 3}", "params.k_d: expected")]:
-        params = yaml_load_typed(schema=AdmittanceParams, data=data)
-        with pytest.raises(ValueError, match=message):
+             r"safety.planes\[0\].point: expected a list of 3"),
+            ("{diff_ik: {velocity_limit_scale: 2}}", "diff_ik.velocity_limit_scale: expected"),
+            ("{k_d: 3}", "k_d: expected")]:
+        with pytest.raises(ValueError, match=message.split(".")[-1]):
+            yaml_load_typed(schema=AdmittanceParams, data=data)
+        with deferred_validation():
+            params = yaml_load_typed(schema=AdmittanceParams, data=data)
+        with pytest.raises(ValueError, match="params." + message):
             AddCooperativeController(DiagramBuilder(), plant, tcp, ALONG_Y, "none", params)

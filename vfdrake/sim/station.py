@@ -27,6 +27,7 @@ from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
 from vfdrake.robots.arm import AddRobot, SolveRobotStart
 from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
+from vfdrake.sim.clocks import check_clocks
 from vfdrake.sim.hand_motion import VoluntaryMotion
 from vfdrake.sim.scenario import Scenario
 from vfdrake.sim.surgeon import SimulatedSurgeon
@@ -110,7 +111,10 @@ class PA10Station(Diagram):
         self.scenario = scenario
         self.meshcat = meshcat
         builder = DiagramBuilder()
-        plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
+        # one clock each (vfdrake.sim.clocks): the plant steps at the servo's period
+        plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(scenario.servo.period),
+                                               builder)
+        check_clocks(scenario, plant.time_step(), CONTROLLER_PERIOD)
         model = AddRobot(plant, scenario.robot, self._X_EC())
         plant.Finalize()
         self.plant, self.scene_graph, self.model = plant, scene_graph, model
@@ -123,8 +127,8 @@ class PA10Station(Diagram):
         plant.SetDefaultPositions(self.q0)
 
         self.servo = builder.AddNamedSystem("servo", driver)
-        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("robot_state"))
-        builder.Connect(self.servo.GetOutputPort("torque"), plant.get_actuation_input_port())
+        builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("estimated_state"))
+        builder.Connect(self.servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
         self.controller_plant, self.controller_model = self._controller_model()
         measured_state = self._measured_state(builder)
         wrench_source = self._add_wrench_source(builder, measured_state)
@@ -149,7 +153,7 @@ class PA10Station(Diagram):
         builder.Connect(wrench_source.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(wrench_source.GetOutputPort("status"), controller.GetInputPort("status"))
         builder.Connect(target.get_output_port(), controller.GetInputPort("X_WT"))
-        builder.Connect(measured_state, controller.GetInputPort("robot_state"))
+        builder.Connect(measured_state, controller.GetInputPort("estimated_state"))
         builder.Connect(controller.GetOutputPort("v_command"), self.servo.GetInputPort("v_command"))
 
         builder.ExportOutput(plant.get_state_output_port(), "robot_state")

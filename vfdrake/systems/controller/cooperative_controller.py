@@ -3,8 +3,8 @@
 from collections.abc import Sequence
 
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Frame, Joint
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.multibody.tree import Frame, Joint, ModelInstanceIndex
+from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from vfdrake.config import CONTROLLER_PERIOD, AdmittanceParams, validated
 from vfdrake.core.checks import require_period
@@ -15,17 +15,31 @@ from vfdrake.systems.controller.diff_ik import DifferentialIK
 from vfdrake.systems.controller.joint_selection import MIN_CONTROLLED_JOINTS, JointSelection
 from vfdrake.systems.controller.tcp_pose import TcpPose
 from vfdrake.systems.controller.vf_projector import VFProjector
+from vfdrake.systems.port_names import RenamedPorts
 
 
-def _validate(plant, tcp_frame, fixture, params, period, joints):
+class CooperativeController(RenamedPorts, Diagram):
+    """The Diagram ``AddCooperativeController`` returns: its ports are documented there. The
+    state input's old name ``robot_state`` still resolves (deprecated, see
+    vfdrake.systems.port_names)."""
+
+    RENAMED_INPUTS = {"robot_state": "estimated_state"}
+
+    def __init__(self, builder: DiagramBuilder, name: str):
+        super().__init__()
+        builder.BuildInto(self)
+        self.set_name(name)
+
+
+def _validate(plant, tcp_frame, fixture, params, period, joints, model_instance):
     if not isinstance(plant, MultibodyPlant) or not plant.is_finalized():
         raise ValueError("plant: expected a finalized MultibodyPlant (the controller's model)")
-    if plant.num_positions() != plant.num_velocities() or (
-            joints is None and plant.num_velocities() < MIN_CONTROLLED_JOINTS):
+    # raises naming the joints, or the instance (nq != nv without one)
+    selection = JointSelection(plant, joints, "AddCooperativeController", model_instance)
+    if selection.size < MIN_CONTROLLED_JOINTS:
         raise ValueError(
-            "plant: expected an arm with nq == nv >= 6 (no floating bodies), got "
-            f"nq={plant.num_positions()}, nv={plant.num_velocities()}")
-    JointSelection(plant, joints, "AddCooperativeController")  # raises naming the joints
+            f"plant: expected an arm with nq == nv >= {MIN_CONTROLLED_JOINTS} (the controller "
+            f"commands a 6-D twist), got nq={selection.nq}, nv={selection.nv}")
     require_frame_of(plant, tcp_frame, "tcp_frame")
     if not isinstance(fixture, VirtualFixture):
         raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
@@ -38,6 +52,7 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
                              params: AdmittanceParams | None = None,
                              period: float = CONTROLLER_PERIOD, name: str = "controller",
                              joints: Sequence[Joint] | None = None,
+                             model_instance: ModelInstanceIndex | None = None,
                              unchecked_status: bool = False):
     """Adds the cooperative virtual-fixture controller (paper Fig. 3) to ``builder``.
 
@@ -51,8 +66,10 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     Input ports:
       - ``wrench`` (6): [tau (N*m); f (N)] the hand applies at C, in W.
       - ``X_WT`` (abstract RigidTransform): target pose in W (the fixture moves with it).
-      - ``robot_state`` (nq + nv): the model plant's [q; v] (every joint, the controlled
-        ones and any other).
+      - ``estimated_state`` (nq + nv): the model plant's [q; v] (every joint, the controlled
+        ones and any other), or with ``model_instance`` that instance's [q; v] alone (wire
+        ``plant.get_state_output_port(model_instance)``); Drake's name, as
+        InverseDynamicsController's (``robot_state`` before, deprecated alias).
       - ``status`` (1): the wrench source's WrenchStatus code; anything but OK stops (zero
         v_command) and latches ``fault`` until re-armed. Required: left unconnected, the
         first tick raises a ValueError naming the port (unless ``unchecked_status``). The
@@ -77,8 +94,9 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     Args:
         builder: the DiagramBuilder to add to.
         plant: a finalized MultibodyPlant used as the controller's model: any arm with
-            nq == nv >= 6 (the simulated plant itself is fine; the controller uses its own
-            context).
+            nq == nv >= 6, or a plant holding more (free bodies, a gripper, a second arm)
+            with ``model_instance`` (the simulated plant itself is fine; the controller
+            uses its own context, the other instances at their default state).
         tcp_frame: the plant's Frame of the TCP C.
         fixture: a VirtualFixture.
         compensation: a registered law's name: "none" (eq. 6), "manual" (eqs. 15-17),
@@ -91,26 +109,31 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
         joints: the joints the controller acts on (at least six distinct 1-DOF joints of
             ``plant``, in the order of ``v_command``): an arm's joints on a plant that also
             holds a gripper; the others are not moved by the controller (its driver holds
-            them) and only their q enters the kinematics. None (default): every joint.
+            them) and only their q enters the kinematics. None (default): every joint
+            (of ``model_instance`` if given).
+        model_instance: the arm's ModelInstanceIndex in ``plant``: ``estimated_state`` is
+            then that instance's state alone, as Drake's MakeHardwareStation drivers read it.
+            None (default): the whole plant's state, which needs nq == nv (a plant with a
+            floating body is refused, naming this argument).
         unchecked_status: True runs without a ``status`` input, counted as OK (for a
             wrench source that reports no status, e.g. a fixed test input); the station
             never uses it. False (default): an unconnected status is an error.
 
     Returns:
-        The controller Diagram, already added to ``builder``.
+        The controller Diagram (a CooperativeController), already added to ``builder``.
     """
     params = AdmittanceParams() if params is None else params
-    _validate(plant, tcp_frame, fixture, params, period, joints)
+    _validate(plant, tcp_frame, fixture, params, period, joints, model_instance)
     compensator = make_compensator(compensation, params, period)
     inner = DiagramBuilder()
-    tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame, joints))
+    tcp = inner.AddNamedSystem("tcp_pose", TcpPose(plant, tcp_frame, joints, model_instance))
     projector = inner.AddNamedSystem("vf_projector", VFProjector(fixture))
     compensator = inner.AddNamedSystem(
         f"{compensation}_compensator" if isinstance(compensation, str) else "compensator",
         compensator)
     diff_ik = inner.AddNamedSystem(
         "diff_ik", DifferentialIK(plant, params.diff_ik, period, params.safety, joints,
-                                  unchecked_status))
+                                  model_instance, unchecked_status))
 
     X_WC = tcp.GetOutputPort("X_WC")
     inner.Connect(X_WC, projector.GetInputPort("X_WC"))
@@ -128,8 +151,8 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     inner.ExportInput(compensator.GetInputPort("wrench"), "wrench")
     inner.ConnectInput("wrench", diff_ik.GetInputPort("wrench"))
     inner.ExportInput(projector.GetInputPort("X_WT"), "X_WT")
-    inner.ExportInput(tcp.GetInputPort("robot_state"), "robot_state")
-    inner.ConnectInput("robot_state", diff_ik.GetInputPort("robot_state"))
+    inner.ExportInput(tcp.GetInputPort("robot_state"), "estimated_state")
+    inner.ConnectInput("estimated_state", diff_ik.GetInputPort("robot_state"))
     inner.ExportInput(diff_ik.GetInputPort("status"), "status")
     inner.ExportInput(diff_ik.GetInputPort("rearm"), "rearm")
     inner.ExportOutput(diff_ik.GetOutputPort("v_command"), "v_command")
@@ -139,6 +162,4 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     inner.ExportOutput(diff_ik.GetOutputPort("fault"), "fault")
     inner.ExportOutput(X_WC, "X_WC")
     inner.ExportOutput(diff_ik.GetOutputPort("V_WC_limited"), "V_WC_limited")
-    diagram = inner.Build()
-    diagram.set_name(name)
-    return builder.AddSystem(diagram)
+    return builder.AddSystem(CooperativeController(inner, name))
