@@ -26,6 +26,8 @@ from vfdrake.systems.controller.joint_selection import JointSelection
 _SAMPLES, _SATURATED, _NON_FINITE, _FRESH = 0, 1, 2, 3
 _COUNTERS = 4
 _STALE_UPDATES = _COUNTERS  # in the seen group
+# Joint motion per sample (rad or m) below which a repeated state is an arm at rest.
+_STILL_STEP = 1e-9
 
 
 class ExternalWrenchObserver(LeafSystem):
@@ -63,9 +65,11 @@ class ExternalWrenchObserver(LeafSystem):
     ``saturation_fraction`` of its effort limit since then; ``stale_cycles`` output updates
     in a row without a sample bringing new inputs while the arm moves (robot_state and
     torque_measured bit-identical to the sample before although the reported velocity is
-    not zero: the robot's feed froze; an arm at rest, v exactly 0, may repeat its state, as
-    a simulated one holding still does). While not OK the wrench output is zero; a
-    non-finite sample restarts the observer's sampling (the residual is kept).
+    large enough to move a joint by more than 1e-9 rad (or m) in one sample: the robot's
+    feed froze; an arm at rest, or a discrete plant settled at a fixed point whose velocity
+    is too small to change q, may repeat its state, as a simulated one holding still does).
+    While not OK the wrench output is zero; a non-finite sample restarts the observer's
+    sampling (the residual is kept).
 
     .. pydrake_system::
 
@@ -150,7 +154,9 @@ class ExternalWrenchObserver(LeafSystem):
         inputs = memory[s["inputs"]]  # a view: written through
         frozen = (counters[_SAMPLES] > 0 and np.array_equal(inputs[:2 * n], x)
                   and np.array_equal(inputs[2 * n:], tau))
-        if not frozen or not np.any(x[n:]):  # (an arm at rest may repeat its state)
+        # A moving arm's q changes every sample; an arm at rest (or settled to a velocity
+        # too small to move q by one ulp, as a discrete plant's fixed point) may repeat it.
+        if not frozen or np.max(np.abs(x[n:])) * self._period <= _STILL_STEP:
             counters[_FRESH] += 1
         inputs[:2 * n], inputs[2 * n:] = x, tau
         M, bias = self._dynamics(x)
