@@ -11,9 +11,13 @@ compare the retried trial's metrics with an undisturbed run's.
 
 import concurrent.futures
 import contextlib
+import json
+import math
 import os
 import pathlib
 import signal
+import subprocess
+import sys
 import time
 
 import pytest
@@ -156,3 +160,164 @@ def _kill_the_worker_of_call_1(marker_dir, times):
         pid = (set(pids(1)) - set(killed)).pop()
         killed.append(pid)
         os.kill(pid, signal.SIGKILL)
+
+
+# --- the commands, run as real processes (each in its own session, looked up in /proc) ---
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+SMOKE = REPO / "models" / "sweeps" / "smoke.yaml"
+REFERENCE = "translational_none_seed0"
+"""The trial killed once in reproduce, sensitivity and hypotheses (--quick, 1 seed): the same
+scenario in each, so that one undisturbed run of it, in this process, is their reference."""
+REASON = "WorkerDied: worker process died: signal 9"
+COMMAND_TIMEOUT_S = 240.0
+
+
+def _session_alive(session):
+    """The live processes (not zombies) of ``session``."""
+    found = []
+    for stat in pathlib.Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError):
+            state, _ppid, _pgrp, sid = stat.read_text().rpartition(")")[2].split()[:4]
+            if int(sid) == session and state not in ("Z", "X"):
+                found.append(int(stat.parent.name))
+    return found
+
+
+def run_command(tmp_path, argv, kill_spec):
+    """Runs ``vfdrake ARGV`` with the test hook killing ``kill_spec``'s trials; returns
+    (exit code, stderr lines); asserts that nothing of the run outlives it."""
+    (tmp_path / "kills").mkdir()
+    env = {**os.environ, TEST_KILL_ENV: kill_spec, TEST_KILL_DIR_ENV: str(tmp_path / "kills"),
+           "PYTHONPATH": os.pathsep.join([str(REPO), *filter(None, [
+               os.environ.get("PYTHONPATH")])])}
+    process = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", *argv], cwd=tmp_path,
+                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               text=True, start_new_session=True)
+    try:
+        _, stderr = process.communicate(timeout=COMMAND_TIMEOUT_S)
+        deadline = time.monotonic() + 2.0
+        while _session_alive(process.pid) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert not _session_alive(process.pid), "a process of the run outlived it"
+    finally:
+        for pid in _session_alive(process.pid):
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    lines = [line for part in stderr.split("\r") for line in part.splitlines()
+             if line.startswith("vfdrake")]
+    assert "Traceback" not in stderr
+    return process.returncode, lines
+
+
+def as_saved(metrics):
+    """``metrics`` as results files hold them: a non-finite number as None."""
+    return {key: None if isinstance(value, float) and not math.isfinite(value) else value
+            for key, value in metrics.items()}
+
+
+def death_lines(lines):
+    return [line for line in lines if line.startswith("vfdrake: the worker process running")]
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """The undisturbed metrics of REFERENCE (--quick, seed 0), simulated here."""
+    from vfdrake.experiments import runner
+    from vfdrake.experiments.protocols import seeded_trials
+
+    trial = next(t for t in seeded_trials(quick=True, seeds=1) if t.scenario.name == REFERENCE)
+    return runner.simulate(trial.scenario).metrics
+
+
+@pytest.mark.slow
+def test_reproduce_survives_killed_workers(tmp_path, reference):
+    twice = "kd_sweep_kd1_seed0"
+    code, lines = run_command(
+        tmp_path, ["reproduce", "--quick", "--seeds", "1", "--no-replay", "--workers", "2",
+                   "--out", "out"], f"{REFERENCE}=1,{twice}=2")
+    assert code == 1  # the failed trials' code
+    assert lines[-1].startswith(f"vfdrake reproduce: error: 1 of 16 trials failed (first: "
+                                f"{twice}: {REASON})")
+    deaths = death_lines(lines)
+    assert len(deaths) == 3  # in the order the trials start: the k_d sweep's first
+    assert sum(f"trial {REFERENCE} died (signal 9, SIGKILL)" in line for line in deaths) == 1
+    assert f"{twice} failed (its worker died 2 times)" in deaths[1]
+    saved = json.loads((tmp_path / "out" / "results.json").read_text())
+    meta = saved["meta"]
+    assert meta["failed"] == {twice: REASON}
+    assert meta["worker_deaths"]["failed"] == {twice: "worker process died: signal 9"}
+    assert meta["worker_deaths"]["retried"][REFERENCE][0] == "its worker process died: signal 9"
+    assert meta["not_finished"] == [] and meta["not_started"] == []
+    per_seed = saved["translational"]["none"]["per_seed"]
+    assert {key: per_seed[key][0] for key in reference if key in per_seed} == as_saved(
+        {key: reference[key] for key in reference if key in per_seed})
+    assert [row["k_d"] for row in saved["kd_sweep"] if row["n_seeds"]] == [0.0, 0.5, 0.9]
+
+
+@pytest.mark.slow
+def test_sweep_survives_killed_workers(tmp_path):
+    from vfdrake.experiments import sweep
+
+    once, twice = "compensation=autonomous seed=0", "compensation=none seed=1"
+    code, lines = run_command(tmp_path, ["sweep", str(SMOKE), "--workers", "2", "--out", "out"],
+                              f"{once}=1,{twice}=2")
+    assert code == 1
+    assert lines[-1].startswith(f"vfdrake sweep: error: 1 of 4 variants failed (first: "
+                                f"{twice}: {REASON})")
+    assert len(death_lines(lines)) == 3
+    saved = json.loads((tmp_path / "out" / "results.json").read_text())
+    rows = {row["variant"]: row for row in saved["rows"]}
+    assert rows[twice]["status"] == "failed" and rows[twice]["error"] == REASON
+    assert [rows[name]["status"] for name in rows if name != twice] == ["ok"] * 3
+    assert saved["worker_deaths"]["failed"] == {twice: "worker process died: signal 9"}
+    assert once in saved["worker_deaths"]["retried"]
+    config = sweep.load_sweep(SMOKE)
+    variant = next(v for v in sweep.prepare_variants(config) if v.name == once)
+    undisturbed = sweep.run_variant(config.trial, variant.scenario)["metrics"]
+    assert {key: rows[once][key] for key in undisturbed} == as_saved(undisturbed)
+
+
+@pytest.mark.slow
+def test_sensitivity_survives_killed_workers(tmp_path, reference):
+    twice = "rotational_none_seed0_pivot_point_high"
+    code, lines = run_command(
+        tmp_path, ["sensitivity", "--quick", "--seeds", "1", "--only", "pivot_point",
+                   "--workers", "2", "--out", "out"], f"{REFERENCE}=1,{twice}=2")
+    assert code == 1
+    assert lines[-1].startswith("vfdrake sensitivity: error: 1 of 16 trials failed (first: "
+                                f"('{twice}', '{REASON}'))")
+    assert len(death_lines(lines)) == 3
+    report = json.loads((tmp_path / "out" / "sensitivity.json").read_text())
+    assert report["meta"]["failed"] == {twice: REASON}
+    assert REFERENCE in report["meta"]["worker_deaths"]["retried"]
+    tables = report["variants"]["nominal"]["tables"]
+    assert tables["translational none mean_position_error_mm"] == reference[
+        "mean_position_error_mm"]
+
+
+@pytest.mark.slow
+def test_hypotheses_survive_a_killed_worker(tmp_path, reference, monkeypatch, capsys, kill):
+    """In this process, under the first hypothesis only (its trials are REFERENCE's
+    scenarios, renamed): the workers are forked from here."""
+    from vfdrake.cli import main
+    from vfdrake.experiments import hypotheses
+
+    monkeypatch.setattr(hypotheses, "HYPOTHESES", hypotheses.HYPOTHESES[:1])
+    killed = f"{REFERENCE}_a_servo_leak"
+    kill(f"{killed}=1")
+    code = main(["hypotheses", "--quick", "--seeds", "1", "--workers", "2",
+                 "--out", str(tmp_path / "out")])
+    assert code in (0, 3)  # 3: some trial ended latched, as undisturbed
+    assert not _children()
+    lines = death_lines(capsys.readouterr().err.replace("\r", "\n").splitlines())
+    assert len(lines) == 1 and f"trial {killed} died (signal 9, SIGKILL)" in lines[0]
+    report = json.loads((tmp_path / "out" / "hypotheses.json").read_text())
+    assert report["meta"]["worker_deaths"]["retried"][killed] == [
+        "its worker process died: signal 9"]
+    figures = report["hypotheses"][0]["figures"]
+    assert figures["translational none mean_position_error_mm"] == reference[
+        "mean_position_error_mm"]

@@ -29,7 +29,9 @@ command runs, so that ``vfdrake --help`` does not import pydrake).
 """
 
 import argparse
+import contextlib
 import json
+import os
 import pathlib
 import sys
 
@@ -262,7 +264,7 @@ def _run(args):
 
 def _sweep(args):
     from vfdrake.experiments import sweep
-    from vfdrake.experiments.executors import check_executor_options, make_executor
+    from vfdrake.experiments.executors import WorkerDeaths, check_executor_options, make_executor
     from vfdrake.experiments.report import sweep_table
     from vfdrake.files import prepare_output_dir
 
@@ -270,23 +272,24 @@ def _sweep(args):
     variants = sweep.prepare_variants(config)
     check_executor_options(args.dask, args.workers)
     out = prepare_output_dir(args.out)  # before any variant runs
-    rows = None
+    rows, deaths = None, WorkerDeaths()
     try:
         with make_executor(args.dask, args.workers) as executor:
             try:
-                rows = sweep.run_sweep(config, executor, variants=variants,
+                rows = sweep.run_sweep(config, executor, variants=variants, deaths=deaths,
                                        progress=lambda line: print(line, file=sys.stderr))
             except sweep.SweepInterrupted as interrupt:  # saved before the workers stop
                 rows = interrupt.rows
-                sweep.write_results(config, rows, out, plots=False)
+                sweep.write_results(config, rows, out, plots=False,
+                                    worker_deaths=deaths.record())
                 raise
     except KeyboardInterrupt:  # in the sweep, or while its workers were stopping
         if rows is None:
             raise
-        sweep.write_results(config, rows, out)
+        sweep.write_results(config, rows, out, worker_deaths=deaths.record())
         raise _Interrupted(f"; the variants that finished are in "
                            f"{out / 'results.json'}") from None
-    paths = sweep.write_results(config, rows, out)
+    paths = sweep.write_results(config, rows, out, worker_deaths=deaths.record())
     print(sweep_table(rows, sweep.table_columns(config, rows)))
     print("wrote " + ", ".join(str(p) for p in paths))
     latched = {row["variant"]: row for row in rows if row.get("fault_code")}
@@ -310,6 +313,7 @@ def main(argv=None) -> int:
     from vfdrake.experiments.executors import handle_interrupts
     from vfdrake.files import OutputError
 
+    new_out = _new_out_folder(args)
     with handle_interrupts() as interrupts:
         try:
             return args.func(args) or EXIT_OK
@@ -324,6 +328,41 @@ def main(argv=None) -> int:
             return _report(args.command, EXIT_ERROR, f"error: {error}")
         except KeyboardInterrupt:
             return _report(args.command, interrupts.exit_code, _interrupted(interrupts))
+        except Exception as error:  # noqa: BLE001 - a bug: one line, the traceback in a log
+            return _report(args.command, EXIT_ERROR, _internal_error(args.command, error))
+        finally:
+            _remove_empty_folders(new_out)
+
+
+def _new_out_folder(args):
+    """The command's ``--out`` folder if it does not exist yet (else None)."""
+    out = getattr(args, "out", None)
+    return None if out is None or os.path.lexists(out) else pathlib.Path(out)
+
+
+def _remove_empty_folders(folder):
+    """Removes ``folder`` (made by this run) if the run wrote nothing into it, and its empty
+    subfolders (e.g. an unused ``replays``)."""
+    if folder is None or not folder.is_dir():
+        return
+    for path, _, _ in os.walk(folder, topdown=False):
+        with contextlib.suppress(OSError):  # not empty
+            os.rmdir(path)
+
+
+def _internal_error(command, error):
+    """The line of an unexpected exception; its traceback goes to a log file, named."""
+    import tempfile
+    import traceback
+
+    line = " ".join(f"internal error: {type(error).__name__}: {error}".split())
+    try:
+        with tempfile.NamedTemporaryFile("w", prefix=f"vfdrake-{command}-", suffix=".log",
+                                         delete=False) as log:
+            log.write(traceback.format_exc())
+    except OSError as log_error:
+        return f"{line} (no traceback log: {log_error})"
+    return f"{line}; the traceback is in {log.name}"
 
 
 def _interrupted(interrupts):

@@ -484,7 +484,7 @@ class WorkerDeaths:
 
     Args:
         names: each call's name, by index (the trial's), for the stderr line and the record.
-        say: prints one line as a worker dies (default: to stderr).
+        say: prints one line as a worker dies (None: to stderr).
         retried: name -> why each time the call was run again (its own worker died, or it
             was collateral of another's death).
         failed: name -> ``"worker process died: signal 9"`` for the calls failed so.
@@ -492,7 +492,7 @@ class WorkerDeaths:
     """
 
     names: Sequence[str] = ()
-    say: Callable[[str], None] = _say
+    say: Callable[[str], None] | None = None
     retried: dict[str, list[str]] = dataclasses.field(default_factory=dict)
     failed: dict[str, str] = dataclasses.field(default_factory=dict)
     deaths: dict[int, int] = dataclasses.field(default_factory=dict)
@@ -523,7 +523,7 @@ class WorkerDeaths:
         for index in collateral:
             self.retried.setdefault(self.name(index), []).append(
                 f"in flight when the worker process running {culprits} died")
-        self.say(_death_line(victims, collateral, failed, self.name))
+        (self.say or _say)(_death_line(victims, collateral, failed, self.name))
         return failed
 
 
@@ -621,7 +621,7 @@ def _recover(executor, pending, queue, deaths):
         victims = dict.fromkeys(indices, dead[0] if dead else None)
     collateral = [i for i in indices if i not in victims]
     if not indices:
-        deaths.say(f"vfdrake: a worker process died between trials "
+        (deaths.say or _say)(f"vfdrake: a worker process died between trials "
                    f"({'; '.join(describe_exit(c, signal_name=True) for c in dead)})")
     failed = deaths.pool_broke(victims, collateral) if indices else []
     queue.extendleft(sorted((i for i in indices if i not in failed), reverse=True))

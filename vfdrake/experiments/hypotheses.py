@@ -130,7 +130,7 @@ def hypotheses(out_dir, quick: bool = False, seeds: int | None = None,
         ValueError: a bad option (before anything runs).
         RuntimeError: some trials failed (named; nothing is written).
     """
-    from vfdrake.experiments.executors import check_executor_options
+    from vfdrake.experiments.executors import WorkerDeaths, check_executor_options
 
     check_executor_options(dask_address, workers)
     trials = table_trials(quick, seeds)
@@ -138,13 +138,15 @@ def hypotheses(out_dir, quick: bool = False, seeds: int | None = None,
                  for h in HYPOTHESES for t in trials]
     out_dir = prepare_output_dir(out_dir)
     start = time.perf_counter()
-    metrics, failed = run_scenarios(scenarios, workers, dask_address, progress)
+    deaths = WorkerDeaths()
+    metrics, failed = run_scenarios(scenarios, workers, dask_address, progress, deaths)
     if failed:
         raise RuntimeError(f"{len(failed)} of {len(scenarios)} trials failed (first: "
                            f"{next(iter(failed.items()))})")
     report = build_report(trials, metrics, quick, time.perf_counter() - start)
     report["meta"]["latched"] = {scenarios[k].name: {f: m.get(f) for f in FAULT_FIELDS}
                                  for k, m in sorted(metrics.items()) if m.get("fault_code")}
+    report["meta"]["worker_deaths"] = deaths.record()
     write_atomically(out_dir / "hypotheses.json", json.dumps(report, indent=2))
     write_atomically(out_dir / "hypotheses.md", format_report(report))
     return report

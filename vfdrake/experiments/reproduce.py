@@ -18,7 +18,12 @@ import numpy as np
 
 import vfdrake
 from vfdrake.experiments import claims, figures, report, runner
-from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
+from vfdrake.experiments.executors import (
+    WorkerDeaths,
+    as_finished,
+    check_executor_options,
+    make_executor,
+)
 from vfdrake.experiments.protocols import seeded_trials
 from vfdrake.experiments.spread import group_rows
 from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
@@ -46,8 +51,10 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
     (``runner.FAULT_FIELDS``); ``meta`` says which trials ``failed`` (name -> error), which
     ended ``latched`` (name -> fault fields: their rows are real results of a run the
     controller stopped), which are ``not_finished`` (started, then interrupted), which are
-    ``not_started`` (never started: interrupted before), and whether it is ``complete``
-    (every trial finished).
+    ``not_started`` (never started: interrupted before), whether it is ``complete``
+    (every trial finished), and ``worker_deaths`` (``executors.WorkerDeaths.record``: the
+    trials run again because a worker process died, and those failed so, also in
+    ``failed``).
 
     Args:
         out_dir: output directory (created, and checked writable before any trial runs).
@@ -81,11 +88,14 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
     out_dir = prepare_output_dir(out_dir)
     jobs = _jobs(trials, out_dir, replay)
     outcomes, failed, started = {}, {}, set()
+    deaths = WorkerDeaths([trial.scenario.name for trial in trials],
+                          getattr(progress, "note", None))
     start = time.perf_counter()
 
     def write_results():
         results = _results(trials, outcomes, failed, started, quick,
                            time.perf_counter() - start)
+        results["meta"]["worker_deaths"] = deaths.record()
         write_atomically(out_dir / "results.json",
                          json.dumps(results, indent=2, default=_json_default))
         return results
@@ -93,7 +103,7 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
     with make_executor(dask_address, workers) as executor:
         try:
             with contextlib.closing(
-                    as_finished(executor, _simulate, jobs, started)) as finished:
+                    as_finished(executor, _simulate, jobs, started, deaths)) as finished:
                 for done, (i, future) in enumerate(finished, start=1):
                     error = future.exception()
                     if isinstance(error, KeyboardInterrupt):  # a worker was interrupted
@@ -143,6 +153,12 @@ class ProgressBar:
 
     def __init__(self):
         self._start = time.perf_counter()
+        self._open = False  # the bar's line is not ended yet
+
+    def note(self, line: str):
+        """Prints ``line`` to stderr on a line of its own (below the bar)."""
+        print(("\n" if self._open else "") + line, file=sys.stderr, flush=True)
+        self._open = False
 
     def __call__(self, done, total, label):
         elapsed = time.perf_counter() - self._start
@@ -151,6 +167,7 @@ class ProgressBar:
         print(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} {label:<34} "
               f"{elapsed:4.0f} s, ~{left:4.0f} s left", end="\n" if done == total else "",
               file=sys.stderr, flush=True)
+        self._open = done != total
 
 
 def _by_row(trials, outcomes):

@@ -29,7 +29,12 @@ from collections.abc import Callable
 
 from vfdrake.experiments import runner
 from vfdrake.experiments.claims import CLAIMS, Claim
-from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
+from vfdrake.experiments.executors import (
+    WorkerDeaths,
+    as_finished,
+    check_executor_options,
+    make_executor,
+)
 from vfdrake.experiments.figures import write_tornado_figures
 from vfdrake.experiments.protocols import PAPER_ROWS, Trial, seeded_trials
 from vfdrake.experiments.reproduce import ProgressBar
@@ -231,10 +236,12 @@ def sensitivity(out_dir, quick: bool = False, seeds: int | None = None,
     jobs = variant_jobs(trials, estimates)
     out_dir = prepare_output_dir(out_dir)
     start = time.perf_counter()
+    deaths = WorkerDeaths()
     metrics, failed = run_scenarios([job[3].scenario for job in jobs], workers, dask_address,
-                                    progress)
+                                    progress, deaths)
     report = build_report(trials, estimates, jobs, metrics, failed, quick,
                           time.perf_counter() - start)
+    report["meta"]["worker_deaths"] = deaths.record()
     write_report(out_dir, report)
     if failed:
         raise SensitivityFailed(f"{len(failed)} of {len(jobs)} trials failed (first: "
@@ -244,14 +251,19 @@ def sensitivity(out_dir, quick: bool = False, seeds: int | None = None,
 
 
 def run_scenarios(scenarios: list, workers: int | None = 2, dask_address: str | None = None,
-                  progress=None) -> tuple[dict, dict]:
+                  progress=None, deaths: WorkerDeaths | None = None) -> tuple[dict, dict]:
     """Runs every scenario on an executor (``executors.make_executor``); returns (index ->
     the trial's metrics and fault fields, name -> the one-line error of each failed trial).
-    ``progress``: callable(done, total, name) after each trial (None: a ProgressBar)."""
+    ``progress``: callable(done, total, name) after each trial (None: a ProgressBar);
+    ``deaths``: records the trials run again or failed because a worker process died (its
+    ``names`` set to the scenarios', its ``say`` to the bar's note if unset)."""
     progress = progress or ProgressBar()
+    deaths = WorkerDeaths() if deaths is None else deaths
+    deaths.names = [scenario.name for scenario in scenarios]
+    deaths.say = deaths.say or getattr(progress, "note", None)
     metrics, failed = {}, {}
     with make_executor(dask_address, workers) as executor, contextlib.closing(as_finished(
-            executor, _run, [(scenario,) for scenario in scenarios])) as finished:
+            executor, _run, [(scenario,) for scenario in scenarios], deaths=deaths)) as finished:
         for done, (index, future) in enumerate(finished, start=1):
             error = future.exception()
             if isinstance(error, KeyboardInterrupt):

@@ -33,7 +33,7 @@ from vfdrake.config.checked import Checked
 from vfdrake.config.checked import field_path as join_path
 from vfdrake.core.checks import require
 from vfdrake.experiments import figures, report
-from vfdrake.experiments.executors import as_finished
+from vfdrake.experiments.executors import WorkerDeaths, as_finished
 from vfdrake.experiments.runner import FAULT_FIELDS, error_line, fault_fields
 from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
@@ -271,7 +271,8 @@ def prepare_variants(config: SweepConfig) -> list[Variant]:
 
 
 def run_sweep(config: SweepConfig, executor, progress=None,
-              variants: list[Variant] | None = None) -> list[dict]:
+              variants: list[Variant] | None = None,
+              deaths: WorkerDeaths | None = None) -> list[dict]:
     """Runs every variant of ``config`` on ``executor`` and returns the table rows.
 
     Args:
@@ -280,14 +281,17 @@ def run_sweep(config: SweepConfig, executor, progress=None,
             make_executor``: this process, local processes, Dask; or threads).
         progress: optional callable taking one line of text per finished variant.
         variants: ``prepare_variants(config)`` if already made; None makes them.
+        deaths: records the variants run again, or failed, because a worker process died
+            (its ``names`` set to the variants').
 
     Returns:
         A list of dicts in variant order, each with ``variant``, ``seed``, the swept
         fields, ``status`` (``"ok"`` or ``"failed"``), ``error``, the fault fields
         (``fault_code``, ``fault_name``, ``fault_time_s``: 0, "OK", None when the
         controller ended armed or the trial reports no fault; None when failed),
-        ``wall_s``, ``cpu_s`` (s) and the metrics. A variant whose worker died (the future
-        itself failed) is reported as failed like one whose trial raised.
+        ``wall_s``, ``cpu_s`` (s) and the metrics. A variant whose worker process died is
+        run again; if its worker dies again, it is reported failed (``WorkerDied: worker
+        process died: signal 9``) like one whose trial raised.
 
     Raises:
         ValueError: the base scenario or an override is invalid (before any variant runs).
@@ -298,9 +302,11 @@ def run_sweep(config: SweepConfig, executor, progress=None,
     outcomes = [_unfinished() for _ in variants]
     arguments = [(config.trial, variant.scenario) for variant in variants]
     started = set()
+    deaths = WorkerDeaths() if deaths is None else deaths
+    deaths.names = [variant.name for variant in variants]
     try:
         with contextlib.closing(
-                as_finished(executor, run_variant, arguments, started)) as finished:
+                as_finished(executor, run_variant, arguments, started, deaths)) as finished:
             for done, (index, future) in enumerate(finished, start=1):
                 outcomes[index] = _outcome(future)
                 if progress is not None:
@@ -371,19 +377,23 @@ def figure_axes(config: SweepConfig) -> dict[str, tuple[str, str]]:
 
 
 def write_results(config: SweepConfig, rows: list[dict], out_dir,
-                  plots: bool = True) -> list[pathlib.Path]:
+                  plots: bool = True, worker_deaths: dict | None = None) -> list[pathlib.Path]:
     """Writes ``results.json`` (the config and every row; non-finite numbers as null, so
     that it is strict JSON; ``failed``: the variants not ok; ``latched``: those that ended
-    with the controller's fault latched), ``results.md`` and (if ``plots``) the plots into
-    ``out_dir`` (created), each atomically; returns the paths written."""
+    with the controller's fault latched; ``worker_deaths``: ``WorkerDeaths.record()``, the
+    variants run again or failed because a worker process died, if given), ``results.md``
+    and (if ``plots``) the plots into ``out_dir`` (created), each atomically; returns the
+    paths written."""
     out = prepare_output_dir(out_dir)
     json_path, md_path = out / "results.json", out / "results.md"
     failed = [row["variant"] for row in rows if row["status"] != "ok"]
     latched = [row["variant"] for row in rows if row.get("fault_code")]
     strict_rows = [{k: _finite_or_none(v) for k, v in row.items()} for row in rows]
-    write_atomically(json_path, json.dumps(
-        {"config": dataclasses.asdict(config), "rows": strict_rows, "failed": failed,
-         "latched": latched}, indent=2, allow_nan=False))
+    saved = {"config": dataclasses.asdict(config), "rows": strict_rows, "failed": failed,
+             "latched": latched}
+    if worker_deaths is not None:
+        saved["worker_deaths"] = worker_deaths
+    write_atomically(json_path, json.dumps(saved, indent=2, allow_nan=False))
     write_atomically(md_path, report.sweep_table(rows, table_columns(config, rows)))
     if not plots:
         return [json_path, md_path]
