@@ -216,3 +216,30 @@ def test_reproduce_sigterm_keeps_the_finished_trials(tmp_path):
     assert len(meta["not_finished"]) <= 2 and meta["not_started"]  # two workers
     assert sorted(finished + meta["not_finished"] + meta["not_started"]) == sorted(names)
     assert [p.name for p in (tmp_path / "out").iterdir()] == ["results.json"]
+
+
+def _children(pid):
+    found = []
+    for stat in pathlib.Path("/proc").glob("[0-9]*/stat"):
+        try:
+            state, ppid = stat.read_text().rpartition(")")[2].split()[:2]
+        except OSError:
+            continue
+        if int(ppid) == pid and state not in ("Z", "X"):
+            found.append(int(stat.parent.name))
+    return found
+
+
+def test_a_worker_killed_as_the_run_is_interrupted_does_not_end_it_in_a_traceback(run_sweep,
+                                                                                   tmp_path):
+    run = run_sweep()
+    workers = _children(run.pid)
+    assert workers  # the two slow variants' workers
+    os.kill(workers[0], signal.SIGKILL)
+    run.signal_group(signal.SIGINT)
+    assert run.wait() == 130
+    run.assert_no_process_left()
+    assert "Traceback" not in run.stderr()
+    assert run.stderr().strip().splitlines()[-1] == (
+        "vfdrake sweep: interrupted; the variants that finished are in out/results.json")
+    assert _statuses(tmp_path)[:2] == ["ok", "ok"]

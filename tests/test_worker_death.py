@@ -22,6 +22,7 @@ import time
 
 import pytest
 
+from vfdrake.experiments import executors
 from vfdrake.experiments.executors import (
     TEST_KILL_DIR_ENV,
     TEST_KILL_ENV,
@@ -321,3 +322,60 @@ def test_hypotheses_survive_a_killed_worker(tmp_path, reference, monkeypatch, ca
     figures = report["hypotheses"][0]["figures"]
     assert figures["translational none mean_position_error_mm"] == reference[
         "mean_position_error_mm"]
+
+
+# --- what the command line makes of errors on executor paths (in this process) ---
+
+@pytest.mark.parametrize("argv", [["sweep", str(SMOKE)], ["reproduce", "--quick"]])
+def test_an_unreachable_scheduler_is_one_line_and_leaves_no_out_folder(tmp_path, capsys,
+                                                                       monkeypatch, argv):
+    pytest.importorskip("distributed")
+    from vfdrake.cli import main
+
+    monkeypatch.setattr(executors, "DASK_CONNECT_TIMEOUT_S", 0.5)
+    out = tmp_path / "out"
+    assert main([*argv, "--dask", "tcp://127.0.0.1:1", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"vfdrake {argv[0]}: error: --dask: cannot reach the scheduler at "
+                          "tcp://127.0.0.1:1: ") and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_an_interrupted_run_that_wrote_nothing_leaves_no_out_folder(tmp_path, capsys,
+                                                                    monkeypatch):
+    from vfdrake.cli import main
+    from vfdrake.experiments import runner
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner, "simulate", interrupted)
+    scenario = str(REPO / "models" / "scenarios" / "translational.yaml")
+    assert main(["run", scenario, "--out", str(tmp_path / "new" / "out")]) == 130
+    assert not (tmp_path / "new" / "out").exists() and (tmp_path / "new").exists()
+    (tmp_path / "kept").mkdir()  # a folder that was there before is left alone
+    assert main(["run", scenario, "--out", str(tmp_path / "kept")]) == 130
+    assert (tmp_path / "kept").is_dir()
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "vfdrake run: interrupted"
+
+
+def test_an_internal_error_is_one_line_naming_the_log_of_its_traceback(tmp_path, capsys,
+                                                                       monkeypatch):
+    from vfdrake.cli import main
+    from vfdrake.experiments import sweep
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("an executor bug")
+
+    monkeypatch.setattr(sweep, "run_sweep", broken)
+    out = tmp_path / "out"
+    assert main(["sweep", str(SMOKE), "--workers", "1", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(
+        "vfdrake sweep: internal error: RuntimeError: an executor bug; the traceback is in ")
+    log = pathlib.Path(err.strip().rpartition(" ")[2])
+    try:
+        assert "Traceback" in log.read_text() and "an executor bug" in log.read_text()
+    finally:
+        log.unlink()
+    assert not out.exists()

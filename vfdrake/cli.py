@@ -8,8 +8,13 @@ Exit codes, the same for every command:
   (an unreadable or invalid scenario / sweep file, a bad option value, an ``--out`` that is
   not a creatable, writable directory), found before anything runs, so nothing is written;
   or, after the run, some trial or variant failed (any exception inside a trial, SystemExit
-  from pydrake included) or an output could not be written, the others' results written.
-  1 takes precedence over 3 (the fault lines are still printed).
+  from pydrake included, or its worker process died twice: a trial whose worker dies is run
+  again once, see ``vfdrake.experiments.executors``) or an output could not be written, the
+  others' results written; or an internal error: one line ``vfdrake <command>: internal
+  error: <error>; the traceback is in <log file>``. 1 takes precedence over 3 (the fault
+  lines are still printed). A command that wrote nothing (a bad input, an unreachable
+  ``--dask`` scheduler, an interrupted ``run``) leaves no ``--out`` folder it
+  created.
 - 2: a command-line usage error (argparse's: an unknown command or option, a missing
   argument), or no command; the usage is printed.
 - 3: every trial ran, but some ended with the controller's fault latched (the robot was
@@ -43,8 +48,10 @@ EXIT_CODES = """exit codes (every command):
   0    success
   1    an error, in one line: bad input (an unreadable or invalid scenario / sweep file,
        a bad option value, an --out that is not a writable directory: nothing is run),
-       or some trial or variant failed / an output could not be written (the others'
-       results written); takes precedence over 3
+       or some trial or variant failed (its worker process died twice: a dead worker's
+       trial is run again once) / an output could not be written (the others' results
+       written), or an internal error (one line naming a log of the traceback);
+       takes precedence over 3
   2    usage: an unknown command or option, a missing argument, no command
   3    some trial ended with the controller's fault latched (the robot stopped); its
        results are written with the fault, and a line per such trial names it
