@@ -164,12 +164,12 @@ class _Pool:
         return future
 
     def _on_done(self, future):
-        if (self.dead_at_break is None and not future.cancelled()
-                and isinstance(future.exception(), BrokenProcessPool)):
+        broke = _broke(future)
+        if broke and self.dead_at_break is None:
             self.dead_at_break = {p.pid for p in self.context.started() if _exited(p)}
             self.broke.set()
         self.read_log()
-        if future.cancelled() or future.exception() is None:
+        if not broke:
             self.calls.pop(future, None)
 
     def read_log(self):
@@ -197,7 +197,7 @@ class _Pool:
         dead = self.dead_at_break or set()
         broken = {}
         for future, token in list(self.calls.items()):
-            if future.done() and isinstance(future.exception(), BrokenProcessPool):
+            if future.done() and _broke(future):
                 pid = self.pids.get(token)
                 broken[future] = exitcodes.get(pid) if pid in dead else None
         return broken
