@@ -22,9 +22,10 @@ exiting) breaks its ``concurrent.futures.ProcessPoolExecutor``: every call in fl
 fails with BrokenProcessPool, not only the dead worker's. ``as_finished`` then rebuilds the
 pool (``WorkerPool.replace_broken_pool``) and runs those calls again, with this rule:
 
-- the call that was running on the worker that died (each call writes its worker's pid to
-  a pipe as it starts, so the pool knows) counts one death; at its second it is not run
-  again but fails with ``WorkerDied`` ("worker process died: signal 9");
+- the call that was running on the worker that died counts one death; at its second it is
+  not run again but fails with ``WorkerDied`` ("worker process died: signal 9"). (Each call
+  writes its worker's pid to a pipe as it starts, and the pool notes which workers were dead
+  when it broke before the executor stops the others.);
 - the other calls in flight (their workers alive when the pool broke, then stopped by it,
   or not yet started) are collateral: run again, their count unchanged;
 - when the dead worker was running none of the calls in flight (it died between calls),
