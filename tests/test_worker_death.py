@@ -63,6 +63,14 @@ def kill(monkeypatch, tmp_path):
     return set_spec
 
 
+@pytest.fixture(autouse=True)
+def no_worker_left():
+    """Asserts that the test leaves no child process of its own (earlier tests' may stay)."""
+    before = set(_children())
+    yield
+    assert set(_children()) <= before
+
+
 def _run(calls, workers=2, lines=None):
     deaths = WorkerDeaths(names=NAMES, say=(lines if lines is not None else []).append)
     results = {}
@@ -70,7 +78,6 @@ def _run(calls, workers=2, lines=None):
         for index, future in as_finished(pool, square, calls, deaths=deaths):
             error = future.exception()
             results[index] = error if error is not None else future.result()
-    assert not _children()  # no worker left behind
     return results, deaths
 
 
@@ -136,7 +143,6 @@ def test_the_collateral_trial_of_a_death_does_not_count_it(tmp_path):
     assert deaths.retried == {"a": ["in flight when the worker process running b died"] * 2,
                               "b": ["its worker process died: signal 9"]}
     assert deaths.failed == {"b": "worker process died: signal 9"}
-    assert not _children()
 
 
 def _sleep(x, marker_dir, sleep_s):
@@ -313,7 +319,6 @@ def test_hypotheses_survive_a_killed_worker(tmp_path, reference, monkeypatch, ca
     code = main(["hypotheses", "--quick", "--seeds", "1", "--workers", "2",
                  "--out", str(tmp_path / "out")])
     assert code in (0, 3)  # 3: some trial ended latched, as undisturbed
-    assert not _children()
     lines = death_lines(capsys.readouterr().err.replace("\r", "\n").splitlines())
     assert len(lines) == 1 and f"trial {killed} died (signal 9, SIGKILL)" in lines[0]
     report = json.loads((tmp_path / "out" / "hypotheses.json").read_text())
