@@ -282,3 +282,13 @@ def projection_and_errors(fixture, X_WT, X_WC):
     world = fixture.in_world(fixture.rotation_to_world(X_WT, X_WC))
     e, e_V = world.errors(X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34())
     return world.P_U, np.array(e), np.array(e_V)
+
+
+def with_linear_basis(in_world: FixtureInWorld, linear_basis) -> FixtureInWorld:
+    """``in_world``'s rotational units with the translational ones replaced by the columns of
+    ``linear_basis`` ((3, p) orthonormal, in W, p = 0 to 3): a fixture whose preferred
+    directions change every tick (a path's tangent, a region's boundary plane)."""
+    linear_basis = np.asarray(linear_basis, dtype=float).reshape(3, -1)
+    angular_basis = np.array(in_world.angular, dtype=float).reshape(-1, 3).T
+    return FixtureInWorld(_block_projection(angular_basis, linear_basis), angular_basis,
+                          linear_basis)

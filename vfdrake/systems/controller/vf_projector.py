@@ -17,6 +17,7 @@ class VFProjector(LeafSystem):
         input_ports:
         - X_WT
         - X_WC
+        - fixture_in_world (optional)
         output_ports:
         - P_U
         - P_V
@@ -26,6 +27,9 @@ class VFProjector(LeafSystem):
     Ports (all in W, Drake order, rotation first):
       - ``X_WT`` (abstract RigidTransform): target pose T in W, m.
       - ``X_WC`` (abstract RigidTransform): TCP pose C in W, m.
+      - ``fixture_in_world`` (abstract vfdrake.core.fixtures.FixtureInWorld): optional; when
+        connected, the subspace U in W of this tick, replacing ``fixture``'s (a PathFixture's
+        tangent, a RegionFixture's boundary plane); unconnected, ``fixture`` gives U.
       - ``P_U`` (36): projection onto U, 6x6 row-major, dimensionless.
       - ``P_V`` (36): I - P_U, row-major.
       - ``e`` (6): pose error [e_r (rad); e_p (m)] (eqs. 10-13).
@@ -51,12 +55,13 @@ class VFProjector(LeafSystem):
         pose = AbstractValue.Make(RigidTransform())
         self._X_WT = self.DeclareAbstractInputPort("X_WT", pose)
         self._X_WC = self.DeclareAbstractInputPort("X_WC", pose)
+        in_world = AbstractValue.Make(fixture.in_world(np.eye(3)))
+        self._given = self.DeclareAbstractInputPort("fixture_in_world", in_world)
         frame_pose = {"world": self.nothing_ticket(), "target": self._X_WT.ticket(),
                       "tcp": self._X_WC.ticket()}[fixture.frame]
         self._in_world = self.DeclareCacheEntry(
-            "the fixture in W", ValueProducer(
-                allocate=AbstractValue.Make(fixture.in_world(np.eye(3))).Clone,
-                calc=self._calc_in_world), {frame_pose})
+            "the fixture in W", ValueProducer(allocate=in_world.Clone, calc=self._calc_in_world),
+            {frame_pose, self._given.ticket()})
         # A world-fixed fixture's FixtureInWorld, read directly (None: the cache entry's).
         self._world_fixed = fixture.in_world(None) if fixture.frame == "world" else None
         self._errors = self.DeclareCacheEntry(
@@ -71,6 +76,9 @@ class VFProjector(LeafSystem):
                                          {self._errors.ticket()})
 
     def _calc_in_world(self, context, abstract_value):
+        if self._given.HasValue(context):
+            abstract_value.set_value(self._given.Eval(context))
+            return
         frame = self._fixture.frame
         if frame == "world":
             abstract_value.set_value(self._fixture.in_world(None))
@@ -82,7 +90,8 @@ class VFProjector(LeafSystem):
         abstract_value.set_value(self._last_rotation[1])
 
     def _calc_errors(self, context, abstract_value):
-        in_world = self._world_fixed or self._in_world.Eval(context)
+        in_world = ((not self._given.HasValue(context) and self._world_fixed)
+                    or self._in_world.Eval(context))
         e, e_V = in_world.errors(
             self._X_WT.Eval(context).GetAsMatrix34(), self._X_WC.Eval(context).GetAsMatrix34())
         abstract_value.set_value((np.array(e), np.array(e_V)))
