@@ -16,7 +16,7 @@ from vfdrake.core.checks import (
 )
 from vfdrake.core.fixtures import FIXTURE_FRAMES, VirtualFixture, validated_units
 
-MOTION_KINDS = ("hold", "linear", "pivot")
+MOTION_KINDS = ("hold", "linear", "pivot", "path")
 
 HAND_RANGES = {
     "stiffness": (0.0, 1e4, "N/m"),
@@ -112,8 +112,10 @@ class MotionParams(Checked):
     """The task's voluntary motion of the hand target (``vfdrake.sim.hand_motion``).
 
     Args:
-        kind: "hold", "linear" (back and forth along ``axis``) or "pivot" (back and forth
-            about the line along ``axis`` through the TCP's start point).
+        kind: "hold", "linear" (back and forth along ``axis``), "pivot" (back and forth
+            about the line along ``axis`` through the TCP's start point) or "path" (back and
+            forth along the scenario's ``path``, by ``amplitude`` of arc length from the
+            start's closest point; ``axis`` unused).
         axis: direction in W (3,), any non-zero length (normalised where used), each
             component in [-1e6, 1e6].
         amplitude: stroke of the back-and-forth, m (linear, or hold: unused) in [-5, 5], or

@@ -85,6 +85,40 @@ def trial_metrics(times, e_V, settle_fraction=0.1):
     }
 
 
+def path_metrics(times, progress):
+    """A path trial's progress from the PathFixture's logged ``progress`` (2, N): rows arc
+    length s (m) and fraction, at ``times`` (N,) s.
+
+    Returns:
+        dict of floats: path_travel_mm (the arc length travelled, sum of |ds|),
+        path_progress_rate_mm_s (that over the trial's duration), path_max_fraction (the
+        farthest point reached, as a fraction of the length).
+    """
+    progress = np.asarray(progress, dtype=float)
+    travel = float(np.sum(np.abs(np.diff(progress[0])))) * 1e3
+    span = float(times[-1] - times[0]) if len(times) > 1 else 0.0
+    return {"path_travel_mm": travel,
+            "path_progress_rate_mm_s": travel / span if span > 0.0 else 0.0,
+            "path_max_fraction": float(np.max(progress[1]))}
+
+
+def region_metrics(times, signed_distance):
+    """A region trial's excursions from the logged ``signed_distance`` (1, N) or (N,), m (> 0
+    outside), at ``times`` (N,) s, the samples equally spaced.
+
+    Returns:
+        dict of floats: region_time_outside_s (samples outside times the log period),
+        region_fraction_outside, region_worst_excursion_mm (the largest distance outside,
+        0 if never outside).
+    """
+    distance = np.asarray(signed_distance, dtype=float).ravel()
+    outside = distance > 0.0
+    period = float(np.mean(np.diff(times))) if len(times) > 1 else 0.0
+    return {"region_time_outside_s": float(np.count_nonzero(outside)) * period,
+            "region_fraction_outside": float(np.mean(outside)),
+            "region_worst_excursion_mm": max(float(np.max(distance)), 0.0) * 1e3}
+
+
 def projected_deviation(e, P_V):
     """Eq. 14 read literally: ``e_V = P_V e`` for each sample, in W, Drake order (6, N).
 

@@ -37,7 +37,7 @@ class Box:
         self.half_extents = np.asarray(half_extents, dtype=float)
         require(self.half_extents.shape == (3,) and bool(np.all(self.half_extents > 0.0)),
                 f"{field}.size", "three sizes > 0 m (a box of positive volume)",
-                list(2.0 * self.half_extents))
+                (2.0 * self.half_extents).tolist())
         self.X_WB = RigidTransform(X_WB)
         self._R_WB = self.X_WB.rotation().matrix()
         self._p_WB = self.X_WB.translation()

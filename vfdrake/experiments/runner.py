@@ -15,7 +15,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from vfdrake.core.fixtures import projection_and_errors
-from vfdrake.core.metrics import projected_deviation, reading_metrics, trial_metrics
+from vfdrake.core.metrics import (
+    path_metrics,
+    projected_deviation,
+    reading_metrics,
+    region_metrics,
+    trial_metrics,
+)
 
 if TYPE_CHECKING:
     import os
@@ -31,7 +37,10 @@ if TYPE_CHECKING:
 @dataclasses.dataclass
 class TrialResult:
     """One simulated trial: its logs (columns are samples, every scenario.log_period) and
-    metrics. Arrays: times (N,) s; robot_state (2n, N), the plant's [q; v]; e and e_V
+    metrics. Arrays: times (N,) s; ``guidance`` (k, N) or None: a path's logged ``progress``
+    [s (m); fraction] or a region's ``signed_distance`` (m), whose figures
+    (``vfdrake.core.metrics.path_metrics`` / ``region_metrics``) join ``metrics``;
+    robot_state (2n, N), the plant's [q; v]; e and e_V
     (6, N), the pose and deviation errors [e_r; e_p] in W [rad; m] of the plant's TCP (the
     controller's own; with a scenario ``model_error``, computed from the simulated TCP, the
     controller's belief differing); p_WC (3, N) m and
@@ -65,6 +74,7 @@ class TrialResult:
     fault_name: str = "OK"
     fault_time_s: float | None = None
     fault: np.ndarray | None = None
+    guidance: np.ndarray | None = None
 
     @property
     def latched(self) -> bool:
@@ -79,6 +89,8 @@ class TrialResult:
 
 LOGGED_OUTPUTS = ("robot_state", "e", "e_V", "F_H_W", "wrench")
 """The station outputs a trial logs (at the scenario's log_period), besides ``fault``."""
+GUIDANCE_OUTPUTS = {"progress": path_metrics, "signed_distance": region_metrics}
+"""A guided fixture's station output (logged when present) -> its metrics function."""
 FAULT_FIELDS = ("fault_code", "fault_name", "fault_time_s")
 """The fault fields of a trial's metrics, results.json rows and sweep rows (see
 TrialResult): int, str and float seconds or None."""
@@ -135,8 +147,9 @@ def add_logged_station(builder: DiagramBuilder, scenario: Scenario, compensation
 
     station = builder.AddNamedSystem(
         "station", MakePA10Station(scenario, compensation=compensation))
+    guidance = [name for name in GUIDANCE_OUTPUTS if station.HasOutputPort(name)]
     loggers = {name: LogVectorOutput(station.GetOutputPort(name), builder, scenario.log_period)
-               for name in (*LOGGED_OUTPUTS, "fault")}
+               for name in (*LOGGED_OUTPUTS, "fault", *guidance)}
     return station, loggers
 
 
@@ -191,6 +204,7 @@ def _trial_result(scenario, station, logs, duration, wall_seconds):
     data = {name: log.data() for name, log in logs.items()}
     fault_log = data.pop("fault")[0]
     fault = fault_summary(logs["fault"].sample_times(), fault_log)
+    guidance = {name: data.pop(name) for name in GUIDANCE_OUTPUTS if name in data}
     q = data["robot_state"][:station.plant.num_positions()]
     poses = [station.X_WC(q[:, i]) for i in range(q.shape[1])]
     if not scenario.model_error.is_zero:  # the true TCP's errors, not the controller's belief
@@ -199,12 +213,14 @@ def _trial_result(scenario, station, logs, duration, wall_seconds):
     metrics = trial_metrics(times[trial], data["e_V"][:, trial])  # inf: never settles
     metrics.update(reading_metrics(data["e_V"][:, trial], _literal_deviation(
         scenario, [X for X, keep in zip(poses, trial) if keep], data["e"][:, trial])))
+    for name, values in guidance.items():
+        metrics.update(GUIDANCE_OUTPUTS[name](times[trial], values[:, trial]))
     return TrialResult(
         name=scenario.name, times=times, **data,
         p_WC=np.column_stack([X.translation() for X in poses]),
         rpy_WC=np.column_stack([RollPitchYaw(X.rotation()).vector() for X in poses]),
         metrics={**metrics, **fault}, sim_seconds=duration, wall_seconds=wall_seconds,
-        **fault, fault=fault_log.astype(int))
+        **fault, fault=fault_log.astype(int), guidance=next(iter(guidance.values()), None))
 
 
 def _true_errors(scenario, poses):

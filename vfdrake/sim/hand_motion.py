@@ -79,6 +79,38 @@ class VoluntaryMotion:
                 w_WH.tolist() + cross3(w_WH, p_PH).tolist())
 
 
+class PathMotion:
+    """The hand target's motion along a Path: translated by c(s0 + s(t)) - c(s0), c the
+    curve and s(t) the back-and-forth profile of ``motion.amplitude`` (m of arc length) and
+    ``motion.period`` (s); its rotation stays X_WH0's. The hand's own spring pushes the tool
+    along the curve's tangent (a surgeon following a curved path).
+
+    Args:
+        motion: MotionParams (kind "path").
+        X_WH0: the hand target's pose at t = 0 (RigidTransform).
+        path: the vfdrake.core.paths.Path followed.
+        s0: m, the arc length the motion starts from (the start's closest point).
+    """
+
+    def __init__(self, motion: MotionParams, X_WH0: RigidTransform, path, s0: float):
+        validated(motion, MotionParams, "PathMotion.motion")
+        self.amplitude, self.period = float(motion.amplitude), float(motion.period)
+        self._path, self._s0 = path, float(s0)
+        self._R_WH0 = RigidTransform(X_WH0).rotation().matrix()
+        self._offset = RigidTransform(X_WH0).translation() - path.point_at(s0).p_W
+
+    def pose_and_twist_floats(self, t) -> tuple[np.ndarray, list[float], list[float]]:
+        """(R_WH (3, 3), p_WH as 3 floats, V_WH as 6 floats [w; v]) at time t, as
+        VoluntaryMotion's."""
+        s, s_dot = (float(x) for x in back_and_forth(t, self.amplitude, self.period))
+        point = self._path.point_at(self._s0 + s)
+        velocity = s_dot * point.tangent_W
+        if not self._path.closed and point.s in (0.0, self._path.length):
+            velocity = 0.0 * velocity  # held at an end
+        return (self._R_WH0, (point.p_W + self._offset).tolist(),
+                [0.0, 0.0, 0.0] + velocity.tolist())
+
+
 class BandLimitedNoise:
     """A seeded, band-limited random signal in R^n as a deterministic function of time.
 

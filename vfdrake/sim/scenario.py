@@ -9,6 +9,7 @@ SI units everywhere (m, rad, N, N*m, s); poses are Drake ``schema.Transform``s, 
 
 import dataclasses
 
+import numpy as np
 from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_dump_typed
 
@@ -24,6 +25,7 @@ from vfdrake.config import (
 )
 from vfdrake.config.checked import field_path
 from vfdrake.config.faults import SensorFaultParams
+from vfdrake.config.guidance import PathParams, RegionParams
 from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.loading import load_config, load_config_file
 from vfdrake.config.model_error import KinematicModelErrorParams
@@ -85,6 +87,11 @@ class Scenario(Checked):
             1538 Hz step it logs nothing new).
         model_error: KinematicModelErrorParams, how the controller's model of the arm differs
             from the simulated one (none by default; link lengths for the PA10 only).
+        path: PathParams, a path fixture (none by default): the target slides along the
+            curve and its tangent is the preferred translation; ``fixture`` then gives the
+            rotations kept free only (no ``linear`` units), ``X_WT`` the orientation target.
+        region: RegionParams, a region fixture (none by default): free inside, guided back
+            in from outside; ``fixture`` as with a path. Not both a path and a region.
     """
 
     name: str = "scenario"
@@ -106,6 +113,13 @@ class Scenario(Checked):
     log_period: float = 0.01
     model_error: KinematicModelErrorParams = dataclasses.field(
         default_factory=KinematicModelErrorParams)
+    path: PathParams = dataclasses.field(default_factory=PathParams)
+    region: RegionParams = dataclasses.field(default_factory=RegionParams)
+
+    @property
+    def guided(self) -> bool:
+        """Whether a path or a region fixture sets the target and the translations."""
+        return self.path.enabled or self.region.enabled
 
     def check(self, path):
         require(isinstance(self.name, str) and self.name != "", field_path(path, "name"),
@@ -129,6 +143,30 @@ class Scenario(Checked):
                 field_path(path, "model_error.link_length_errors"),
                 "[] unless robot.model is pa10 (the PA10's links are the ones modelled)",
                 self.model_error.link_length_errors)
+        self._check_guidance(path)
+
+    def _check_guidance(self, path):
+        """A path or a region (not both) replaces the fixture's translations and the fixed
+        target; a region's start is inside it when it says so."""
+        require(not (self.path.enabled and self.region.enabled), field_path(path, "region"),
+                "shape: none with a path (one guided fixture at a time)", self.region.shape)
+        require(self.path.enabled or self.motion.kind != "path",
+                field_path(path, "motion.kind"), "a path's waypoints for motion kind 'path'",
+                self.motion.kind)
+        if not self.guided:
+            return
+        require(not self.fixture.linear, field_path(path, "fixture.linear"),
+                "[] with a path or a region (they set the translations)", self.fixture.linear)
+        require(self.model_error.is_zero, field_path(path, "model_error"),
+                "none with a path or a region", "a model error")
+        region = self.region
+        if region.enabled and region.start == "inside" and not self.robot.start_positions:
+            start = (self.X_WT.GetDeterministicValue().translation()
+                     + np.asarray(self.start_offset, dtype=float))
+            distance = region.to_region(field_path(path, "region")).signed_distance(start)[0]
+            require(distance <= 0.0, field_path(path, "start_offset"),
+                    f"a start inside the region (region.start: inside), {1e3 * distance:.1f} "
+                    "mm outside it", [round(x, 4) for x in start.tolist()])
 
     def _check_tool_tip(self, path):
         """``tcp: tool_tip`` needs the F/T tool (the PA10's, or one mounted for ft_sensor) and

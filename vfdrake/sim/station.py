@@ -25,12 +25,15 @@ from pydrake.systems.primitives import Adder, ConstantValueSource, ConstantVecto
 
 from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
+from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.robots.arm import AddRobot, SolveRobotStart
 from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
-from vfdrake.sim.hand_motion import VoluntaryMotion
+from vfdrake.sim.hand_motion import PathMotion, VoluntaryMotion
 from vfdrake.sim.scenario import Scenario
 from vfdrake.sim.surgeon import SimulatedSurgeon
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.systems.controller.path_fixture import PathFixture
+from vfdrake.systems.controller.region_fixture import RegionFixture
 from vfdrake.systems.drivers.inverse_dynamics_driver import InverseDynamicsDriver
 from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 from vfdrake.systems.sensing.external_wrench_observer import ExternalWrenchObserver
@@ -61,10 +64,14 @@ class PA10Station(Diagram):
         status (1): the wrench source's WrenchStatus code; fault (1): the controller's latch.
         V_WC_limited (6): the twist of C the joint command makes, after every limit.
         F_H_W (6): the true hand wrench [tau; f] at the grasp point, N*m and N.
-    Abstract outputs: ``X_WT`` (RigidTransform), the target; ``X_WC`` (RigidTransform),
-    the controller's TCP pose; the plant's ``body_poses``; ``query_object``, the
-    SceneGraph's, for drawing the real scene (``MeshcatVisualizer.AddToBuilder(builder,
-    station.GetOutputPort("query_object"), meshcat)``) or geometry queries.
+    With a scenario ``path``: ``progress`` (2), the PathFixture's [arc length (m);
+    fraction]; with a ``region``: ``signed_distance`` (1), m, the TCP's (< 0 inside).
+    Attribute ``guided_fixture``: that PathFixture or RegionFixture, or None.
+    Abstract outputs: ``X_WT`` (RigidTransform), the target (a guided fixture's moves);
+    ``X_WC`` (RigidTransform), the controller's TCP pose; the plant's ``body_poses``;
+    ``query_object``, the SceneGraph's, for drawing the real scene
+    (``MeshcatVisualizer.AddToBuilder(builder, station.GetOutputPort("query_object"),
+    meshcat)``) or geometry queries.
 
     Input ports (all optional; a batch run leaves them unconnected):
         X_WH (abstract RigidTransform), V_WH (6): a live hand target and its twist
@@ -132,8 +139,12 @@ class PA10Station(Diagram):
         # The fixed target as a C++ source: every Python LeafSystem in a diagram costs ~3 us
         # per plant step by its presence alone (see docs/performance.md), and a TargetSource
         # with a zero twist only ever outputs X_WT.
-        target = builder.AddNamedSystem(
-            "target", ConstantValueSource(AbstractValue.Make(RigidTransform(X_WT))))
+        # With a path or a region, their fixture is the target source.
+        guided = self._guided_fixture(X_WT)
+        target = builder.AddNamedSystem("guided_fixture", guided) if guided else (
+            builder.AddNamedSystem("target", ConstantValueSource(
+                AbstractValue.Make(RigidTransform(X_WT)))))
+        X_WT_port = target.GetOutputPort("X_WT") if guided else target.get_output_port()
         surgeon = builder.AddNamedSystem("surgeon", self._make_surgeon())
         builder.Connect(plant.get_body_poses_output_port(), surgeon.GetInputPort("body_poses"))
         builder.Connect(plant.get_body_spatial_velocities_output_port(),
@@ -148,7 +159,9 @@ class PA10Station(Diagram):
             scenario.controller, period=CONTROLLER_PERIOD, joints=self.controller_model.joints)
         builder.Connect(wrench_source.GetOutputPort("wrench"), controller.GetInputPort("wrench"))
         builder.Connect(wrench_source.GetOutputPort("status"), controller.GetInputPort("status"))
-        builder.Connect(target.get_output_port(), controller.GetInputPort("X_WT"))
+        builder.Connect(X_WT_port, controller.GetInputPort("X_WT"))
+        if guided is not None:
+            self._connect_guided_fixture(builder, guided, controller)
         builder.Connect(measured_state, controller.GetInputPort("robot_state"))
         builder.Connect(controller.GetOutputPort("v_command"), self.servo.GetInputPort("v_command"))
 
@@ -158,7 +171,7 @@ class PA10Station(Diagram):
         for name in ("wrench", "status"):
             builder.ExportOutput(wrench_source.GetOutputPort(name), name)
         builder.ExportOutput(surgeon.GetOutputPort("F_H_W"), "F_H_W")
-        builder.ExportOutput(target.get_output_port(), "X_WT")
+        builder.ExportOutput(X_WT_port, "X_WT")
         builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
         for name in ("X_WC", "V_WC_limited"):
             builder.ExportOutput(controller.GetOutputPort(name), name)
@@ -171,6 +184,34 @@ class PA10Station(Diagram):
                 publish_period=visualization.publish_period))
             self.SetDefaultCamera(meshcat)
         builder.BuildInto(self)
+
+    def _guided_fixture(self, X_WT):
+        """The scenario's PathFixture or RegionFixture (None without either): rotations
+        free as ``fixture.angular``, orientation target X_WT's rotation. Sets
+        ``self.guided_fixture``."""
+        scenario = self.scenario
+        rotations = VirtualFixture(angular=scenario.fixture.angular,
+                                   frame=scenario.fixture.frame)
+        self.guided_fixture = None
+        if scenario.path.enabled:
+            path = scenario.path.to_path(X_WT.rotation())
+            self.guided_fixture = PathFixture(
+                path, rotations, CONTROLLER_PERIOD, scenario.path.window,
+                initial_s=path.closest_global(self.X_WC0.translation()).s)
+        elif scenario.region.enabled:
+            self.guided_fixture = RegionFixture(scenario.region.to_region(), rotations,
+                                                X_WT.rotation(), scenario.region.margin)
+        return self.guided_fixture
+
+    @staticmethod
+    def _connect_guided_fixture(builder, guided, controller):
+        """The guided fixture between the controller's X_WC and its X_WT and
+        fixture_in_world inputs; its figure exported (``progress`` or ``signed_distance``)."""
+        builder.Connect(controller.GetOutputPort("X_WC"), guided.GetInputPort("X_WC"))
+        builder.Connect(guided.GetOutputPort("fixture_in_world"),
+                        controller.GetInputPort("fixture_in_world"))
+        figure = "progress" if isinstance(guided, PathFixture) else "signed_distance"
+        builder.ExportOutput(guided.GetOutputPort(figure), figure)
 
     def _solve_start(self, X_WT):
         """(q0, X_WC0): the start configuration and the TCP's pose there (the target plus
@@ -266,7 +307,12 @@ class PA10Station(Diagram):
         X_WB = handle.EvalPoseInWorld(context)
         X_WG0 = RigidTransform(X_WB.rotation(), X_WB @ p_BG)
         self.X_WH0 = X_WG0
-        voluntary = VoluntaryMotion(scenario.motion, X_WG0, point_W=self.X_WC0.translation())
+        if scenario.motion.kind == "path":
+            guided = self.guided_fixture
+            voluntary = PathMotion(scenario.motion, X_WG0, guided.path, guided.initial_s)
+        else:
+            voluntary = VoluntaryMotion(scenario.motion, X_WG0,
+                                        point_W=self.X_WC0.translation())
         return SimulatedSurgeon(handle.index(), p_BG, voluntary, scenario.hand, seed=scenario.seed)
 
     def X_WC(self, q):

@@ -57,7 +57,7 @@ class PathFixture(GuidedFixtureBase):
         require_positive("window", window)
         self._path, self._window = path, float(window)
         super().__init__(rotations)
-        start = path.point_at(initial_s).s
+        start = self._initial_s = path.point_at(initial_s).s
         state = self.DeclareDiscreteState(BasicVector([start, start / path.length]))
         self.DeclareStateOutputPort("progress", state)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._store)
@@ -66,6 +66,11 @@ class PathFixture(GuidedFixtureBase):
     def path(self) -> Path:
         """The Path followed."""
         return self._path
+
+    @property
+    def initial_s(self) -> float:
+        """m, the arc length tracking starts from."""
+        return self._initial_s
 
     def _guide(self, context, X_WC):
         s_last = context.get_discrete_state_vector().GetAtIndex(0)
