@@ -1,5 +1,5 @@
 """The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml``, ``sweep SWEEP.yaml``,
-``sensitivity`` and ``hypotheses``.
+``sensitivity``, ``hypotheses`` and ``studies``.
 
 Exit codes, the same for every command:
 
@@ -58,7 +58,8 @@ def _parser():
     )
     parser.add_argument("--version", action="version", version=f"vfdrake {vfdrake.__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity, _add_hypotheses):
+    for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity, _add_hypotheses,
+                _add_studies):
         add(commands)
     return parser
 
@@ -177,6 +178,40 @@ def _hypotheses(args):
     print(format_report(report))
     print(f"results in {pathlib.Path(args.out).resolve()}")
     return _fault_lines("hypotheses", report["meta"]["latched"])
+
+
+def _add_studies(commands):
+    parser = commands.add_parser(
+        "studies", help="beyond the paper: curved path, graded guidance, hybrid threshold, region",
+        description="Runs the studies beyond the paper (a curved-path fixture, the c_V sweep, "
+                    "the hybrid threshold sweep, a cone region) over seeds; writes "
+                    "results.json, tables.md, claims.md, figures and replays.")
+    _add_trial_options(parser, "vfdrake-studies", "short trials, 2 seeds",
+                       "default: 10, --quick: 2")
+    replay = parser.add_mutually_exclusive_group()
+    replay.add_argument("--replay", dest="replay", action="store_true", default=None,
+                        help="write a Meshcat replay HTML per trial (default unless --quick)")
+    replay.add_argument("--no-replay", dest="replay", action="store_false")
+    parser.set_defaults(func=_studies)
+
+
+def _studies(args):
+    from vfdrake.experiments.reproduce import ReproductionFailed
+    from vfdrake.experiments.studies import format_tables, studies
+
+    replay = not args.quick if args.replay is None else args.replay
+    try:
+        results = studies(args.out, quick=args.quick, replay=replay, seeds=args.seeds,
+                          workers=_trial_workers(args), dask_address=args.dask)
+    except ReproductionFailed as failure:
+        _fault_lines("studies", failure.results["meta"]["latched"])
+        raise _Exit(EXIT_ERROR, f"error: {failure}") from None
+    except KeyboardInterrupt:
+        raise _Interrupted(f"; the trials that finished are in "
+                           f"{pathlib.Path(args.out) / 'results.json'}") from None
+    print(format_tables(results))
+    print(f"results in {pathlib.Path(args.out).resolve()}")
+    return _fault_lines("studies", results["meta"]["latched"])
 
 
 class _Exit(Exception):

@@ -2,8 +2,9 @@
 # about a trocar sweeps: apex 100 mm above the start, axis straight down, half angle 15 deg
 # (26.8 mm of radius at the start's depth). Inside, the tool moves freely; outside, the
 # cone's outward normal joins V and the compensation brings it back 1 mm inside. The hand
-# pushes 60 mm along world y and back (10 s), well beyond the cone on one side. `vfdrake
-# studies` runs it with none, manual and autonomous; this file runs autonomous.
+# pushes 80 mm along world y and back (10 s), well beyond the cone on one side (40 mm in
+# --quick, still beyond). `vfdrake studies` runs it with none, manual and autonomous; this
+# file runs autonomous.
 name: region_cone
 duration: 12.0             # s, as the translational trial (est)
 X_WT:                      # the paper's target (sec. 5.2.1); the orientation held there
@@ -21,5 +22,5 @@ region:
   half_angle: 0.2618         # rad, 15 deg (est)
   margin: 0.001              # m
   start: inside
-motion: { kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.06, period: 10.0 }   # m, s (est)
+motion: { kind: linear, axis: [0.0, 1.0, 0.0], amplitude: 0.08, period: 10.0 }   # m, s (est)
 servo: { integral_leak_time_constant: 3.0, coulomb_friction_fraction: 0.04 }

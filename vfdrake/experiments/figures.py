@@ -23,14 +23,15 @@ DASHED = (MANUAL_JOINT, MANUAL_SOFT)
 """Rows drawn dashed: variants of manual that are not in the paper."""
 
 
-def _style(label):
+def style(label):
     """Line style of a compensation's curves: the variants of manual dashed, so that they
     read as such."""
     return {"color": COLORS.get(label), "label": ROW_LABELS.get(label, label),
             "linestyle": "--" if label in DASHED else "-"}
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (files only, no display)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -50,7 +51,7 @@ def write_reproduction_figures(out_dir: pathlib.Path, trials: dict) -> list[path
     Returns:
         list of the written paths.
     """
-    plt = _pyplot()
+    plt = pyplot()
 
     def group(name):
         return {label: results for (g, label), results in trials.items() if g == name}
@@ -75,11 +76,11 @@ def write_reproduction_figures(out_dir: pathlib.Path, trials: dict) -> list[path
     }
     paths = []
     for name, figure in figures.items():
-        paths.append(_save(plt, figure, pathlib.Path(out_dir) / name, dpi=110))
+        paths.append(save(plt, figure, pathlib.Path(out_dir) / name, dpi=110))
     return paths
 
 
-def _save(plt, figure, path, dpi):
+def save(plt, figure, path, dpi):
     """Writes ``figure`` as a PNG to ``path`` atomically and closes it; returns ``path``."""
     try:
         return write_atomically(path, lambda file: figure.savefig(file, format="png", dpi=dpi))
@@ -100,11 +101,13 @@ def seed_band(series: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndar
     return mean, mean - half, mean + half
 
 
-def _plot_band(axis, times, series, **style):
+def plot_band(axis, times, series, **line):
+    """Plots on ``axis`` the mean of ``series`` (one array per seed) at ``times`` with the
+    ``line`` keywords, and its 95 % t-interval as a band (with two seeds or more)."""
     mean, low, high = seed_band(series)
-    axis.plot(times, mean, **style)
+    axis.plot(times, mean, **line)
     if len(series) > 1:
-        axis.fill_between(times, low, high, color=style.get("color"), alpha=0.25, linewidth=0)
+        axis.fill_between(times, low, high, color=line.get("color"), alpha=0.25, linewidth=0)
 
 
 def _norms(trial):
@@ -115,7 +118,7 @@ def _norms(trial):
 def _kd_sweep(plt, trials, band):
     figure, axis = plt.subplots(figsize=(7, 4))
     for k_d, results in sorted(trials.items()):
-        _plot_band(axis, results[0].times, [_norms(trial)[0] for trial in results],
+        plot_band(axis, results[0].times, [_norms(trial)[0] for trial in results],
                    label=f"k_d = {k_d:g}", color=f"C{len(axis.lines)}")
     axis.set(xlabel="time (s)", ylabel="|e_Vp| (mm)",
              title=f"Manual compensation from a 6 mm offset: influence of k_d (cf. Fig. 5)\n"
@@ -132,7 +135,7 @@ def _pose_components(plt, trials, field, scale, ylabel, names, band):
         values = [scale * (np.unwrap(getattr(trial, field), axis=1) if field == "rpy_WC"
                            else getattr(trial, field)) for trial in results]
         for index, (axis, name) in enumerate(zip(axes, names)):
-            _plot_band(axis, results[0].times, [v[index] for v in values], **_style(label))
+            plot_band(axis, results[0].times, [v[index] for v in values], **style(label))
             axis.set_ylabel(name)
     axes[0].set_title(f"Translational VF: {ylabel} (cf. Figs. 6-7)\n{band}")
     axes[0].legend(fontsize="small")
@@ -147,8 +150,8 @@ def _error_norms(plt, trials, title):
     figure, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for label, results in trials.items():
         norms = [_norms(trial) for trial in results]
-        _plot_band(axes[0], results[0].times, [n[0] for n in norms], **_style(label))
-        _plot_band(axes[1], results[0].times, [n[1] for n in norms], **_style(label))
+        plot_band(axes[0], results[0].times, [n[0] for n in norms], **style(label))
+        plot_band(axes[1], results[0].times, [n[1] for n in norms], **style(label))
     axes[0].set(ylabel="|e_Vp| (mm)", title=title)
     axes[1].set(ylabel="|e_Vr| (deg)", xlabel="time (s)")
     axes[0].legend(fontsize="small")
@@ -163,7 +166,7 @@ def _tip_path(plt, trials):
     axis = figure.add_subplot(projection="3d")
     for label, results in trials.items():
         p = 1e3 * results[0].p_WC
-        axis.plot(p[0], p[1], p[2], **_style(label))
+        axis.plot(p[0], p[1], p[2], **style(label))
     axis.set(xlabel="x (mm)", ylabel="y (mm)", zlabel="z (mm)",
              title="Rotational VF: tool tip position during the pivot (cf. Fig. 10), "
                    "first seed")
@@ -181,11 +184,11 @@ def write_tornado_figures(out_dir: pathlib.Path, report: dict) -> list[pathlib.P
     Returns:
         the written paths (``tornado_file`` names).
     """
-    plt = _pyplot()
+    plt = pyplot()
     paths = []
     for claim in report["claims"]:
         figure = _tornado(plt, report, claim)
-        paths.append(_save(plt, figure, pathlib.Path(out_dir) / tornado_file(claim["key"]),
+        paths.append(save(plt, figure, pathlib.Path(out_dir) / tornado_file(claim["key"]),
                            dpi=100))
     return paths
 
@@ -254,13 +257,13 @@ def write_sweep_figures(out_dir: pathlib.Path, rows: list[dict], metrics: list[s
     Returns:
         list of the written paths.
     """
-    plt = _pyplot()
+    plt = pyplot()
     ok_rows = [row for row in rows if row["status"] == "ok"]
     paths = []
     for field_path, (xlabel, name) in axes.items():
         others = [p for p in swept_fields if p != field_path]
         figure = _sweep_figure(plt, ok_rows, field_path, others, metrics, xlabel)
-        paths.append(_save(plt, figure, pathlib.Path(out_dir) / name, dpi=100))
+        paths.append(save(plt, figure, pathlib.Path(out_dir) / name, dpi=100))
     return paths
 
 

@@ -163,7 +163,12 @@ def _quick_scaled(scenario, quick, group):
     trial; ``scenario`` itself when not ``quick``."""
     if not quick:
         return scenario
-    factor = QUICK_TIME_SCALE[group]
+    return time_scaled(scenario, QUICK_TIME_SCALE[group])
+
+
+def time_scaled(scenario: Scenario, factor: float) -> Scenario:
+    """``scenario`` with its duration after the grasp, its motion's period and amplitude
+    times ``factor`` (the hand's speeds, and so its forces, unchanged)."""
     grasp = scenario.hand.grasp_time
     motion = dataclasses.replace(scenario.motion, period=factor * scenario.motion.period,
                                  amplitude=factor * scenario.motion.amplitude)

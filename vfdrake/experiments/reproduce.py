@@ -164,14 +164,23 @@ def _by_row(trials, outcomes):
 def _results(trials, outcomes, failed, started, quick, wall_seconds):
     """The results.json dict of the finished trials (``outcomes``: index -> TrialResult),
     the ``failed`` ones (name -> error text) and the ``started`` ones (indices)."""
-    from importlib.metadata import version
-
     results = group_rows(trials, {i: {**outcome.metrics, **outcome.fault_fields()}
                                   for i, outcome in outcomes.items()})
+    results["meta"] = reproduction_meta(trials, outcomes, failed, started, quick, wall_seconds)
+    return results
+
+
+def reproduction_meta(trials, outcomes, failed, started, quick, wall_seconds) -> dict:
+    """results.json's ``meta`` of a run of ``trials`` (protocols.Trial-like, with
+    ``scenario`` and ``seed``): ``outcomes`` index -> TrialResult of the finished ones,
+    ``failed`` name -> error, ``started`` the indices started, the wall time in s (also
+    ``vfdrake studies``')."""
+    from importlib.metadata import version
+
     finished = list(outcomes.values())
     unfinished = [(i, trial.scenario.name) for i, trial in enumerate(trials)
                   if i not in outcomes and trial.scenario.name not in failed]
-    results["meta"] = {
+    return {
         "quick": quick,
         "seeds": sorted({trial.seed for trial in trials}),
         "interval": "95 % t-interval of the mean over the seeds (Student t, n - 1 degrees "
@@ -189,7 +198,6 @@ def _results(trials, outcomes, failed, started, quick, wall_seconds):
         "load_average": _load_average(),
         "trial_wall_seconds": {o.name: float(o.wall_seconds) for o in finished},
     }
-    return results
 
 
 def _load_average():
