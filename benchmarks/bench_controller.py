@@ -10,7 +10,10 @@ average (other processes inflate even CPU time on 2 shared cores), and where a 6
 robot_state); and, for the 6- and 7-DOF test arms, the cost per tick inside a Simulator
 closing the loop through vfdrake.testing's ideal kinematic robot (1 kHz), less the same loop
 with a constant zero command, the two interleaved round by round (benchmarks/harness.py), so
-the Simulator's per-event work is counted as in the station. Not a test.
+the Simulator's per-event work is counted as in the station. Last, a tick of the controller
+fed by a PathFixture (a curve through the TCP) or a RegionFixture (a sphere the TCP is 10 mm
+outside of) beside the same tick with the fixed fixture, with the guided fixture's own
+share. Not a test.
 
     /work/venv/bin/python benchmarks/bench_controller.py
 """
@@ -27,7 +30,11 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from vfdrake.config import CONTROLLER_PERIOD
 from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.core.paths import Path
+from vfdrake.core.regions import Sphere
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.systems.controller.path_fixture import PathFixture
+from vfdrake.systems.controller.region_fixture import RegionFixture
 from vfdrake.testing import Q_START, ControllerLoop, IdealKinematicRobot, MakeTestArm
 
 TICKS = 400
@@ -123,6 +130,56 @@ def controller_tick_us(dof, compensation, seconds=2.0, rounds=7):
         lambda samples: 1e6 * (samples["controller"].cpu - samples["zero command"].cpu) / ticks)
 
 
+def guided_fixture(kind, X_WC):
+    """A PathFixture (a curve through the TCP, 100 mm each way) or RegionFixture (a
+    sphere 10 mm from the TCP, the TCP outside), rotations about the tool axis free."""
+    rotations = VirtualFixture(angular=[[0, 0, 1]], frame="tcp")
+    p = X_WC.translation()
+    if kind == "path":
+        path = Path([RigidTransform(X_WC.rotation(), p + offset) for offset in
+                     ([0, -0.1, 0], [0.01, 0, 0], [0, 0.1, 0.02])])
+        return PathFixture(path, rotations, initial_s=path.closest_global(p).s)
+    return RegionFixture(Sphere(p + [0.06, 0, 0], 0.05), rotations, X_WC.rotation())
+
+
+def guided_us_per_tick(dof, compensation, kind):
+    """(us per tick of the controller with the ``kind`` fixture in front, us of that
+    fixture's outputs alone), CPU, after a new robot_state (its FixValue subtracted)."""
+    plant, tcp = MakeTestArm(dof)
+    builder = DiagramBuilder()
+    controller = AddCooperativeController(builder, plant, tcp, VirtualFixture(), compensation)
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, Q_START[dof])
+    fixture = builder.AddSystem(guided_fixture(kind, tcp.CalcPoseInWorld(plant_context)))
+    builder.Connect(controller.GetOutputPort("X_WC"), fixture.GetInputPort("X_WC"))
+    for port in ("X_WT", "fixture_in_world"):
+        builder.Connect(fixture.GetOutputPort(port), controller.GetInputPort(port))
+    builder.ExportInput(controller.GetInputPort("robot_state"), "robot_state")
+    builder.ExportInput(controller.GetInputPort("wrench"), "wrench")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    diagram.GetInputPort("wrench").FixValue(context, [0.1, 0, 0.3, 0.5, 8.0, -0.4])
+    robot_state = diagram.GetInputPort("robot_state")
+    states = [np.concatenate((Q_START[dof] + 1e-4 * i, np.zeros(dof))) for i in range(TICKS)]
+    index = iter(range(10 ** 9))
+    fixture_context = fixture.GetMyContextFromRoot(context)
+
+    def fix_only():
+        robot_state.FixValue(context, states[next(index) % TICKS])
+
+    def fix_and_tick():
+        fix_only()
+        diagram.EvalUniquePeriodicDiscreteUpdate(context)
+
+    def fix_and_fixture():
+        fix_only()
+        fixture.GetOutputPort("fixture_in_world").Eval(fixture_context)
+
+    fix = best_us_per_call(fix_only, TICKS)
+    return (best_us_per_call(fix_and_tick, TICKS) - fix,
+            best_us_per_call(fix_and_fixture, TICKS) - fix)
+
+
 STAGES = (("tcp_pose", "J_WC"), ("vf_projector", "e_V"),
           ("manual_compensator", "V_WC_command"))
 
@@ -151,6 +208,16 @@ def main():
         for compensation in ("none", "manual", "autonomous", "hybrid"):
             low, median = controller_tick_us(dof, compensation)
             print(f"  {dof}-DOF {compensation:>10}: {low:6.1f} / {median:6.1f} us")
+    print("guided fixtures: CPU us per tick (controller + fixture; the fixture's outputs "
+          "alone), beside the fixed fixture's tick:")
+    for dof in (6, 7):
+        for compensation in ("manual", "autonomous"):
+            fixed = us_after_new_state(dof, compensation, tick)
+            cells = [f"fixed {fixed:6.1f}"]
+            for kind in ("path", "region"):
+                whole, alone = guided_us_per_tick(dof, compensation, kind)
+                cells.append(f"{kind} {whole:6.1f} ({alone:5.1f} the fixture)")
+            print(f"  {dof}-DOF {compensation:>10}: " + ", ".join(cells))
     print(f"load average (1, 5, 15 min) at end: {harness.format_load(os.getloadavg())}")
 
 

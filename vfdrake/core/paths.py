@@ -84,6 +84,9 @@ class Path:
         self.trajectory = PiecewisePose.MakeCubicLinearWithEndLinearVelocity(
             breaks.tolist(), poses, start, end)
         self._sample(breaks, resolution)
+        rotations = [X.rotation().matrix() for X in poses]
+        self._R_WP = poses[0].rotation() if all(
+            np.array_equal(R, rotations[0]) for R in rotations) else None  # constant: no slerp
         _require_no_cusp(field, self.s, self.tangents)
 
     def _sample(self, breaks, resolution):
@@ -100,7 +103,8 @@ class Path:
         self.segment_lengths = np.linalg.norm(self.segments, axis=1)
         self.s = np.concatenate([[0.0], np.cumsum(self.segment_lengths)])
         self.length = float(self.s[-1])
-        self._squared = np.maximum(self.segment_lengths ** 2, 1e-300)
+        self._squared = np.maximum(self.segment_lengths ** 2, 1e-300).tolist()
+        self._samples_per_m = 1.0 / max(float(np.min(self.segment_lengths)), 1e-12)
 
     def point_at(self, s: float) -> PathPoint:
         """The path's point at arc length s (m; wrapped on a closed path, clamped on an open
@@ -113,38 +117,51 @@ class Path:
     def closest(self, p_W, s_last: float, window: float) -> PathPoint:
         """The closest point of the path to p_W (3,) among those within ``window`` (m) of
         arc length of ``s_last`` (m), wrapping on a closed path."""
-        indices = self._window(s_last, window)
-        return self._closest_among(np.asarray(p_W, dtype=float), indices)
+        k = int(np.searchsorted(self.s, s_last, side="right")) - 1
+        reach = int(math.ceil(window * self._samples_per_m)) + 1
+        count = len(self.segments)
+        if self.closed:
+            reach = min(reach, count // 2)
+            candidates = np.arange(k - reach, k + reach + 1) % count
+        else:
+            candidates = np.arange(max(k - reach, 0), min(k + reach + 1, count + 1))
+        return self._closest_among(np.asarray(p_W, dtype=float), candidates)
 
     def closest_global(self, p_W) -> PathPoint:
         """The closest point of the whole path to p_W (3,): where tracking starts."""
-        return self._closest_among(np.asarray(p_W, dtype=float),
-                                   np.arange(len(self.segments)))
+        return self._closest_among(np.asarray(p_W, dtype=float), np.arange(len(self.points)))
 
-    def _window(self, s_last, window):
-        count = len(self.segments)
-        k = int(np.searchsorted(self.s, s_last, side="right") - 1)
-        reach = int(math.ceil(window / max(float(np.min(self.segment_lengths)), 1e-12))) + 1
+    def _closest_among(self, p_W, candidates):
+        """The closest point on the segments next to the closest of the sample points
+        ``candidates`` (indices): the samples lie ``resolution`` apart, so that the closest
+        point of the curve is on one of those two segments."""
+        offsets = self.points[candidates] - p_W
+        k = int(candidates[int(np.argmin(np.einsum("ij,ij->i", offsets, offsets)))])
+        last = len(self.segments) - 1
         if self.closed:
-            reach = min(reach, count // 2)
-            return np.arange(k - reach, k + reach + 1) % count
-        return np.arange(max(k - reach, 0), min(k + reach, count - 1) + 1)
-
-    def _closest_among(self, p_W, indices):
-        a, ab = self.points[indices], self.segments[indices]
-        t_raw = np.einsum("ij,ij->i", p_W - a, ab) / self._squared[indices]
-        t = np.clip(t_raw, 0.0, 1.0)
-        offsets = a + t[:, None] * ab - p_W
-        best = int(np.argmin(np.einsum("ij,ij->i", offsets, offsets)))
-        k = int(indices[best])
-        beyond = not self.closed and ((k == 0 and t_raw[best] < 0.0) or (
-            k == len(self.segments) - 1 and t_raw[best] > 1.0))
-        return self._point(k, float(t[best]), beyond)
+            segments = ((k - 1) % (last + 1), k % (last + 1))
+        else:
+            segments = tuple(sorted({max(k - 1, 0), min(k, last)}))
+        best = None
+        for j in segments:
+            a, ab = self.points[j].tolist(), self.segments[j].tolist()
+            d = [p - x for p, x in zip(p_W.tolist(), a)]
+            t_raw = sum(u * v for u, v in zip(d, ab)) / self._squared[j]
+            t = min(max(t_raw, 0.0), 1.0)
+            gap = sum((x - t * v) ** 2 for x, v in zip(d, ab))
+            if best is None or gap < best[0]:
+                best = (gap, j, t, t_raw)
+        _, j, t, t_raw = best
+        beyond = not self.closed and ((j == 0 and t_raw < 0.0) or (j == last and t_raw > 1.0))
+        return self._point(j, t, beyond)
 
     def _point(self, k, t, beyond_end):
         tangent = (1.0 - t) * self.tangents[k] + t * self.tangents[k + 1]
-        u = (1.0 - t) * self.u[k] + t * self.u[k + 1]
-        R_WP = RotationMatrix(self.trajectory.get_orientation_trajectory().orientation(u))
+        if self._R_WP is None:
+            u = (1.0 - t) * self.u[k] + t * self.u[k + 1]
+            R_WP = RotationMatrix(self.trajectory.get_orientation_trajectory().orientation(u))
+        else:
+            R_WP = self._R_WP
         return PathPoint(s=float(self.s[k] + t * self.segment_lengths[k]),
                          p_W=self.points[k] + t * self.segments[k],
                          tangent_W=tangent / np.linalg.norm(tangent), R_WP=R_WP,

@@ -14,6 +14,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from vfdrake.core.checks import require
+from vfdrake.core.spatial import cross3_floats
 
 _TINY = 1e-12
 
@@ -24,9 +25,13 @@ def _unit(v, fallback):
 
 
 def _any_normal_to(axis):
-    """A unit vector normal to the unit vector ``axis``."""
-    helper = np.eye(3)[int(np.argmin(np.abs(axis)))]
-    return _unit(np.cross(axis, helper), (1.0, 0.0, 0.0))
+    """A unit vector (3 floats) normal to the unit vector ``axis`` (3 floats)."""
+    magnitudes = [abs(x) for x in axis]
+    helper = [0.0, 0.0, 0.0]
+    helper[magnitudes.index(min(magnitudes))] = 1.0
+    normal = cross3_floats(axis, helper)
+    norm = math.sqrt(sum(x * x for x in normal))
+    return [x / norm for x in normal]
 
 
 class Box:
@@ -90,7 +95,7 @@ class Cone:
         h = float(r @ self.axis)
         radial = r - h * self.axis
         rho = float(np.linalg.norm(radial))
-        radial_unit = radial / rho if rho > _TINY else _any_normal_to(self.axis)
+        radial_unit = radial / rho if rho > _TINY else np.array(_any_normal_to(self.axis.tolist()))
         if h * self._cos + rho * self._sin < 0.0:
             # Behind the apex, beyond the surface's normals there: the apex is the closest.
             return float(np.linalg.norm(r)), _unit(r, -self.axis)
@@ -101,5 +106,6 @@ class Cone:
 def boundary_plane_basis(n_W) -> np.ndarray:
     """(3, 2) orthonormal columns spanning the plane normal to the unit vector n_W: the
     directions along a region's boundary."""
-    first = _any_normal_to(np.asarray(n_W, dtype=float))
-    return np.column_stack([first, np.cross(n_W, first)])
+    n_W = [float(x) for x in n_W]
+    first = _any_normal_to(n_W)
+    return np.array([first, cross3_floats(n_W, first)]).T
