@@ -78,3 +78,64 @@ def test_region_scenario_runs_and_logs_the_distance(name):
     assert result.fault_name == "OK"
     assert result.guidance.shape[0] == 1 and result.guidance[0, 0] < 0.0  # starts inside
     assert {"region_time_outside_s", "region_worst_excursion_mm"} <= set(result.metrics)
+
+
+class _Meshcat:
+    """Records what draw_guidance sets."""
+
+    def __init__(self):
+        self.objects, self.transforms, self.lines = {}, {}, {}
+
+    def SetObject(self, path, shape, rgba=None):
+        self.objects[path] = shape
+
+    def SetTransform(self, path, X, time_in_recording=None):
+        self.transforms[path] = X
+
+    def SetLine(self, path, vertices, line_width=1.0, rgba=None):
+        self.lines[path] = vertices
+
+    def Delete(self, path=""):
+        for store in (self.objects, self.transforms, self.lines):
+            for key in [k for k in store if k.startswith(path)]:
+                del store[key]
+
+
+def test_draw_guidance_draws_the_curve_and_each_region():
+    import math
+
+    from pydrake.geometry import Box, MeshcatCone, Sphere
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    from vfdrake.core import regions
+    from vfdrake.core.fixtures import VirtualFixture
+    from vfdrake.core.paths import Path
+    from vfdrake.systems.controller.path_fixture import PathFixture
+    from vfdrake.systems.controller.region_fixture import RegionFixture
+    from vfdrake.visualization.guidance_drawing import GUIDANCE, draw_guidance
+
+    meshcat = _Meshcat()
+    path = Path([RigidTransform([0.0, 0.0, 0.0]), RigidTransform([0.1, 0.0, 0.0])])
+    draw_guidance(meshcat, PathFixture(path, VirtualFixture()))
+    assert meshcat.lines[f"{GUIDANCE}/path"].shape == (3, len(path.points))
+    for region, shape in ((regions.Box(RigidTransform(), [0.1, 0.1, 0.1]), Box),
+                          (regions.Sphere([0, 0, 0], 0.1), Sphere),
+                          (regions.Cone([0, 0, 1], [0, 0, -1], math.radians(20)), MeshcatCone)):
+        draw_guidance(meshcat, RegionFixture(region, VirtualFixture(), RotationMatrix()))
+        assert isinstance(meshcat.objects[f"{GUIDANCE}/region"], shape)
+        assert f"{GUIDANCE}/path" not in meshcat.lines  # the last drawing replaced
+    X = meshcat.transforms[f"{GUIDANCE}/region"]
+    assert X.rotation().col(2) == pytest.approx([0, 0, -1]) and X.translation()[2] == 1.0
+
+
+@pytest.mark.slow
+def test_a_region_run_draws_its_cone_in_the_replay(tmp_path):
+    from pydrake.geometry import Meshcat
+
+    from vfdrake.experiments.runner import simulate
+
+    meshcat = Meshcat()
+    simulate(_short("region_cone.yaml"), meshcat, duration=0.6,
+             replay_path=tmp_path / "run.html")
+    assert meshcat.HasPath("/vfdrake/guidance/region")
+    assert (tmp_path / "run.html").stat().st_size > 100_000

@@ -422,3 +422,19 @@ def test_another_arm_is_pushed_along_its_fixture_by_the_keys(meshcat):
     moved = session.station.X_WC(q).translation() - session.station.X_WC0.translation()
     assert moved[1] > 0.005 and abs(moved[0]) < 5e-4 and abs(moved[2]) < 5e-4
     assert session.finish().fault_code == 0
+
+
+@pytest.mark.slow
+def test_pushing_by_hand_along_a_path_fixture_slides_the_tool_along_the_curve(meshcat):
+    scenario = LoadScenario(resources.MODELS_DIR / "scenarios" / "path_arc.yaml")
+    session = InteractiveSession(scenario, meshcat, realtime_rate=0.0)
+    assert meshcat.HasPath("/vfdrake/guidance/path")
+    advance(session, 0.5)
+    press(meshcat, "KeyA", 30)  # the hand 30 mm along +y: the arc's tangent at its start
+    advance(session, 2.5)
+    station = session.station.GetMyContextFromRoot(session.simulator.get_context())
+    s, fraction = session.station.GetOutputPort("progress").Eval(station)
+    assert s > 0.01 and fraction == pytest.approx(s / session.station.guided_fixture.path.length)
+    e_V = session.station.GetOutputPort("e_V").Eval(station)
+    assert np.linalg.norm(e_V[3:]) < 1e-3  # on the curve, within a millimetre
+    session.finish()

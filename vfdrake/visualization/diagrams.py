@@ -17,6 +17,7 @@ from pydrake.systems.framework import DiagramBuilder
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.visualization.fixture_visualizer import FixtureVisualizer
+from vfdrake.visualization.guidance_drawing import draw_guidance
 
 if typing.TYPE_CHECKING:
     from vfdrake.sim.station import PA10Station
@@ -64,7 +65,9 @@ def AddStationVisualization(builder: DiagramBuilder, station: "PA10Station", mes
     ``robot_state`` and ``wrench`` (the wrench source's estimate of the hand's wrench
     [tau; f] at C, in W: the F/T chain's or the observer's). The camera frames the tool
     (``PA10Station.SetDefaultCamera``). A station built with a ``meshcat`` draws the robot
-    itself: then only the fixture scene is added.
+    itself: then only the fixture scene is added. A station with a path or region fixture
+    (``station.guided_fixture``) also gets its curve or region drawn
+    (``guidance_drawing.draw_guidance``); its target triad is then the moving closest point.
 
     Returns:
         (MeshcatVisualizer or None if the station draws the robot itself, FixtureVisualizer)
@@ -80,6 +83,8 @@ def AddStationVisualization(builder: DiagramBuilder, station: "PA10Station", mes
     builder.AddNamedSystem("fixture_visualizer", scene)
     for name in ("robot_state", "X_WT", "wrench"):
         builder.Connect(station.GetOutputPort(name), scene.GetInputPort(name))
+    if station.guided_fixture is not None:
+        draw_guidance(meshcat, station.guided_fixture)
     station.SetDefaultCamera(meshcat)
     return robot, scene
 
