@@ -101,7 +101,7 @@ def test_the_controller_exposes_the_documented_ports():
               for i in range(rig.controller.num_input_ports())]
     outputs = [rig.controller.get_output_port(i).get_name()
                for i in range(rig.controller.num_output_ports())]
-    assert inputs == ["wrench", "X_WT", "robot_state", "status", "rearm"]
+    assert inputs == ["wrench", "X_WT", "robot_state", "status", "rearm", "fixture_in_world"]
     assert outputs == ["v_command", "V_WC_command", "e", "e_V", "fault", "X_WC", "V_WC_limited"]
 
 

@@ -43,6 +43,8 @@ _EXPORTS = {
     "HandParams": "vfdrake.config",
     "MotionParams": "vfdrake.config",
     "FixtureParams": "vfdrake.config",
+    "PathParams": "vfdrake.config.guidance",
+    "RegionParams": "vfdrake.config.guidance",
     "VisualizationParams": "vfdrake.config",
     "validate": "vfdrake.config",
     # robots

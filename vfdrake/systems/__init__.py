@@ -16,6 +16,8 @@ _EXPORTS = {
     "HybridCompensator": "vfdrake.systems.controller.hybrid_compensator",
     "DifferentialIK": "vfdrake.systems.controller.diff_ik",
     "TcpPose": "vfdrake.systems.controller.tcp_pose",
+    "PathFixture": "vfdrake.systems.controller.path_fixture",
+    "RegionFixture": "vfdrake.systems.controller.region_fixture",
     # sensing/: the F/T chain
     "FTSensor": "vfdrake.systems.sensing.ft_sensor",
     "FTPreprocessor": "vfdrake.systems.sensing.ft_preprocessing",

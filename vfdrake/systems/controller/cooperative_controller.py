@@ -55,13 +55,13 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
       - ``status`` (1): WrenchStatus code; anything but OK stops (zero v_command) and
         latches ``fault`` until re-armed. Unconnected means OK. The wrench itself is also
         checked (NaN/inf, saturation, jumps; staleness if ``params.safety.stale_cycles``).
-      - ``fixture_in_world`` (abstract FixtureInWorld): optional, VFProjector's: the
-        subspace U in W of this tick from a PathFixture or RegionFixture (with its X_WT),
-        replacing ``fixture``'s; unconnected, ``fixture`` gives U.
       - ``rearm`` (1): a rising edge (> 0.5 at a tick, not at the one before) with status
         OK clears the latch, once (edge-triggered: holding it high re-arms nothing more and
         every check keeps running); may stay unconnected. A latch is logged once, as a
         WARNING of Drake's logger ``logging.getLogger("drake")``.
+      - ``fixture_in_world`` (abstract FixtureInWorld): optional, VFProjector's: the
+        subspace U in W of this tick from a PathFixture or RegionFixture (with its X_WT),
+        replacing ``fixture``'s; unconnected, ``fixture`` gives U.
     Output ports:
       - ``v_command`` (m): the controlled ``joints``' velocities (rad/s, m/s for prismatic
         joints), in their order, changing only at controller ticks; m = nv by default.
@@ -124,11 +124,11 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     inner.ExportInput(compensator.GetInputPort("wrench"), "wrench")
     inner.ConnectInput("wrench", diff_ik.GetInputPort("wrench"))
     inner.ExportInput(projector.GetInputPort("X_WT"), "X_WT")
-    inner.ExportInput(projector.GetInputPort("fixture_in_world"), "fixture_in_world")
     inner.ExportInput(tcp.GetInputPort("robot_state"), "robot_state")
     inner.ConnectInput("robot_state", diff_ik.GetInputPort("robot_state"))
     inner.ExportInput(diff_ik.GetInputPort("status"), "status")
     inner.ExportInput(diff_ik.GetInputPort("rearm"), "rearm")
+    inner.ExportInput(projector.GetInputPort("fixture_in_world"), "fixture_in_world")
     inner.ExportOutput(diff_ik.GetOutputPort("v_command"), "v_command")
     inner.ExportOutput(compensator.GetOutputPort("V_WC_command"), "V_WC_command")
     inner.ExportOutput(projector.GetOutputPort("e"), "e")
