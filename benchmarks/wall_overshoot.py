@@ -60,7 +60,7 @@ def penetration(dof, q0, normal, compensation, seconds=1.5, force=10.0):
     robot = builder.AddSystem(IdealKinematicRobot(q0))
     controller = AddCooperativeController(builder, plant, tcp, FREE_TRANSLATION, compensation,
                                           params)
-    builder.Connect(robot.get_output_port(), controller.GetInputPort("robot_state"))
+    builder.Connect(robot.get_output_port(), controller.GetInputPort("estimated_state"))
     builder.Connect(controller.GetOutputPort("v_command"), robot.get_input_port())
     log = LogVectorOutput(robot.get_output_port(), builder, 0.001)
     diagram = builder.Build()

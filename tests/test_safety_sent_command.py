@@ -249,7 +249,7 @@ def pushed_into_the_wall(dof, q0, normal, compensation, seconds=1.5):
     robot = builder.AddSystem(IdealKinematicRobot(q0))
     controller = AddCooperativeController(builder, plant, tcp, FREE_TRANSLATION, compensation,
                                           params)
-    builder.Connect(robot.get_output_port(), controller.GetInputPort("robot_state"))
+    builder.Connect(robot.get_output_port(), controller.GetInputPort("estimated_state"))
     builder.Connect(controller.GetOutputPort("v_command"), robot.get_input_port())
     log = LogVectorOutput(robot.get_output_port(), builder, 0.001)
     simulator = Simulator(builder.Build())
@@ -283,7 +283,7 @@ def test_an_unconnected_status_stops_the_first_tick_with_a_one_line_error():
     simulator = Simulator(builder.Build())
     context = controller.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     controller.GetInputPort("X_WT").FixValue(context, RigidTransform())
-    controller.GetInputPort("robot_state").FixValue(context, np.zeros(12))
+    controller.GetInputPort("estimated_state").FixValue(context, np.zeros(12))
     controller.GetInputPort("wrench").FixValue(context, np.zeros(6))
     with pytest.raises(ValueError, match="controller::diff_ik: input port 'status' is not "
                                          "connected.*unchecked_status=True") as error:
@@ -302,7 +302,7 @@ def test_unchecked_status_is_an_explicit_choice_that_runs_without_one():
     q = np.array([0.1, 0.5, 1.0, 0.2, 0.8, 0.1])
     plant.SetPositions(plant_context, q)
     controller.GetInputPort("X_WT").FixValue(context, tcp.CalcPoseInWorld(plant_context))
-    controller.GetInputPort("robot_state").FixValue(context, np.r_[q, np.zeros(6)])
+    controller.GetInputPort("estimated_state").FixValue(context, np.r_[q, np.zeros(6)])
     controller.GetInputPort("wrench").FixValue(context, np.r_[0, 0, 0, 0, 10.0, 0])
     simulator.AdvanceTo(0.011)
     assert controller.GetOutputPort("fault").Eval(context)[0] == ControllerFault.OK

@@ -79,6 +79,9 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
         OK clears the latch, once (edge-triggered: holding it high re-arms nothing more and
         every check keeps running); may stay unconnected. A latch is logged once, as a
         WARNING of Drake's logger ``logging.getLogger("drake")``.
+      - ``fixture_in_world`` (abstract FixtureInWorld): optional, VFProjector's: the
+        subspace U in W of this tick from a PathFixture or RegionFixture (with its X_WT),
+        replacing ``fixture``'s; unconnected, ``fixture`` gives U.
     Output ports:
       - ``v_command`` (m): the controlled ``joints``' velocities (rad/s, m/s for prismatic
         joints), in their order, changing only at controller ticks; m = nv by default.
@@ -155,6 +158,7 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     inner.ConnectInput("estimated_state", diff_ik.GetInputPort("robot_state"))
     inner.ExportInput(diff_ik.GetInputPort("status"), "status")
     inner.ExportInput(diff_ik.GetInputPort("rearm"), "rearm")
+    inner.ExportInput(projector.GetInputPort("fixture_in_world"), "fixture_in_world")
     inner.ExportOutput(diff_ik.GetOutputPort("v_command"), "v_command")
     inner.ExportOutput(compensator.GetOutputPort("V_WC_command"), "V_WC_command")
     inner.ExportOutput(projector.GetOutputPort("e"), "e")
