@@ -35,6 +35,7 @@ class SensorFaultParams(Checked):
             The noise sequence resumes where it stopped.
         spike: ``wrench`` is added to the measured wrench before the ADC (so a large one
             also saturates).
+
     Where faults overlap, freeze wins over nan, nan over saturation; spikes add up.
 
     Args:

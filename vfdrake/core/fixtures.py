@@ -228,7 +228,12 @@ def _off_units(e_p, linear_basis, linear_unit=None):
 
 def pose_error(X_WT, X_WC):
     """``[e_r; e_p]`` in W (eqs. 10-13 in Drake order): ``R_WT = exp([e_r]x) R_WC``, ``e_p =
-    p_WT - p_WC``; the shortest rotation, so that ``w = k e_r`` moves C toward T."""
+    p_WT - p_WC``; the shortest rotation, so that ``w = k e_r`` moves C toward T.
+
+    Args:
+        X_WT: the target's pose T in W (RigidTransform).
+        X_WC: the TCP's pose C in W (RigidTransform).
+    """
     return np.array(_pose_error(X_WT.GetAsMatrix34(), X_WC.GetAsMatrix34())[1])
 
 
@@ -266,12 +271,19 @@ def deviation_error(fixture, X_WT, X_WC):
     units. The angular part is not a projection of the log map (that shows a spurious error
     near a half turn of a pivot); it is a swing-twist decomposition of the error rotation
     ``R_WT R_WC^T = R_twist R_swing``:
+
       - one angular unit a: the twist is about a (free), e_Vr is the swing's rotation vector
         (normal to a), exact for any rotation about a, at any angle;
       - two units (a plane): the swing is about an axis in the plane (free), e_Vr is the twist
         about the plane's normal;
       - none: e_Vr = e_r; three: e_Vr = 0.
+
     With the swing on the right, ``w = k e_Vr`` rotates C exactly onto the fixture's orbit of T.
+
+    Args:
+        fixture: the VirtualFixture (its units rotated into W by its frame).
+        X_WT: the target's pose T in W (RigidTransform).
+        X_WC: the TCP's pose C in W (RigidTransform).
     """
     return projection_and_errors(fixture, X_WT, X_WC)[2]
 

@@ -363,6 +363,7 @@ class SafetyGovernor:
         self.walls = WallSet(params)
 
     def initial_memory(self):
+        """The memory of an armed governor at rest: ``memory_size`` zeros."""
         return np.zeros(self.memory_size)
 
     @classmethod

@@ -26,7 +26,12 @@ from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
 class ReproductionFailed(Exception):
     """Some trials of ``reproduce`` failed; the others' results are in results.json, and in
-    ``results`` (the results dict)."""
+    ``results`` (the results dict).
+
+    Args:
+        message: the one-line reason.
+        results: the results dict, as written to results.json.
+    """
 
     def __init__(self, message, results):
         super().__init__(message)

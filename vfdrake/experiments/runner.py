@@ -47,7 +47,10 @@ class TrialResult:
     ControllerFault name ("OK" when 0), ``fault_time_s`` the time of the first logged sample
     showing that fault (None when 0): it has the log period's resolution, the latch happened
     at most one ``scenario.log_period`` earlier. A run that ended latched is a real run (its
-    metrics are those of a stopped robot), not a failed one."""
+    metrics are those of a stopped robot), not a failed one.
+
+    ``sim_seconds`` and ``wall_seconds``: the simulated and the wall-clock time of the run, s.
+    """
 
     name: str
     times: np.ndarray
@@ -288,8 +291,15 @@ def run_live(scenario: Scenario, meshcat: Meshcat | None = None,
              duration: float | None = None) -> TrialResult:
     """Runs ``scenario`` live in Meshcat at real-time rate, printing the Meshcat URL first.
 
-    This is what ``vfdrake run SCENARIO.yaml --meshcat`` calls. ``meshcat`` None starts
-    one; ``duration`` in s as in ``simulate``; returns ``simulate``'s TrialResult.
+    This is what ``vfdrake run SCENARIO.yaml --meshcat`` calls.
+
+    Args:
+        scenario: the trial.
+        meshcat: the Meshcat to run in; None starts one.
+        duration: simulated seconds, as in ``simulate`` (None: the scenario's).
+
+    Returns:
+        ``simulate``'s TrialResult.
     """
     from pydrake.geometry import Meshcat
 

@@ -115,7 +115,11 @@ class Variant:
 def load_sweep(filename) -> SweepConfig:
     """Loads and validates a ``SweepConfig`` from a YAML file (every key checked, as a
     scenario's: ``vfdrake.config.loading``); a relative ``scenario`` path is resolved against
-    the file's directory."""
+    the file's directory.
+
+    Args:
+        filename: the sweep's YAML file.
+    """
     from vfdrake.config.loading import load_config_file  # here: `vfdrake --help` skips pydrake
 
     path = pathlib.Path(filename)

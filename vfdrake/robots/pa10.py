@@ -148,7 +148,11 @@ def NominalPositions(plant: MultibodyPlant) -> np.ndarray:
 
 def MakePA10PlantConfig(time_step=PA10_SERVO_PERIOD):
     """The PA10 plant's MultibodyPlantConfig (see the module docstring): discrete at
-    ``time_step`` s with SAP; pass it to ``AddMultibodyPlant``."""
+    ``time_step`` s with SAP; pass it to ``AddMultibodyPlant``.
+
+    Args:
+        time_step: the plant's discrete step, s (default: the servo period, 1/1538 s).
+    """
     return MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="lagged")
 
 

@@ -150,11 +150,20 @@ class Scenario(Checked):
 
 def ParseScenario(text: str, name: str = "<string>") -> Scenario:
     """The Scenario in YAML ``text``; ValueError naming any unknown, ill-typed or
-    out-of-range key by its dotted path (``vfdrake.config.loading.load_config``)."""
+    out-of-range key by its dotted path (``vfdrake.config.loading.load_config``).
+
+    Args:
+        text: the scenario's YAML.
+        name: what the text is called in error messages.
+    """
     return load_config(Scenario, text, name)
 
 
 def LoadScenario(path) -> Scenario:
     """The Scenario in the YAML file ``path``; a one-line ValueError naming the file and the
-    key (``vfdrake.config.loading.load_config_file``)."""
+    key (``vfdrake.config.loading.load_config_file``).
+
+    Args:
+        path: the scenario file (str or os.PathLike).
+    """
     return load_config_file(Scenario, path)

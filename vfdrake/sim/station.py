@@ -49,7 +49,9 @@ class PA10Station(Diagram):
     """The simulated hands-on station of a Scenario: the paper's modiCAS PA10, or the arm of
     its ``robot:`` field.
 
-    Output ports (vectors; Drake order, SI units, in W):
+    The vector outputs are in Drake order, SI units, in W.
+
+    Output ports:
         robot_state (nq + nv; 12 for the PA10): the plant's [q (rad); v (rad/s)], every
             joint (a gripper's too); X_WC follows with ``X_WC(q)``.
         e (6), e_V (6): the controller's pose and deviation errors [rad; m].
@@ -61,6 +63,7 @@ class PA10Station(Diagram):
         status (1): the wrench source's WrenchStatus code; fault (1): the controller's latch.
         V_WC_limited (6): the twist of C the joint command makes, after every limit.
         F_H_W (6): the true hand wrench [tau; f] at the grasp point, N*m and N.
+
     Abstract outputs: ``X_WT`` (RigidTransform), the target; ``X_WC`` (RigidTransform),
     the controller's TCP pose; the plant's ``body_poses``; ``query_object``, the
     SceneGraph's, for drawing the real scene (``MeshcatVisualizer.AddToBuilder(builder,
@@ -298,7 +301,15 @@ def MakePA10Station(scenario: Scenario, meshcat: Meshcat | None = None,
                     compensation=None) -> PA10Station:
     """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario),
     drawing its scene graph in ``meshcat`` if given; ``compensation``, if given, replaces the
-    scenario's (see PA10Station)."""
+    scenario's (see PA10Station).
+
+    Args:
+        scenario: the trial (a vfdrake.sim.scenario.Scenario).
+        meshcat: a Meshcat to draw the station's scene graph in (30 Hz); None: none.
+        visualization: VisualizationParams of that drawing (None: the defaults).
+        compensation: a compensation law's name or a CompensatorBase instance replacing
+            ``scenario.compensation``; None: the scenario's.
+    """
     return PA10Station(scenario, meshcat, visualization, compensation)
 
 

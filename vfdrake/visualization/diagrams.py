@@ -66,6 +66,12 @@ def AddStationVisualization(builder: DiagramBuilder, station: "PA10Station", mes
     (``PA10Station.SetDefaultCamera``). A station built with a ``meshcat`` draws the robot
     itself: then only the fixture scene is added.
 
+    Args:
+        builder: the DiagramBuilder that holds ``station``.
+        station: the station, already added to ``builder``.
+        meshcat: the Meshcat to draw in.
+        params: VisualizationParams of the fixture scene (None: the defaults).
+
     Returns:
         (MeshcatVisualizer or None if the station draws the robot itself, FixtureVisualizer)
     """

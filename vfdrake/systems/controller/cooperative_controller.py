@@ -43,6 +43,25 @@ def AddCooperativeController(builder: DiagramBuilder, plant: MultibodyPlant, tcp
     TcpPose -> VFProjector -> compensator -> DifferentialIK. DifferentialIK's periodic update
     is the controller's one event per tick (HybridCompensator adds a second, storing its
     mode); the other stages are direct-feedthrough outputs evaluated once during it.
+
+    .. pydrake_system::
+
+        name: controller (AddCooperativeController)
+        input_ports:
+        - wrench
+        - X_WT
+        - robot_state
+        - status (optional)
+        - rearm (optional)
+        output_ports:
+        - v_command
+        - V_WC_command
+        - V_WC_limited
+        - e
+        - e_V
+        - fault
+        - X_WC
+
     DifferentialIK applies every safety rule (vfdrake.core.safety, configured by
     ``params.safety``): faults latched with their reason, the autonomous correction capped,
     Cartesian and joint speed/acceleration limits, virtual walls, joint-limit slow-down.

@@ -50,8 +50,10 @@ class JointVelocityServo(Diagram):
     (the integral holds them against gravity; with an integral leak they creep as the arm's
     joints do).
 
-    The law, per joint with e = v_c - v, integral state x and period h:
+    The law, per joint with e = v_c - v, integral state x and period h::
+
         u = sat(K_p e + x),   x[k+1] = x - (h / T_l) x + h K_i e + (h / T_t) (u - K_p e - x)
+
     (back-calculation anti-windup, T_t = ``tracking_time_constant``; integral leak, T_l =
     ``integral_leak_time_constant``, none by default). With a leak, a constant load torque
     tau leaves the velocity error e = tau / (K_p + K_i T_l): the joint creeps.
