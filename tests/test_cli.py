@@ -83,6 +83,9 @@ def test_run_a_failing_trial_exits_1_and_an_interrupt_130(monkeypatch, tmp_path,
     (["reproduce", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
     (["reproduce", "--seeds", "0"], "--seeds: expected an integer in [1, 1000], got 0"),
     (["sensitivity", "--seeds", "0"], "--seeds: expected an integer in [1, 1000], got 0"),
+    (["reproduce", "--seeds", "abc"], "--seeds: expected an integer in [1, 1000], got 'abc'"),
+    (["reproduce", "--workers", "two"], "--workers: expected an integer >= 1, got two"),
+    (["sweep", "smoke", "--workers", "0"], "--workers: expected an integer >= 1, got 0"),
     (["reproduce", "--dask", "tcp://nowhere:1", "--workers", "2"], "--workers: applies to"),
     (["sweep", "no/such/sweep.yaml"], "does not exist"),
 ])
@@ -94,12 +97,15 @@ def test_bad_input_exits_1_with_one_line_and_writes_nothing(tmp_path, capsys, ar
     assert err.count("\n") == 1 and not out.exists()
 
 
-@pytest.mark.parametrize("argv", [["reproduce", "--workers", "two"], ["run"], ["nope"]])
+@pytest.mark.parametrize("argv", [["run"], ["nope"], ["run", "x.yaml", "--quick"]])
 def test_usage_errors_exit_2(capsys, argv):
     with pytest.raises(SystemExit) as exit_:
         main(argv)
     assert exit_.value.code == 2
-    assert "error:" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "error:" in err
+    if len(argv) > 1:  # an option the command lacks: that command's usage, not the top level
+        assert err.startswith(f"usage: vfdrake {argv[0]} ") and "unrecognized arguments" in err
 
 
 def test_help_states_the_exit_codes_and_imports_no_pydrake():

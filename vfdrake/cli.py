@@ -29,6 +29,7 @@ command runs, so that ``vfdrake --help`` does not import pydrake).
 """
 
 import argparse
+import functools
 import json
 import pathlib
 import sys
@@ -51,6 +52,19 @@ EXIT_CODES = """exit codes (every command):
   a second Ctrl-C / SIGTERM exits at once (130 / 143)"""
 
 
+def _int_or_text(text):
+    """argparse type of --seeds and --workers: the integer, or the text as typed when it is
+    none, so that the command's own check names the option and its range in one line with
+    exit 1 (a bad value, as ``--seeds 0`` is), not argparse's usage error (exit 2)."""
+    try:
+        return int(text)
+    except ValueError:
+        return text
+
+
+WORKERS_HELP = "parallel local processes (1: in this process; default: 2)"
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="vfdrake", epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -65,13 +79,18 @@ def _parser():
 
 def _add_reproduce(commands):
     parser = commands.add_parser(
-        "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)")
+        "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)",
+        description="Simulates the paper's section 5 on the PA10 station (the k_d sweep, "
+                    "Tables I and II, the section 6 offset trials), every trial once per "
+                    "seed; writes results.json, tables.md, claims.md, the figures and "
+                    "(unless --quick) one Meshcat replay per trial of the first seed.")
     _add_trial_options(parser, "vfdrake-results", "short trials, 3 seeds",
                        "default: 10, --quick: 3")
     replay = parser.add_mutually_exclusive_group()
     replay.add_argument("--replay", dest="replay", action="store_true", default=None,
                         help="write a Meshcat replay HTML per trial (default unless --quick)")
-    replay.add_argument("--no-replay", dest="replay", action="store_false")
+    replay.add_argument("--no-replay", dest="replay", action="store_false",
+                        help="write no replay (default with --quick)")
     parser.set_defaults(func=_reproduce)
 
 
@@ -81,10 +100,10 @@ def _add_trial_options(parser, out, quick_help, seeds_default):
     parser.add_argument("--out", metavar="DIR", default=out,
                         help="output directory (default: %(default)s)")
     parser.add_argument("--quick", action="store_true", help=quick_help)
-    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+    parser.add_argument("--seeds", type=_int_or_text, default=None, metavar="N",
                         help=f"seeds per trial ({seeds_default})")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--workers", type=_int_or_text, default=None, metavar="N",
+                        help=WORKERS_HELP)
     parser.add_argument("--dask", metavar="ADDRESS", default=None,
                         help="address of a dask.distributed scheduler (default: local processes)")
 
@@ -95,16 +114,25 @@ def _trial_workers(args):
 
 
 def _add_run(commands):
-    parser = commands.add_parser("run", help="run one scenario YAML file")
-    parser.add_argument("scenario", help="scenario YAML (see models/scenarios/)")
-    parser.add_argument("--out", default=None, help="also write metrics.json and a replay here")
+    parser = commands.add_parser(
+        "run", help="run one scenario (a YAML file or a built-in name)",
+        description="Simulates one scenario on its station and prints its metrics (eq. 19); "
+                    "SCENARIO is a YAML file or the name of a built-in one "
+                    "(vfdrake run translational; the built-in ones are the files of "
+                    "models/scenarios/, shipped with the package).")
+    parser.add_argument("scenario", metavar="SCENARIO",
+                        help="scenario YAML file, or a built-in name: translational, "
+                             "rotational, kd_sweep, offset, test_arm7_translational, ...")
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="also write metrics.json and a replay here")
     parser.add_argument("--meshcat", action="store_true",
-                        help="show the run live in Meshcat at real-time rate (prints the URL); "
+                        help="show the run live in Meshcat at real-time rate (prints the URL), "
+                             "then keep serving it until Enter or Ctrl-C (in a terminal); "
                              "--out then gets metrics.json only, no replay")
     parser.add_argument("--interactive", action="store_true",
                         help="with --meshcat: be the surgeon, moving the hand target with keys, "
                              "sliders or a gamepad and switching the compensation and its gains "
-                             "live (README, 'Try it yourself'), until Stop (Esc); --out then "
+                             "live (the guide 'Be the surgeon'), until Stop (Esc); --out then "
                              "gets metrics.json and the session's replay")
     parser.set_defaults(func=_run)
 
@@ -114,14 +142,14 @@ def _add_sweep(commands):
         "sweep", help="run scenario variants (seeds, gains, noise) in parallel",
         description="Runs every variant of a sweep YAML file on local processes or a Dask "
                     "cluster; writes results.json, results.md and plots.")
-    parser.add_argument("sweep_file", metavar="SWEEP.yaml", help="the sweep configuration")
+    parser.add_argument("sweep_file", metavar="SWEEP",
+                        help="sweep YAML file, or a built-in name (smoke, kd_noise, kv_noise)")
     parser.add_argument("--dask", metavar="ADDRESS", default=None,
                         help="address of a dask.distributed scheduler (default: local processes)")
     parser.add_argument("--out", metavar="DIR", default="sweep_results",
                         help="output directory (default: %(default)s)")
-    parser.add_argument("--workers", metavar="N", type=int, default=None,
-                        help="number of local worker processes (1: in this process; "
-                             "default: one per CPU)")
+    parser.add_argument("--workers", metavar="N", type=_int_or_text, default=None,
+                        help=WORKERS_HELP)
     parser.set_defaults(func=_sweep)
 
 
@@ -135,7 +163,18 @@ def _add_sensitivity(commands):
                        "default: 1")
     parser.add_argument("--only", metavar="KEY,...", default=None,
                         help="vary only these estimates (default: every one)")
+    parser.format_help = functools.partial(_help_with_estimates, parser, parser.format_help)
     parser.set_defaults(func=_sensitivity)
+
+
+def _help_with_estimates(parser, format_help):
+    """``sensitivity --help`` with --only's keys (imported only then: they need pydrake)."""
+    from vfdrake.experiments.sensitivity import ESTIMATES_BY_KEY
+
+    only = next(action for action in parser._actions if action.dest == "only")
+    only.help = ("vary only these estimates (default: every one); the keys: "
+                 + ", ".join(ESTIMATES_BY_KEY))
+    return format_help()
 
 
 def _sensitivity(args):
@@ -234,7 +273,9 @@ def _run(args):
     if args.interactive and not args.meshcat:
         raise _Exit(EXIT_USAGE, "error: --interactive needs --meshcat (the session is shown "
                                 "and driven in Meshcat)")
-    scenario = LoadScenario(args.scenario)
+    from vfdrake.resources import SCENARIO_DIR, resolve_builtin
+
+    scenario = LoadScenario(resolve_builtin(args.scenario, SCENARIO_DIR))
     if args.interactive:
         interactive.check_scenario(scenario)
     out = prepare_output_dir(args.out) if args.out else None
@@ -266,13 +307,16 @@ def _sweep(args):
     from vfdrake.experiments.report import sweep_table
     from vfdrake.files import prepare_output_dir
 
-    config = sweep.load_sweep(args.sweep_file)
+    from vfdrake.resources import SWEEP_DIR, resolve_builtin
+
+    config = sweep.load_sweep(resolve_builtin(args.sweep_file, SWEEP_DIR))
     variants = sweep.prepare_variants(config)
-    check_executor_options(args.dask, args.workers)
+    workers = _trial_workers(args)
+    check_executor_options(args.dask, workers)
     out = prepare_output_dir(args.out)  # before any variant runs
     rows = None
     try:
-        with make_executor(args.dask, args.workers) as executor:
+        with make_executor(args.dask, workers) as executor:
             try:
                 rows = sweep.run_sweep(config, executor, variants=variants,
                                        progress=lambda line: print(line, file=sys.stderr))
@@ -303,7 +347,11 @@ def main(argv=None) -> int:
     """Entry point of the ``vfdrake`` console script; returns the exit code (see the
     module docstring)."""
     parser = _parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # an option the command does not have: its own usage, not the top-level one
+        commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        (commands.choices.get(args.command) or parser).error(
+            f"unrecognized arguments: {' '.join(extra)}")
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE
