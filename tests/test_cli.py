@@ -3,6 +3,7 @@ variant failed (the others' results written), 2 bad input, 3 some trial ended wi
 controller's fault latched, 130 interrupted (143 after SIGTERM: tests/test_interrupts.py);
 and its outputs: the --out folder checked first, names made safe, every file atomic."""
 
+import io
 import json
 import os
 import re
@@ -482,3 +483,24 @@ def test_a_replay_that_cannot_be_written_leaves_the_previous_complete_file(monke
         export_replay(_FakeMeshcat("<html>" + "x" * 1_000_000 + "</html>"), path)
     assert path.read_text() == "<html>first</html>"
     assert list(path.parent.iterdir()) == [path]
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+class _FakeMeshcat:
+    def web_url(self):
+        return "http://localhost:7000"
+
+
+def test_meshcat_keeps_serving_until_enter_in_a_terminal_only(capsys):
+    from vfdrake.cli import _keep_serving
+
+    _keep_serving(_FakeMeshcat(), io.StringIO("\n"))  # not a terminal: returns at once
+    assert capsys.readouterr().err == ""
+    terminal = _Terminal("\n")
+    _keep_serving(_FakeMeshcat(), terminal)
+    assert "press Enter or Ctrl-C to quit" in capsys.readouterr().err
+    assert terminal.tell() == 1  # it waited for (read) the Enter

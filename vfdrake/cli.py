@@ -285,7 +285,10 @@ def _run(args):
         if args.interactive:  # drawn live and recorded
             trial = interactive.run_interactive(scenario, replay_path=replay)
         elif args.meshcat:  # drawn live: no replay (recording one would stop the live view)
-            trial = runner.run_live(scenario)
+            from pydrake.geometry import Meshcat
+
+            meshcat = Meshcat()
+            trial = runner.run_live(scenario, meshcat)
         else:
             trial = runner.simulate(scenario, replay_path=replay)
     except KeyboardInterrupt:
@@ -298,7 +301,24 @@ def _run(args):
     print(text)
     if out:
         write_atomically(out / "metrics.json", text)
-    return _fault_lines("run", {trial.name: trial.fault_fields()} if trial.latched else {})
+    code = _fault_lines("run", {trial.name: trial.fault_fields()} if trial.latched else {})
+    if args.meshcat and not args.interactive:
+        _keep_serving(meshcat)
+    return code
+
+
+def _keep_serving(meshcat, stdin=None):
+    """After a live run, keeps Meshcat serving its final scene until Enter or Ctrl-C, saying
+    so on stderr; returns at once when stdin is not a terminal (a script, a test)."""
+    stdin = sys.stdin if stdin is None else stdin
+    if not stdin.isatty():
+        return
+    print(f"Meshcat still shows the run at {meshcat.web_url()}; press Enter or Ctrl-C to quit",
+          file=sys.stderr, flush=True)
+    try:
+        stdin.readline()
+    except KeyboardInterrupt:
+        pass
 
 
 def _sweep(args):
@@ -306,7 +326,6 @@ def _sweep(args):
     from vfdrake.experiments.executors import check_executor_options, make_executor
     from vfdrake.experiments.report import sweep_table
     from vfdrake.files import prepare_output_dir
-
     from vfdrake.resources import SWEEP_DIR, resolve_builtin
 
     config = sweep.load_sweep(resolve_builtin(args.sweep_file, SWEEP_DIR))
