@@ -137,7 +137,8 @@ def test_the_start_pose_is_solved_from_the_home_pose():
     (dict(model="package://vfdrake/test_arms/none.urdf"),
      r"^robot.model: 'package://vfdrake/test_arms/none.urdf': .*"),
     (dict(flange_frame="link9"), r"^robot.flange_frame: the model has no frame 'link9'; "
-                                 r"expected one of \["),
+                                 r"expected one of its links \[.*'link7'\] or its other frames"),
+
     (dict(base_frame="nowhere"), r"^robot.base_frame: the model has no frame 'nowhere'"),
     (dict(model_instance="iiwa"), r"^robot.model_instance: expected one of \['test_arm7'\], "
                                   r"got 'iiwa'"),
@@ -154,6 +155,12 @@ def test_names_the_model_does_not_have_are_one_line_errors_naming_the_field(fiel
     with pytest.raises(ValueError, match=message) as error:
         _built(TestArmParams(7, **fields))
     assert "\n" not in str(error.value)
+
+
+def test_a_file_url_without_an_absolute_path_says_how_to_write_it():
+    with pytest.raises(ValueError, match=r"model: expected a file URL with an absolute path, "
+                                         r"file:///abs/path .*package://vfdrake/test_arms/"):
+        RobotParams(model="file://models/test_arms/test_arm7.urdf")
 
 
 def test_a_joint_without_an_actuator_is_refused(tmp_path):

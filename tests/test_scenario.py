@@ -175,7 +175,10 @@ _LAUGHS = "".join(f"_{n}: &{n} [" + ", ".join([f"*{p}" if p else "1"] * 10) + "]
     ("hand: {stiffness: [" + ", ".join(["1.0"] * 5000) + "]}\n",
      r"hand\.stiffness: expected a number, got \[1\.0, 1\.0, .*\.\.\.\]$"),
     ("sensor: {sample_period: 1e-9}\n", r"sensor\.sample_period: expected a number, got '1e-9' "
-     r"\(a string in YAML; write a number with a dot, as 1\.0e-9\)$"),
+     r"\(a string in YAML: write the number without quotes, and an exponent with a dot, as "
+     r"1\.0e-9\)$"),
+    ("controller: {k_V: \"5\"}\n", r"controller\.k_V: expected a list of numbers or a number, "
+     r"got '5' \(a string in YAML: write the number without quotes"),
     ("duration: .inf\n", r"duration: expected a number in \[0\.01, 3600\] s, got inf$"),
     ("start_offset: [.nan, 0, 0]\n", r"start_offset: expected a list of 3 finite numbers"),
     ("controller: {k_d: .nan}\n", r"controller\.k_d: expected a number in \[0, 1\], got nan$"),

@@ -86,3 +86,10 @@ def test_hard_guidance_moves_the_tcp_along_the_fixture_only(pushed):
 def test_bad_scenario_type_is_a_clear_error():
     with pytest.raises(TypeError, match="Scenario"):
         MakePA10Station({"name": "x"})
+
+
+def test_an_unreachable_start_names_X_WT_and_start_offset():
+    # A minimal scenario: X_WT defaults to the identity, the PA10's base, which it cannot reach.
+    with pytest.raises(ValueError, match=r"^X_WT, start_offset: the TCP's start .* cannot be "
+                                         r"reached: .*unreachable.*; set X_WT to a pose"):
+        MakePA10Station(ParseScenario("name: minimal\nduration: 1.0\n"))

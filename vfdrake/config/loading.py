@@ -217,7 +217,9 @@ def _describe(expected):
     if typing.get_origin(expected) is typing.Union:
         return " or ".join(_describe(option) for option in typing.get_args(expected))
     if typing.get_origin(expected) is list:
-        return f"a list of ({_describe(typing.get_args(expected)[0])})"
+        item = typing.get_args(expected)[0]
+        plural = {float: "numbers", int: "integers", str: "strings"}.get(item)
+        return f"a list of {plural}" if plural else f"a list of ({_describe(item)})"
     return {float: "a number", int: "an integer", str: "a string", type(None): "null"}.get(
         expected, getattr(expected, "__name__", str(expected)))
 
@@ -248,7 +250,8 @@ def _check_value(value, expected, path):
                 return _check_value(value, option, path)
             except ValueError:
                 pass
-        raise ValueError(f"{path}: expected {_describe(expected)}, got {quote(value)}")
+        raise ValueError(f"{path}: expected {_describe(expected)}, got {quote(value)}"
+                         f"{_hint(value)}")
     if dataclasses.is_dataclass(expected):
         _check_keys(value, expected, path + ".")
     elif expected is Transform:
@@ -322,7 +325,8 @@ def _hint(value):
             float(value)
         except ValueError:
             return ""
-        return " (a string in YAML; write a number with a dot, as 1.0e-9)"
+        return (" (a string in YAML: write the number without quotes, and an exponent with a "
+                "dot, as 1.0e-9)")
     return ""
 
 

@@ -95,6 +95,11 @@ class RobotParams(Checked):
                 field_path(path, "model"),
                 f"'{PA10}' or a {' or '.join(MODEL_SCHEMES)} URL of a "
                 f"{', '.join(MODEL_SUFFIXES)} file", self.model)
+        require(not self.model.startswith("file://") or self.model.startswith("file:///"),
+                field_path(path, "model"), "a file URL with an absolute path, file:///abs/path "
+                "(three slashes: file://models/... names a host 'models'); for this "
+                "repository's models/ write package://vfdrake/..., e.g. "
+                "package://vfdrake/test_arms/test_arm7.urdf", self.model)
         for name in ("model_instance", "base_frame", "flange_frame"):
             require(isinstance(getattr(self, name), str), field_path(path, name), "a string",
                     getattr(self, name))

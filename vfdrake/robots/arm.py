@@ -211,9 +211,11 @@ def _arm_instance(plant, params, instances):
 
 def _frame(plant, instance, name, field):
     if not plant.HasFrameNamed(name, instance):
-        frames = sorted(plant.get_frame(i).name() for i in plant.GetFrameIndices(instance))
+        frames = [plant.get_frame(i) for i in plant.GetFrameIndices(instance)]
+        bodies = sorted(f.name() for f in frames if f.name() == f.body().name())
+        others = sorted(f.name() for f in frames if f.name() != f.body().name())
         raise ValueError(f"robot.{field}: the model has no frame {quote(name)}; expected one "
-                         f"of {quote(frames, 300)}")
+                         f"of its links {bodies} or its other frames {others}")
     return plant.GetFrameByName(name, instance)
 
 

@@ -181,7 +181,15 @@ class PA10Station(Diagram):
         scenario = self.scenario
         X_WC0 = RigidTransform(X_WT.rotation(),
                                X_WT.translation() + np.asarray(scenario.start_offset))
-        q0 = SolveRobotStart(self.plant, self.model, X_WC0)
+        try:
+            q0 = SolveRobotStart(self.plant, self.model, X_WC0)
+        except ValueError as error:
+            raise ValueError(
+                f"X_WT, start_offset: the TCP's start (the target X_WT plus start_offset) "
+                f"cannot be reached: {error}; set X_WT to a pose the arm reaches (for the "
+                f"PA10: translation [0.621, 0.0, 0.548] m, rotation !Rpy {{deg: [-90, 0, "
+                f"-90]}}, as models/scenarios/translational.yaml) or robot.start_positions"
+            ) from None
         if scenario.robot.start_positions:
             X_WC0 = self.X_WC(q0)
         return q0, X_WC0
