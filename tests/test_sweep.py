@@ -154,6 +154,24 @@ def test_load_sweep_rejects_bad_files(tmp_path, extra, message):
         sweep.load_sweep(path)
 
 
+def test_a_relative_scenario_path_that_leads_nowhere_says_what_it_is_relative_to(tmp_path):
+    path = tmp_path / "sweep.yaml"
+    path.write_text("scenario: models/scenarios/translational.yaml\n")
+    with pytest.raises(ValueError, match=r"sweep\.yaml: scenario: 'models/scenarios/"
+                                         r"translational\.yaml' is taken relative to the sweep "
+                                         r"file's folder \(.*\), and .* is not a file"):
+        sweep.load_sweep(path)
+
+
+def test_every_built_in_sweep_loads_by_name_and_its_variants_are_made():
+    from vfdrake.resources import SWEEP_DIR, builtin_names, resolve_builtin
+
+    assert {"smoke", "kd_noise", "kv_noise"} <= set(builtin_names(SWEEP_DIR))
+    for name in builtin_names(SWEEP_DIR):
+        config = sweep.load_sweep(resolve_builtin(name, SWEEP_DIR))
+        assert sweep.prepare_variants(config)
+
+
 def test_load_sweep_rejects_a_missing_file_and_bad_references(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         sweep.load_sweep(tmp_path / "nope.yaml")
@@ -307,7 +325,8 @@ def test_sweep_command_exits_0_when_all_succeed_and_1_when_some_fail(tmp_path, c
      "--workers: applies to local processes only"),
     ("sweep.yaml", "controller.k_d", ["--workers", "0"],
      "--workers: expected an integer >= 1, got 0"),
-    ("sweep.yaml", "controller.kd", [], "ToyGains has no field 'kd'"),
+    ("sweep.yaml", "controller.kd", [], "sweep.yaml: sweep override 'controller.kd': ToyGains "
+                                        "has no field 'kd'"),
     ("missing.yaml", "controller.k_d", [], "does not exist"),
 ])
 def test_sweep_command_exits_1_on_bad_input_with_one_line(tmp_path, capsys, sweep_file, field,

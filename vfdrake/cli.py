@@ -328,8 +328,12 @@ def _sweep(args):
     from vfdrake.files import prepare_output_dir
     from vfdrake.resources import SWEEP_DIR, resolve_builtin
 
-    config = sweep.load_sweep(resolve_builtin(args.sweep_file, SWEEP_DIR))
-    variants = sweep.prepare_variants(config)
+    sweep_path = resolve_builtin(args.sweep_file, SWEEP_DIR)
+    config = sweep.load_sweep(sweep_path)
+    try:
+        variants = sweep.prepare_variants(config)
+    except ValueError as error:  # a grid, options or fixed key the scenario lacks
+        raise ValueError(f"{sweep_path}: {error}") from None
     workers = _trial_workers(args)
     check_executor_options(args.dask, workers)
     out = prepare_output_dir(args.out)  # before any variant runs

@@ -1,7 +1,7 @@
 # Manual compensation (eq. 15) on the translational fixture of section 5.2.1: mean error
 # against k_d and against the F/T noise level (a scale factor on the mini45's per-axis
-# noise, 1 = the sheet's figures), three seeds each. 10 s of the 30 s trial (the hand's
-# 10 s out-and-back once). Run: vfdrake sweep models/sweeps/kd_noise.yaml --out kd_noise
+# noise, 1 = the sheet's figures), three seeds each. 10 s of the 12 s trial (the hand's
+# 10 s out-and-back once). Run: vfdrake sweep kd_noise --out kd_noise
 scenario: ../scenarios/translational.yaml
 fixed: { duration: 10.0 }
 seeds: [0, 1, 2]

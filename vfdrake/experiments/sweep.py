@@ -129,6 +129,10 @@ def load_sweep(filename) -> SweepConfig:
     scenario_path = pathlib.Path(config.scenario)
     if not scenario_path.is_absolute():
         scenario_path = path.parent / scenario_path
+        if not scenario_path.is_file():
+            raise ValueError(f"{path}: scenario: {config.scenario!r} is taken relative to the "
+                             f"sweep file's folder ({path.parent}), and {scenario_path} is not "
+                             "a file; expected a path from there, or an absolute path")
     return dataclasses.replace(config, scenario=str(scenario_path))
 
 
