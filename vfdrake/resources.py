@@ -3,12 +3,11 @@ test_arms/ and tools/ URDFs), and the built-in scenarios and sweeps by name.
 
 In a clone of the repository (an editable install, or ``PYTHONPATH`` at the clone) that is
 the repository's ``models/`` beside the package; in an installed wheel it is the same folder
-shipped as package data (``vfdrake.models``, mapped from ``models/`` in pyproject.toml), found
-with ``importlib.resources``. Either way it is a folder on disk (Drake's parsers and
-``package://vfdrake/...`` need a path).
+shipped as package data (``vfdrake.models``, mapped from ``models/`` by setup.py), found by
+its import spec (``importlib.util.find_spec``). Either way it is a folder on disk (Drake's
+parsers and ``package://vfdrake/...`` need a path).
 """
 
-import importlib.resources
 import importlib.util
 import pathlib
 
@@ -19,8 +18,9 @@ def _models_dir() -> pathlib.Path:
     """The repository's models/ if this package runs from a clone, else the package data."""
     if (_SOURCE_MODELS / "scenarios").is_dir():
         return _SOURCE_MODELS
-    if importlib.util.find_spec("vfdrake.models") is not None:
-        return pathlib.Path(str(importlib.resources.files("vfdrake.models")))
+    spec = importlib.util.find_spec("vfdrake.models")  # data only: a namespace package
+    if spec is not None and spec.submodule_search_locations:
+        return pathlib.Path(next(iter(spec.submodule_search_locations)))
     return _SOURCE_MODELS  # neither: the paths built on it name the missing folder
 
 
