@@ -6,11 +6,15 @@ pattern, ``_ext/vfdrake_api.py``), no theme asset from the network. Generated at
 scenario keys), ``notebooks/generated/`` (the notebooks, executed).
 """
 
+import os
 import pathlib
 import sys
 
 DOCS = pathlib.Path(__file__).resolve().parent
 sys.path[:0] = [str(DOCS / "_ext"), str(DOCS.parent)]  # the extensions; this tree's vfdrake
+# The notebooks' kernels import this tree's vfdrake too.
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    [str(DOCS.parent)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
 
 import vfdrake  # noqa: E402
 
