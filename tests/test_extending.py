@@ -1,6 +1,6 @@
 """Extending vfdrake from outside the package: a user's own compensation law in one file.
 
-The law below is what the README's "Extending vfdrake" section shows: a CompensatorBase
+The law below is what the guide docs/guides/extending.md shows: a CompensatorBase
 subclass with its own parameters, registered by name or passed as an instance.
 """
 

@@ -1,4 +1,4 @@
-"""The package's structure: imports flow one way down the layers the README's Layout section
+"""The package's structure: imports flow one way down the layers the Layout guide
 lists, and no module imports itself back through others (imports inside functions count)."""
 
 import ast
@@ -21,10 +21,9 @@ MODULES = {_module_name(path): path for path in PACKAGE.rglob("*.py")}
 
 def readme_layers():
     """The layers, top to bottom, as module-name prefixes: the ``vfdrake...`` entries that
-    start the lines of the first code block under '## Layout' in the README."""
-    text = (ROOT / "README.md").read_text()
-    section = text.split("\n## Layout", 1)[1]
-    block = section.split("```", 2)[1]
+    start the lines of the first code block of the guide docs/guides/layout.md."""
+    text = (ROOT / "docs" / "guides" / "layout.md").read_text()
+    block = text.split("```", 2)[1]
     layers = []
     for line in block.splitlines():
         match = re.match(r"(vfdrake/\S+(?:,\s+vfdrake/\S+)*)", line)
@@ -47,7 +46,7 @@ def layer_of(module):
                 if best is None or len(prefix) > best[1]:
                     best = (index, len(prefix))
     if best is None:
-        raise AssertionError(f"{module} is in no layer of the README's Layout section")
+        raise AssertionError(f"{module} is in no layer of docs/guides/layout.md")
     return best[0]
 
 

@@ -1,6 +1,6 @@
-"""The README's figure for manual compensation off the fixture (issue 14, item 6): while the
-tool is off the line, eq. 15 turns part of the push along the line into the correction, so
-the tool moves less along the line than the push alone would take it.
+"""The figure of docs/guides/composing.md for manual compensation off the fixture (issue 14,
+item 6): while the tool is off the line, eq. 15 turns part of the push along the line into the
+correction, so the tool moves less along the line than the push alone would take it.
 
 Ideal kinematic robot (the 7-DOF test arm), a fixture along world y, the TCP 5 mm off it
 (along z), a 4.7 N push along y (a 5 N push after the F/T chain's 0.3 N deadband) for 1.5 s,

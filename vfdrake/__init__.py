@@ -4,7 +4,7 @@ The reference implementation of the control scheme of Castillo-Cruces & Wahrburg
 "Virtual fixtures with autonomous error compensation for human-robot cooperative tasks"
 (Robotica, 2009), as Drake systems.
 
-Conventions (see README): spatial vectors in Drake order, rotational first (twist
+Conventions (docs/guides/conventions.md): spatial vectors in Drake order, rotational first (twist
 ``[w; v]``, wrench ``[tau; f]``); frames in monogram notation (W world = robot base,
 E flange, S sensor, C tool centre point, T target, H hand); SI units everywhere.
 

@@ -1,9 +1,9 @@
 """The Mitsubishi PA10-6C with its ATI mini45 sensor and tool handle: loading, TCP, start poses.
 
-The model is ``models/pa10/pa10_6c.urdf`` at the repository root (found from this package's
-parent directory, as in the README's editable install). Its joints S1 S2 E1 E2 W1 W2 are all
-about positive axes (z, y, y, z, y, z); at q = 0 the arm points straight up and the flange
-face is 1.317 m above the base. See the URDF's header for the source of every parameter.
+The model is ``models/pa10/pa10_6c.urdf`` (``vfdrake.resources.MODELS_DIR``: the
+repository's models/, or the same files installed with the package). Its joints S1 S2 E1 E2
+W1 W2 are all about positive axes (z, y, y, z, y, z); at q = 0 the arm points straight up and
+the flange face is 1.317 m above the base. See the URDF's header for the source of every parameter.
 
 Plant recipe (``MakePA10PlantConfig``, used by ``MakePA10Plant`` and the station; the servo is
 ``vfdrake.systems.JointVelocityServo``): a discrete MultibodyPlant with time step

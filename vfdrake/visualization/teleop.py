@@ -215,7 +215,7 @@ def _first(gain):
 
 
 def key_map() -> list[tuple[str, str]]:
-    """(keys, what they do) of every key binding, for the README and the terminal."""
+    """(keys, what they do) of every key binding, for the guide and the terminal."""
     keys = [(f"{axis.increment_key[3:]} / {axis.decrement_key[3:]}",
              f"{axis.name} + / - {HAND_STEP:g} {axis.unit_name}")
             for axis in HAND_AXES[3:] + HAND_AXES[:3]]  # translations first

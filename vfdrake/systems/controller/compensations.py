@@ -5,7 +5,7 @@ A compensation law is a ``CompensatorBase`` subclass (its ports fixed by the bas
 to a factory ``factory(params, period) -> CompensatorBase`` that builds the law from the
 controller's AdmittanceParams and its tick (s). The built-in laws are registered here; a
 user's law is registered from the user's own code (``register_compensation``) or passed to
-``AddCooperativeController`` as an instance. See README, "Extending vfdrake".
+``AddCooperativeController`` as an instance. See the guide docs/guides/extending.md.
 """
 
 import dataclasses

@@ -51,7 +51,7 @@ class ExternalWrenchObserver(LeafSystem):
     needs to accelerate itself (M v' + C v) as a push. In the admittance loop the push moves
     the arm, the arm's acceleration torques read as a further push, and the servo's torque
     transients at each controller tick (a new velocity command every 5 ms) appear as wrench
-    steps: the loop oscillates and the controller rightly latches IMPLAUSIBLE_JUMP (README,
+    steps: the loop oscillates and the controller rightly latches IMPLAUSIBLE_JUMP (the guide
     "Arms without a wrist sensor", has the measured run). The momentum observer removes
     those torques with the model's M, C and tau_g.
 
