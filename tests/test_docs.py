@@ -32,6 +32,7 @@ NOT_RUN = {
     "python -m pip install": "installs packages (.ci/run does)",
     "python -m ruff check": "the lint step of .ci/run",
     "python -m pytest": "the test suite itself",
+    "VFDRAKE_DOCS_SITE=site python -m pytest": "the test suite itself, on the site just built",
     "python -m sphinx": "the site build: test_the_site_builds_with_warnings_as_errors runs it",
     "git clone": "downloads (the tests never use the network)",
     "export DRAKE_MODELS": "names a local checkout of Drake's models (absent here)",
@@ -172,3 +173,66 @@ def test_index_api_and_notebook_pages_show_text_diagram_and_figure(site, browser
     assert figures.count() >= 1
     assert browser.evaluate("() => Array.from(document.querySelectorAll('article img'))"
                             ".some(img => img.complete && img.naturalWidth > 100)")
+
+
+@pytest.fixture(scope="module")
+def ext():
+    """The site's extensions (docs/_ext), importable without building."""
+    pytest.importorskip("sphinx", reason="needs the docs extra: pip install '.[docs]'")
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    try:
+        import pydrake_system
+        import scenario_reference
+        import vfdrake_api
+        yield vfdrake_api, pydrake_system, scenario_reference
+    finally:
+        sys.path.remove(str(ROOT / "docs" / "_ext"))
+
+
+def test_every_public_name_has_its_summary_and_arguments(ext):
+    vfdrake_api = ext[0]
+    names = vfdrake_api.public_names()
+    assert {"AddCooperativeController", "VFProjector", "register_compensation"} <= {
+        name for _, name, _ in names}
+    assert [gap for _, name, obj in names for gap in vfdrake_api.docstring_gaps(name, obj)] == []
+
+    def undocumented(a, b):
+        return a + b
+
+    def half(a, b):
+        """Adds.
+
+        Args:
+            a: one.
+        """
+
+    assert vfdrake_api.docstring_gaps("f", undocumented) == ["f: no docstring"]
+    assert vfdrake_api.docstring_gaps("g", half) == ["g: Args: does not describe b"]
+
+
+def test_pydrake_names_link_to_their_page_of_pydrakes_reference(ext):
+    assert ext[0].pydrake_url("pydrake.systems.framework.DiagramBuilder") == (
+        "https://drake.mit.edu/pydrake/pydrake.systems.framework.html"
+        "#pydrake.systems.framework.DiagramBuilder")
+    assert ext[0].pydrake_url("vfdrake.Scenario") is None
+
+
+def test_a_pydrake_system_block_is_drawn_inputs_left_outputs_right(ext):
+    pydrake_system = ext[1]
+    data = pydrake_system.parse_block("name: S\ninput_ports:\n- u\noutput_ports:\n- y\n- z\n")
+    html = pydrake_system.render_html(data)
+    assert html.index("pydrake-inputs") < html.index("pydrake-box") < html.index(
+        "pydrake-outputs")
+    assert ">u<" in html and ">S<" in html and ">z<" in html
+    with pytest.raises(ValueError, match="unknown keys"):
+        pydrake_system.parse_block("name: S\ninputs: [u]\n")
+
+
+def test_the_scenario_reference_has_every_key_with_its_sentence(ext):
+    from vfdrake import Scenario
+
+    rows = ext[2].rows(Scenario)
+    keys = {key for key, *_ in rows}
+    assert {"duration", "X_WT", "controller.k_V", "controller.safety.max_linear_speed",
+            "robot.flange_frame", "faults[i].kind", "hand.stiffness"} <= keys
+    assert all(text for *_, text in rows)
