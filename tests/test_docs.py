@@ -236,3 +236,11 @@ def test_the_scenario_reference_has_every_key_with_its_sentence(ext):
     assert {"duration", "X_WT", "controller.k_V", "controller.safety.max_linear_speed",
             "robot.flange_frame", "faults[i].kind", "hand.stiffness"} <= keys
     assert all(text for *_, text in rows)
+
+
+def test_port_bullets_become_field_items_only_in_port_sections(ext):
+    lines = ["Input ports:", "  - ``wrench`` (6): [tau; f]", "    at C", "Output ports:",
+             "  - ``v_command`` (m): x", "", "Notes:", "  - ``x``: y"]
+    ext[0].unbullet_ports(lines)
+    assert lines == ["Input ports:", "  wrench (6): [tau; f]", "    at C", "Output ports:",
+                     "  v_command (m): x", "", "Notes:", "  - ``x``: y"]

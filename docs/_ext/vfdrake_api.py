@@ -142,8 +142,31 @@ def escape_bars(lines: list[str]) -> None:
                              for k, part in enumerate(parts))
 
 
+PORT_SECTIONS = ("Ports:", "Input ports:", "Output ports:")
+_PORT_BULLET = re.compile(r"^(\s+)- ``([^`]+)``")
+
+
+def unbullet_ports(lines: list[str]) -> None:
+    """Rewrites ``- ``name`` (size): ...`` items of a port section as napoleon's ``name (size):
+    ...`` fields, in place (conf.py reads these sections as Args:-style field lists).
+
+    Args:
+        lines: a docstring's lines, as autodoc passes them.
+    """
+    header = None  # indentation of the port section being read
+    for i, line in enumerate(lines):
+        indent = len(line) - len(line.lstrip())
+        if line.strip() in PORT_SECTIONS:
+            header = indent
+        elif header is not None and line.strip() and indent <= header:
+            header = None
+        elif header is not None:
+            lines[i] = _PORT_BULLET.sub(r"\1\2", line)
+
+
 def _escape_bars(app, what, name, obj, options, lines):
     escape_bars(lines)
+    unbullet_ports(lines)
 
 
 def _check_docstrings(app):
