@@ -490,7 +490,7 @@ class _Terminal(io.StringIO):
         return True
 
 
-class _FakeMeshcat:
+class _UrlOnlyMeshcat:
     def web_url(self):
         return "http://localhost:7000"
 
@@ -498,9 +498,9 @@ class _FakeMeshcat:
 def test_meshcat_keeps_serving_until_enter_in_a_terminal_only(capsys):
     from vfdrake.cli import _keep_serving
 
-    _keep_serving(_FakeMeshcat(), io.StringIO("\n"))  # not a terminal: returns at once
+    _keep_serving(_UrlOnlyMeshcat(), io.StringIO("\n"))  # not a terminal: returns at once
     assert capsys.readouterr().err == ""
     terminal = _Terminal("\n")
-    _keep_serving(_FakeMeshcat(), terminal)
+    _keep_serving(_UrlOnlyMeshcat(), terminal)
     assert "press Enter or Ctrl-C to quit" in capsys.readouterr().err
     assert terminal.tell() == 1  # it waited for (read) the Enter
