@@ -1,5 +1,5 @@
-"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml``, ``sweep SWEEP.yaml``,
-``sensitivity`` and ``hypotheses``.
+"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO``, ``sweep SWEEP`` (each a YAML file
+or a built-in name), ``sensitivity`` and ``hypotheses``.
 
 Exit codes, the same for every command:
 
