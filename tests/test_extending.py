@@ -1,6 +1,6 @@
 """Extending vfdrake from outside the package: a user's own compensation law in one file.
 
-The law below is what the README's "Extending vfdrake" section shows: a
+The law below is what the guide docs/guides/extending.md shows: a
 ``vfdrake.CompensationLaw`` (a pure function object, public names only), registered by name
 in a scoped registry, passed as an instance, or installed as a package's entry point.
 """

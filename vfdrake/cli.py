@@ -1,5 +1,5 @@
-"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO.yaml``, ``sweep SWEEP.yaml``,
-``sensitivity``, ``hypotheses`` and ``studies``.
+"""The ``vfdrake`` command: ``reproduce``, ``run SCENARIO``, ``sweep SWEEP`` (each a YAML file
+or a built-in name), ``sensitivity``, ``hypotheses`` and ``studies``.
 
 Exit codes, the same for every command:
 
@@ -35,6 +35,7 @@ command runs, so that ``vfdrake --help`` does not import pydrake).
 
 import argparse
 import contextlib
+import functools
 import json
 import os
 import pathlib
@@ -60,6 +61,19 @@ EXIT_CODES = """exit codes (every command):
   a second Ctrl-C / SIGTERM exits at once (130 / 143)"""
 
 
+def _int_or_text(text):
+    """argparse type of --seeds and --workers: the integer, or the text as typed when it is
+    none, so that the command's own check names the option and its range in one line with
+    exit 1 (a bad value, as ``--seeds 0`` is), not argparse's usage error (exit 2)."""
+    try:
+        return int(text)
+    except ValueError:
+        return text
+
+
+WORKERS_HELP = "parallel local processes (1: in this process; default: 2)"
+
+
 def _parser():
     parser = argparse.ArgumentParser(
         prog="vfdrake", epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -75,13 +89,18 @@ def _parser():
 
 def _add_reproduce(commands):
     parser = commands.add_parser(
-        "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)")
+        "reproduce", help="run the paper's section 5 (k_d sweep, Tables I and II, figures)",
+        description="Simulates the paper's section 5 on the PA10 station (the k_d sweep, "
+                    "Tables I and II, the section 6 offset trials), every trial once per "
+                    "seed; writes results.json, tables.md, claims.md, the figures and "
+                    "(unless --quick) one Meshcat replay per trial of the first seed.")
     _add_trial_options(parser, "vfdrake-results", "short trials, 3 seeds",
                        "default: 10, --quick: 3")
     replay = parser.add_mutually_exclusive_group()
     replay.add_argument("--replay", dest="replay", action="store_true", default=None,
                         help="write a Meshcat replay HTML per trial (default unless --quick)")
-    replay.add_argument("--no-replay", dest="replay", action="store_false")
+    replay.add_argument("--no-replay", dest="replay", action="store_false",
+                        help="write no replay (default with --quick)")
     parser.set_defaults(func=_reproduce)
 
 
@@ -91,10 +110,10 @@ def _add_trial_options(parser, out, quick_help, seeds_default):
     parser.add_argument("--out", metavar="DIR", default=out,
                         help="output directory (default: %(default)s)")
     parser.add_argument("--quick", action="store_true", help=quick_help)
-    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+    parser.add_argument("--seeds", type=_int_or_text, default=None, metavar="N",
                         help=f"seeds per trial ({seeds_default})")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="parallel processes (1: in this process; default: 2)")
+    parser.add_argument("--workers", type=_int_or_text, default=None, metavar="N",
+                        help=WORKERS_HELP)
     parser.add_argument("--dask", metavar="ADDRESS", default=None,
                         help="address of a dask.distributed scheduler (default: local processes)")
 
@@ -105,16 +124,25 @@ def _trial_workers(args):
 
 
 def _add_run(commands):
-    parser = commands.add_parser("run", help="run one scenario YAML file")
-    parser.add_argument("scenario", help="scenario YAML (see models/scenarios/)")
-    parser.add_argument("--out", default=None, help="also write metrics.json and a replay here")
+    parser = commands.add_parser(
+        "run", help="run one scenario (a YAML file or a built-in name)",
+        description="Simulates one scenario on its station and prints its metrics (eq. 19); "
+                    "SCENARIO is a YAML file or the name of a built-in one "
+                    "(vfdrake run translational; the built-in ones are the files of "
+                    "models/scenarios/, shipped with the package).")
+    parser.add_argument("scenario", metavar="SCENARIO",
+                        help="scenario YAML file, or a built-in name: translational, "
+                             "rotational, kd_sweep, offset, test_arm7_translational, ...")
+    parser.add_argument("--out", metavar="DIR", default=None,
+                        help="also write metrics.json and a replay here")
     parser.add_argument("--meshcat", action="store_true",
-                        help="show the run live in Meshcat at real-time rate (prints the URL); "
+                        help="show the run live in Meshcat at real-time rate (prints the URL), "
+                             "then keep serving it until Enter or Ctrl-C (in a terminal); "
                              "--out then gets metrics.json only, no replay")
     parser.add_argument("--interactive", action="store_true",
                         help="with --meshcat: be the surgeon, moving the hand target with keys, "
                              "sliders or a gamepad and switching the compensation and its gains "
-                             "live (README, 'Try it yourself'), until Stop (Esc); --out then "
+                             "live (the guide 'Be the surgeon'), until Stop (Esc); --out then "
                              "gets metrics.json and the session's replay")
     parser.set_defaults(func=_run)
 
@@ -124,14 +152,14 @@ def _add_sweep(commands):
         "sweep", help="run scenario variants (seeds, gains, noise) in parallel",
         description="Runs every variant of a sweep YAML file on local processes or a Dask "
                     "cluster; writes results.json, results.md and plots.")
-    parser.add_argument("sweep_file", metavar="SWEEP.yaml", help="the sweep configuration")
+    parser.add_argument("sweep_file", metavar="SWEEP",
+                        help="sweep YAML file, or a built-in name (smoke, kd_noise, kv_noise)")
     parser.add_argument("--dask", metavar="ADDRESS", default=None,
                         help="address of a dask.distributed scheduler (default: local processes)")
     parser.add_argument("--out", metavar="DIR", default="sweep_results",
                         help="output directory (default: %(default)s)")
-    parser.add_argument("--workers", metavar="N", type=int, default=None,
-                        help="number of local worker processes (1: in this process; "
-                             "default: one per CPU)")
+    parser.add_argument("--workers", metavar="N", type=_int_or_text, default=None,
+                        help=WORKERS_HELP)
     parser.set_defaults(func=_sweep)
 
 
@@ -145,7 +173,18 @@ def _add_sensitivity(commands):
                        "default: 1")
     parser.add_argument("--only", metavar="KEY,...", default=None,
                         help="vary only these estimates (default: every one)")
+    parser.format_help = functools.partial(_help_with_estimates, parser, parser.format_help)
     parser.set_defaults(func=_sensitivity)
+
+
+def _help_with_estimates(parser, format_help):
+    """``sensitivity --help`` with --only's keys (imported only then: they need pydrake)."""
+    from vfdrake.experiments.sensitivity import ESTIMATES_BY_KEY
+
+    only = next(action for action in parser._actions if action.dest == "only")
+    only.help = ("vary only these estimates (default: every one); the keys: "
+                 + ", ".join(ESTIMATES_BY_KEY))
+    return format_help()
 
 
 def _sensitivity(args):
@@ -278,7 +317,9 @@ def _run(args):
     if args.interactive and not args.meshcat:
         raise _Exit(EXIT_USAGE, "error: --interactive needs --meshcat (the session is shown "
                                 "and driven in Meshcat)")
-    scenario = LoadScenario(args.scenario)
+    from vfdrake.resources import SCENARIO_DIR, resolve_builtin
+
+    scenario = LoadScenario(resolve_builtin(args.scenario, SCENARIO_DIR))
     if args.interactive:
         interactive.check_scenario(scenario)
     out = prepare_output_dir(args.out) if args.out else None
@@ -288,7 +329,10 @@ def _run(args):
         if args.interactive:  # drawn live and recorded
             trial = interactive.run_interactive(scenario, replay_path=replay)
         elif args.meshcat:  # drawn live: no replay (recording one would stop the live view)
-            trial = runner.run_live(scenario)
+            from pydrake.geometry import Meshcat
+
+            meshcat = Meshcat()
+            trial = runner.run_live(scenario, meshcat)
         else:
             trial = runner.simulate(scenario, replay_path=replay)
     except KeyboardInterrupt:
@@ -301,7 +345,24 @@ def _run(args):
     print(text)
     if out:
         write_atomically(out / "metrics.json", text)
-    return _fault_lines("run", {trial.name: trial.fault_fields()} if trial.latched else {})
+    code = _fault_lines("run", {trial.name: trial.fault_fields()} if trial.latched else {})
+    if args.meshcat and not args.interactive:
+        _keep_serving(meshcat)
+    return code
+
+
+def _keep_serving(meshcat, stdin=None):
+    """After a live run, keeps Meshcat serving its final scene until Enter or Ctrl-C, saying
+    so on stderr; returns at once when stdin is not a terminal (a script, a test)."""
+    stdin = sys.stdin if stdin is None else stdin
+    if not stdin.isatty():
+        return
+    print(f"Meshcat still shows the run at {meshcat.web_url()}; press Enter or Ctrl-C to quit",
+          file=sys.stderr, flush=True)
+    try:
+        stdin.readline()
+    except KeyboardInterrupt:
+        pass
 
 
 def _sweep(args):
@@ -309,14 +370,20 @@ def _sweep(args):
     from vfdrake.experiments.executors import WorkerDeaths, check_executor_options, make_executor
     from vfdrake.experiments.report import sweep_table
     from vfdrake.files import prepare_output_dir
+    from vfdrake.resources import SWEEP_DIR, resolve_builtin
 
-    config = sweep.load_sweep(args.sweep_file)
-    variants = sweep.prepare_variants(config)
-    check_executor_options(args.dask, args.workers)
+    sweep_path = resolve_builtin(args.sweep_file, SWEEP_DIR)
+    config = sweep.load_sweep(sweep_path)
+    try:
+        variants = sweep.prepare_variants(config)
+    except ValueError as error:  # a grid, options or fixed key the scenario lacks
+        raise ValueError(f"{sweep_path}: {error}") from None
+    workers = _trial_workers(args)
+    check_executor_options(args.dask, workers)
     out = prepare_output_dir(args.out)  # before any variant runs
     rows, deaths = None, WorkerDeaths()
     try:
-        with make_executor(args.dask, args.workers) as executor:
+        with make_executor(args.dask, workers) as executor:
             try:
                 rows = sweep.run_sweep(config, executor, variants=variants, deaths=deaths,
                                        progress=lambda line: print(line, file=sys.stderr))
@@ -348,7 +415,11 @@ def main(argv=None) -> int:
     """Entry point of the ``vfdrake`` console script; returns the exit code (see the
     module docstring)."""
     parser = _parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # an option the command does not have: its own usage, not the top-level one
+        commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        (commands.choices.get(args.command) or parser).error(
+            f"unrecognized arguments: {' '.join(extra)}")
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE

@@ -547,6 +547,7 @@ class SafetyGovernor:
                                             self._q_upper, self._v_max)
 
     def initial_memory(self):
+        """The memory of an armed governor at rest: ``memory_size`` zeros."""
         return np.zeros(self.memory_size)
 
     @classmethod

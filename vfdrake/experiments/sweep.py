@@ -115,7 +115,11 @@ class Variant:
 def load_sweep(filename) -> SweepConfig:
     """Loads and validates a ``SweepConfig`` from a YAML file (every key checked, as a
     scenario's: ``vfdrake.config.loading``); a relative ``scenario`` path is resolved against
-    the file's directory."""
+    the file's directory.
+
+    Args:
+        filename: the sweep's YAML file.
+    """
     from vfdrake.config.loading import load_config_file  # here: `vfdrake --help` skips pydrake
 
     path = pathlib.Path(filename)
@@ -125,6 +129,10 @@ def load_sweep(filename) -> SweepConfig:
     scenario_path = pathlib.Path(config.scenario)
     if not scenario_path.is_absolute():
         scenario_path = path.parent / scenario_path
+        if not scenario_path.is_file():
+            raise ValueError(f"{path}: scenario: {config.scenario!r} is taken relative to the "
+                             f"sweep file's folder ({path.parent}), and {scenario_path} is not "
+                             "a file; expected a path from there, or an absolute path")
     return dataclasses.replace(config, scenario=str(scenario_path))
 
 

@@ -53,7 +53,9 @@ class PA10Station(Diagram):
     """The simulated hands-on station of a Scenario: the paper's modiCAS PA10, or the arm of
     its ``robot:`` field.
 
-    Output ports (vectors; Drake order, SI units, in W):
+    The vector outputs are in Drake order, SI units, in W.
+
+    Output ports:
         robot_state (nq + nv; 12 for the PA10): the plant's [q (rad); v (rad/s)], every
             joint (a gripper's too); X_WC follows with ``X_WC(q)``.
         e (6), e_V (6): the controller's pose and deviation errors [rad; m].
@@ -223,7 +225,15 @@ class PA10Station(Diagram):
         scenario = self.scenario
         X_WC0 = RigidTransform(X_WT.rotation(),
                                X_WT.translation() + np.asarray(scenario.start_offset))
-        q0 = SolveRobotStart(self.plant, self.model, X_WC0)
+        try:
+            q0 = SolveRobotStart(self.plant, self.model, X_WC0)
+        except ValueError as error:
+            raise ValueError(
+                f"X_WT, start_offset: the TCP's start (the target X_WT plus start_offset) "
+                f"cannot be reached: {error}; set X_WT to a pose the arm reaches (for the "
+                f"PA10: translation [0.621, 0.0, 0.548] m, rotation !Rpy {{deg: [-90, 0, "
+                f"-90]}}, as models/scenarios/translational.yaml) or robot.start_positions"
+            ) from None
         if scenario.robot.start_positions:
             X_WC0 = self.X_WC(q0)
         return q0, X_WC0
@@ -348,7 +358,15 @@ def MakePA10Station(scenario: Scenario, meshcat: Meshcat | None = None,
                     compensation=None) -> PA10Station:
     """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario),
     drawing its scene graph in ``meshcat`` if given; ``compensation``, if given, replaces the
-    scenario's (see PA10Station)."""
+    scenario's (see PA10Station).
+
+    Args:
+        scenario: the trial (a vfdrake.sim.scenario.Scenario).
+        meshcat: a Meshcat to draw the station's scene graph in (30 Hz); None: none.
+        visualization: VisualizationParams of that drawing (None: the defaults).
+        compensation: a compensation law's name or a CompensatorBase instance replacing
+            ``scenario.compensation``; None: the scenario's.
+    """
     return PA10Station(scenario, meshcat, visualization, compensation)
 
 

@@ -69,6 +69,12 @@ def AddStationVisualization(builder: DiagramBuilder, station: "PA10Station", mes
     (``station.guided_fixture``) also gets its curve or region drawn
     (``guidance_drawing.draw_guidance``); its target triad is then the moving closest point.
 
+    Args:
+        builder: the DiagramBuilder that holds ``station``.
+        station: the station, already added to ``builder``.
+        meshcat: the Meshcat to draw in.
+        params: VisualizationParams of the fixture scene (None: the defaults).
+
     Returns:
         (MeshcatVisualizer or None if the station draws the robot itself, FixtureVisualizer)
     """

@@ -9,7 +9,7 @@ registered in the running process (``register_compensation``, on the current reg
 installed packages' entry points in the group ``vfdrake.compensations`` (``name = "module:
 factory"`` in the package's ``pyproject.toml``; loaded when the name is first built). A
 registry is an object: ``compensations().scoped()`` restores it on exit, so a test cannot
-leak a name into the next. See README, "Extending vfdrake".
+leak a name into the next. See the guide docs/guides/extending.md.
 """
 
 import contextlib
