@@ -1,5 +1,7 @@
 """TcpPose: forward kinematics of the controller's model plant, X_WC and J_WC."""
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
@@ -7,6 +9,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.systems.controller.joint_selection import JointSelection
+from vfdrake.systems.plant_context_cache import DeclarePlantContextCache
 
 _NAN_POSE = RigidTransform(np.full((3, 4), np.nan))
 
@@ -30,9 +33,13 @@ class TcpPose(LeafSystem):
         columns of the m controlled ``joints`` (rad/s and m/s per unit joint velocity; m = nv
         by default).
 
-    The system owns a context of the model plant; both outputs come from it, set to the
-    input's q once per change of q (compared by value), so the second output reuses the
-    plant's kinematics. A non-finite q gives an all-NaN pose and Jacobian (the controller
+    The model plant's context is a cache entry of this system's Context (one per Context,
+    as Drake's DifferentialInverseKinematicsIntegrator keeps its robot's), set to the
+    input's q once per change of ``robot_state``; both outputs come from it, so the second
+    output reuses the plant's kinematics. What is read from where: q from ``robot_state``;
+    every parameter of the model (link lengths, frames) from ``plant``'s defaults, not from
+    any context of a plant in the user's diagram (to change the model, change ``plant``
+    before building). A non-finite q gives an all-NaN pose and Jacobian (the controller
     then latches NON_FINITE_STATE) instead of the process abort MultibodyPlant.SetPositions
     would cause.
 
@@ -47,8 +54,6 @@ class TcpPose(LeafSystem):
         super().__init__()
         self._plant = plant
         self._frame = tcp_frame
-        self._plant_context = plant.CreateDefaultContext()
-        self._q_set = None  # the bytes of the q the plant context holds
         self._world = plant.world_frame()
         self._origin = np.zeros(3)
         self._nq = plant.num_positions()
@@ -57,32 +62,41 @@ class TcpPose(LeafSystem):
         self._m = selection.size
         self._state = self.DeclareVectorInputPort(
             "robot_state", self._nq + plant.num_velocities())
+        self._plant_context = DeclarePlantContextCache(
+            self, plant, "the model plant's context at q", {self._state.ticket()},
+            self._set_positions)
         self.DeclareAbstractOutputPort(
             "X_WC", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose,
-            {self._state.ticket()})
+            {self._plant_context.ticket()})
         self.DeclareVectorOutputPort("J_WC", 6 * self._m, self._calc_jacobian,
-                                     {self._state.ticket()})
+                                     {self._plant_context.ticket()})
 
-    def _set_positions(self, context):
-        """Sets the plant context to the input's q; False if q is not finite."""
+    def _set_positions(self, context, plant_context):
+        """Sets the plant context to the input's q, or to NaN if q is not finite (without
+        SetPositions, which would abort the process)."""
         q = self._state.Eval(context)[:self._nq]
-        key = q.tobytes()
-        if key != self._q_set:
-            if not np.isfinite(q).all():  # MultibodyPlant would abort the process
-                return False
-            self._plant.SetPositions(self._plant_context, q)
-            self._q_set = key
-        return True
+        finite = bool(np.isfinite(q).all())
+        if finite:
+            self._plant.SetPositions(plant_context, q)
+        if math.isnan(plant_context.get_time()) == finite:  # time (unused) marks a NaN q
+            plant_context.SetTime(0.0 if finite else math.nan)
+
+    def _finite_plant_context(self, context):
+        """The model plant's context at q, or None if q is not finite."""
+        plant_context = self._plant_context.Eval(context)
+        return None if math.isnan(plant_context.get_time()) else plant_context
 
     def _calc_pose(self, context, output):
-        output.set_value(self._frame.CalcPoseInWorld(self._plant_context)
-                         if self._set_positions(context) else _NAN_POSE)
+        plant_context = self._finite_plant_context(context)
+        output.set_value(_NAN_POSE if plant_context is None
+                         else self._frame.CalcPoseInWorld(plant_context))
 
     def _calc_jacobian(self, context, output):
-        if not self._set_positions(context):
+        plant_context = self._finite_plant_context(context)
+        if plant_context is None:
             output.SetFromVector(np.full(6 * self._m, np.nan))
             return
         J = self._plant.CalcJacobianSpatialVelocity(
-            self._plant_context, JacobianWrtVariable.kV, self._frame, self._origin, self._world,
+            plant_context, JacobianWrtVariable.kV, self._frame, self._origin, self._world,
             self._world)
         output.SetFromVector((J if self._columns is None else J[:, self._columns]).ravel())

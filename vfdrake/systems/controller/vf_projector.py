@@ -35,8 +35,8 @@ class VFProjector(LeafSystem):
     All four outputs are direct feedthrough. P_U and P_V come from the fixture rotated into
     W (a FixtureInWorld), cached on the pose of the fixture's frame only: computed once for a
     world-fixed fixture, when X_WT changes for a target-fixed one, every tick for a
-    tcp-fixed one (and reused while that rotation stays bit-identical). e and e_V are
-    computed together once per change of X_WT or X_WC.
+    tcp-fixed one. e and e_V are computed together once per change of X_WT or X_WC.
+    Everything that changes lives in the Context's cache (no state in the system).
 
     Args:
         fixture: a VirtualFixture.
@@ -47,7 +47,6 @@ class VFProjector(LeafSystem):
         if not isinstance(fixture, VirtualFixture):
             raise TypeError(f"fixture: expected a VirtualFixture, got {type(fixture).__name__}")
         self._fixture = fixture
-        self._last_rotation = (None, None)  # (R_WF's bytes, the fixture at R_WF)
         pose = AbstractValue.Make(RigidTransform())
         self._X_WT = self.DeclareAbstractInputPort("X_WT", pose)
         self._X_WC = self.DeclareAbstractInputPort("X_WC", pose)
@@ -76,10 +75,7 @@ class VFProjector(LeafSystem):
             abstract_value.set_value(self._fixture.in_world(None))
             return
         R_WF = (self._X_WC if frame == "tcp" else self._X_WT).Eval(context).rotation().matrix()
-        key = R_WF.tobytes()
-        if key != self._last_rotation[0]:  # a pure function of R_WF: reuse it if unchanged
-            self._last_rotation = (key, self._fixture.in_world(R_WF))
-        abstract_value.set_value(self._last_rotation[1])
+        abstract_value.set_value(self._fixture.in_world(R_WF))
 
     def _calc_errors(self, context, abstract_value):
         in_world = self._world_fixed or self._in_world.Eval(context)

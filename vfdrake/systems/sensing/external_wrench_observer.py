@@ -5,7 +5,7 @@ import math
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import Context, LeafSystem
 
 from vfdrake.config import validated
 from vfdrake.config.observer import ExternalWrenchObserverParams
@@ -18,6 +18,7 @@ from vfdrake.core.wrench_estimation import (
     wrench_from_joint_torque,
 )
 from vfdrake.robots.arm import require_frame_of
+from vfdrake.systems.plant_context_cache import DeclarePlantContextCache
 
 # The memory group (written by the sample event only): the last sample, the residual and
 # cumulative counters (read by the output event, which keeps its own copy of what it saw).
@@ -95,7 +96,6 @@ class ExternalWrenchObserver(LeafSystem):
             ExternalWrenchObserverParams() if params is None else params,
             ExternalWrenchObserverParams, "ExternalWrenchObserver.params")
         self._plant, self._frame_C, self._n = plant, tcp_frame, n
-        self._plant_context = plant.CreateDefaultContext()
         B = plant.MakeActuationMatrix()  # None when the identity (tau is then B tau)
         self._B = None if np.array_equal(B, np.eye(n)) else B
         self._torque_limits = p.saturation_fraction * plant.GetEffortUpperLimits()
@@ -105,6 +105,9 @@ class ExternalWrenchObserver(LeafSystem):
 
         self._state = self.DeclareVectorInputPort("robot_state", 2 * n)
         self._torque = self.DeclareVectorInputPort("torque_measured", plant.num_actuators())
+        self._plant_context = DeclarePlantContextCache(
+            self, plant, "the model plant's context at [q; v]", {self._state.ticket()},
+            self._set_state)
         self._memory = self.DeclareDiscreteState(self._slices["end"])
         self._wrench = self.DeclareDiscreteState(6)
         self._status = self.DeclareDiscreteState(1)
@@ -113,6 +116,13 @@ class ExternalWrenchObserver(LeafSystem):
         self.DeclareStateOutputPort("status", self._status)
         self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._sample)
         self.DeclarePeriodicDiscreteUpdateEvent(p.output_period, 0.0, self._publish)
+
+    def _set_state(self, context, plant_context):
+        """The model's [q; v] from ``robot_state``, when finite (the events read no
+        dynamics otherwise; MultibodyPlant would abort on a NaN)."""
+        x = self._state.Eval(context)
+        if math.isfinite(x.sum()):
+            self._plant.SetPositionsAndVelocities(plant_context, x)
 
     def _sample(self, context, discrete_state):
         """One step of the momentum observer (writes the memory group only)."""
@@ -126,8 +136,7 @@ class ExternalWrenchObserver(LeafSystem):
             return
         if np.any(np.abs(tau) >= self._torque_limits):
             counters[_SATURATED] += 1
-        plant, plant_context = self._plant, self._plant_context
-        plant.SetPositionsAndVelocities(plant_context, x)
+        plant, plant_context = self._plant, self._plant_context.Eval(context)
         M = plant.CalcMassMatrix(plant_context)
         bias = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(
             plant_context)
@@ -152,17 +161,27 @@ class ExternalWrenchObserver(LeafSystem):
         elif counters[_SATURATED] > seen[_SATURATED]:
             self._set_output(discrete_state, WrenchStatus.SATURATED, np.zeros(6))
         else:
-            self._set_output(discrete_state, WrenchStatus.OK,
-                             self.CalcWrench(x[:self._n], memory[self._slices["r"]]))
+            self._set_output(discrete_state, WrenchStatus.OK, self._wrench_at(
+                self._plant_context.Eval(context), memory[self._slices["r"]]))
 
-    def CalcWrench(self, q, tau_ext) -> np.ndarray:
+    def CalcWrench(self, q, tau_ext, plant_context: Context | None = None) -> np.ndarray:
         """The wrench [tau; f] at C in W (6, N*m and N, deadbands applied) whose joint
-        torques best match ``tau_ext`` (nv, generalised forces) at positions ``q``."""
+        torques best match ``tau_ext`` (nv, generalised forces) at positions ``q``.
+
+        A pure function of its arguments: it writes q into ``plant_context`` (a Context of
+        the model plant, the caller's; None: a new default one, ~tens of us), never into
+        any state of the observer, so any number of contexts and threads may call it."""
+        if plant_context is None:
+            plant_context = self._plant.CreateDefaultContext()
+        self._plant.SetPositions(plant_context, q)
+        return self._wrench_at(plant_context, tau_ext)
+
+    def _wrench_at(self, plant_context, tau_ext):
+        """CalcWrench at the positions ``plant_context`` holds."""
         p = self._params
-        self._plant.SetPositions(self._plant_context, q)
         world = self._plant.world_frame()
         J = self._plant.CalcJacobianSpatialVelocity(
-            self._plant_context, JacobianWrtVariable.kV, self._frame_C, np.zeros(3), world,
+            plant_context, JacobianWrtVariable.kV, self._frame_C, np.zeros(3), world,
             world)
         F = wrench_from_joint_torque(J, tau_ext, p.singular_value_threshold, p.max_damping)
         return np.concatenate([deadband(F[:3], p.deadband_torque),

@@ -10,6 +10,7 @@ from vfdrake.core.spatial import cross3_floats, deadband3
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
 from vfdrake.robots.tool_identification import gravity_wrench_S_of_rows
+from vfdrake.systems.plant_context_cache import DeclarePlantContextCache
 
 # Layout of the memory state group.
 _LAST_SAMPLES = slice(0, 9)
@@ -30,8 +31,10 @@ class FTPreprocessor(LeafSystem):
     tool-gravity compensation at the current orientation (tool mass and COM in S); the
     shift from S to C and the rotation into W; a continuous deadband.
 
-    R_WS and p_SC come from the block's own model plant and context, fed by
-    ``robot_state`` (the same port the controller takes), so the TCP is the model's frame.
+    R_WS and p_SC come from the block's own model plant, fed by ``robot_state`` (the same
+    port the controller takes), so the TCP is the model's frame. The model plant's context
+    is a cache entry of this block's Context (one per Context); q comes from
+    ``robot_state``, every other parameter of the model from ``plant``'s defaults.
     Quasi-static: the tool's inertia under acceleration is not compensated.
 
     Status (vfdrake.core.status.WrenchStatus, precedence NON_FINITE > SATURATED > STALE): a
@@ -81,7 +84,6 @@ class FTPreprocessor(LeafSystem):
         if self._calibration.shape != (6, 6):
             raise ValueError("calibration must be a 6x6 array (wrench = C @ volts)")
         self._plant = plant
-        self._plant_context = plant.CreateDefaultContext()
         self._frame_S = sensor_frame
         self._frame_C = tcp_frame
         self._gravity_W = plant.gravity_field().gravity_vector().tolist()
@@ -95,6 +97,9 @@ class FTPreprocessor(LeafSystem):
         self._samples = self.DeclareVectorInputPort("ft_samples", 9)
         self._state = self.DeclareVectorInputPort(
             "robot_state", plant.num_positions() + plant.num_velocities())
+        self._plant_context = DeclarePlantContextCache(
+            self, plant, "the model plant's context at q", {self._state.ticket()},
+            self._set_positions)
         self._wrench = self.DeclareDiscreteState(6)
         self._status = self.DeclareDiscreteState(1)
         self._memory = self.DeclareDiscreteState(_MEMORY_SIZE)
@@ -102,21 +107,29 @@ class FTPreprocessor(LeafSystem):
         self.DeclareStateOutputPort("status", self._status)
         self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._tick)
 
+    def _set_positions(self, context, plant_context):
+        """The model's q from ``robot_state``, when finite (MultibodyPlant would abort on a
+        NaN; the tick then reads no kinematics)."""
+        q = self._state.Eval(context)[:self._num_positions]
+        if np.isfinite(q).all():
+            self._plant.SetPositions(plant_context, q)
+
     def _tick(self, context, discrete_state):
         memory_array = discrete_state.get_mutable_value(self._memory)
         memory = memory_array.tolist()
-        output = self._step(memory, self._samples.Eval(context), self._state.Eval(context))
+        output = self._step(memory, self._samples.Eval(context), self._state.Eval(context),
+                            context)
         memory_array[:] = memory
         if output is not None:
             status, wrench_W = output
             discrete_state.get_mutable_value(self._wrench)[:] = wrench_W
             discrete_state.get_mutable_value(self._status)[0] = float(status)
 
-    def _step(self, memory, samples, x):
+    def _step(self, memory, samples, x, context):
         """One tick on ``memory`` (the memory state as a list of floats, updated in place)
-        from the sensor's counters and the state [q; v] (numpy): returns (status, wrench in
-        W as 6 floats), or None to hold the outputs. Python floats throughout except the
-        6x6 calibration (numpy: the same product as before)."""
+        from the sensor's counters and the state [q; v] (numpy) of ``context``: returns
+        (status, wrench in W as 6 floats), or None to hold the outputs. Python floats
+        throughout except the 6x6 calibration (numpy: the same product as before)."""
         samples = samples.tolist()
         new = [s - last for s, last in zip(samples, memory[_LAST_SAMPLES])]
         memory[_LAST_SAMPLES] = samples
@@ -132,8 +145,8 @@ class FTPreprocessor(LeafSystem):
             return WrenchStatus.NON_FINITE, _ZERO_WRENCH
         if new[7] > 0:
             return WrenchStatus.SATURATED, _ZERO_WRENCH
-        self._plant.SetPositionsAndVelocities(self._plant_context, x)
-        X_WS = self._frame_S.CalcPoseInWorld(self._plant_context).GetAsMatrix34().tolist()
+        plant_context = self._plant_context.Eval(context)
+        X_WS = self._frame_S.CalcPoseInWorld(plant_context).GetAsMatrix34().tolist()
         gravity_S = gravity_wrench_S_of_rows(self._tool, X_WS, self._gravity_W)
         hand_S = [w - g for w, g in zip((self._calibration @ mean_volts).tolist(), gravity_S)]
         bias = memory[_BIAS]
@@ -145,7 +158,7 @@ class FTPreprocessor(LeafSystem):
         memory[_FILTERED] = [f + gain * (h - b - f)
                              for f, h, b in zip(memory[_FILTERED], hand_S, bias)]
         self._track_drift(memory, max(map(abs, state[self._num_positions:]), default=0.0))
-        return WrenchStatus.OK, self._hand_wrench_W(memory[_FILTERED], X_WS)
+        return WrenchStatus.OK, self._hand_wrench_W(memory[_FILTERED], X_WS, plant_context)
 
     def _track_drift(self, memory, max_speed):
         """Moves the bias toward the residual while the handle is "not held"."""
@@ -163,10 +176,10 @@ class FTPreprocessor(LeafSystem):
             memory[_BIAS] = [b + s for b, s in zip(memory[_BIAS], steps)]
             memory[_FILTERED] = [f - s for f, s in zip(filtered, steps)]
 
-    def _hand_wrench_W(self, hand_S, X_WS):
+    def _hand_wrench_W(self, hand_S, X_WS, plant_context):
         """Shifts [tau; f] at S in S (6 floats) to C, rotates it into W (X_WS: the rows of
         [R_WS p_WS]) and applies the deadband; returns 6 floats."""
-        p_SC = self._frame_C.CalcPose(self._plant_context, self._frame_S).translation().tolist()
+        p_SC = self._frame_C.CalcPose(plant_context, self._frame_S).translation().tolist()
         torque_C_S = [t - c for t, c in zip(hand_S[:3], cross3_floats(p_SC, hand_S[3:]))]
         return (deadband3(_rotate(X_WS, torque_C_S), self._params.deadband_torque)
                 + deadband3(_rotate(X_WS, hand_S[3:]), self._params.deadband_force))
