@@ -56,7 +56,8 @@ def make_stage(stage):
             builder.AddSystem(_NoOpEvent())
         if stage >= 2:
             sensor = builder.AddSystem(FTSensor(model.sensor_weld))
-            builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port())
+            builder.Connect(plant.get_reaction_forces_output_port(),
+                            sensor.GetInputPort("reaction_forces"))
         if stage >= 3:
             block = builder.AddSystem(FTPreprocessor(plant, model.S, model.C))
             builder.Connect(sensor.GetOutputPort("ft_samples"),
@@ -83,7 +84,7 @@ def per_event_figures():
     sensor = FTSensor(model.sensor_weld)
     sensor_context = sensor.CreateDefaultContext()
     forces = [SpatialForce(np.array([0, 0.3, 0, 0, 0, 4.4]))] * plant.num_joints()
-    sensor.get_input_port().FixValue(sensor_context, AbstractValue.Make(forces))
+    sensor.GetInputPort("reaction_forces").FixValue(sensor_context, AbstractValue.Make(forces))
     block = FTPreprocessor(plant, model.S, model.C)
     block_context = block.CreateDefaultContext()
     block.GetInputPort("robot_state").FixValue(

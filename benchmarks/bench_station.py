@@ -141,7 +141,7 @@ def make_closed_loop(scenario):
     """make() of the station of ``scenario`` (no Meshcat, no loggers)."""
     def make():
         station = MakePA10Station(scenario)
-        return station, station.InitializeContext
+        return station, None  # its default Context is the start state
     return make
 
 

@@ -344,7 +344,6 @@ class StationRun:
         self.station = MakePA10Station(ParseScenario(STATION_BASE + extra))
         self.simulator = Simulator(self.station)
         self.context = self.simulator.get_mutable_context()
-        self.station.InitializeContext(self.context)
         self.controller = self.station.GetSubsystemByName("controller")
 
     def advance_to(self, t):

@@ -241,7 +241,7 @@ def build_chain(sensor_params=None, **params):
     builder.AddSystem(plant)
     sensor = builder.AddSystem(FTSensor(weld, sensor_params))
     block = builder.AddSystem(FTPreprocessor(plant, S, C, FTPreprocessorParams(**params)))
-    builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port())
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(sensor.GetOutputPort("ft_samples"), block.GetInputPort("ft_samples"))
     builder.Connect(plant.get_state_output_port(), block.GetInputPort("robot_state"))
     simulator = Simulator(builder.Build())
@@ -334,7 +334,8 @@ class PA10Chain:
         self.block = builder.AddSystem(FTPreprocessor(
             self.plant, self.model.S, self.model.C, params,
             ToolParams(mass=0.45, p_SScm=[0.0, 0.0, 0.07])))  # the URDF's tool_handle
-        builder.Connect(self.plant.get_reaction_forces_output_port(), sensor.get_input_port())
+        builder.Connect(self.plant.get_reaction_forces_output_port(),
+                        sensor.GetInputPort("reaction_forces"))
         builder.Connect(sensor.GetOutputPort("ft_samples"), self.block.GetInputPort("ft_samples"))
         builder.Connect(self.plant.get_state_output_port(), self.block.GetInputPort("robot_state"))
         if with_controller:

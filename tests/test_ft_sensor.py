@@ -69,7 +69,8 @@ class SensorBench:
         """Sets the wrench the tool exerts on the sensor, [tau; f] at S in S."""
         forces = [SpatialForce.Zero()] * (self.weld_index + 1)
         forces[self.weld_index] = SpatialForce(-np.asarray(wrench_on_sensor, dtype=float))
-        self.sensor.get_input_port().FixValue(self.context, AbstractValue.Make(forces))
+        self.sensor.GetInputPort("reaction_forces").FixValue(self.context,
+                                                             AbstractValue.Make(forces))
 
     def tick(self, count=1, samples_per_event=1):
         """``count`` events, ``samples_per_event`` sample periods apart."""
@@ -88,7 +89,8 @@ class SensorBench:
 
 def test_ports():
     sensor = SensorBench().sensor
-    assert sensor.num_input_ports() == 1 and sensor.get_input_port().get_name() == "reaction_forces"
+    assert [sensor.get_input_port(i).get_name() for i in range(sensor.num_input_ports())] == [
+        "reaction_forces", "seed"]
     assert sensor.GetOutputPort("voltages").size() == 6
     assert sensor.GetOutputPort("ft_samples").size() == 9
 

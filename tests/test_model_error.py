@@ -54,7 +54,6 @@ def test_the_controller_sees_the_offset_joints_and_its_own_links():
     station = MakePA10Station(scenario)
     assert station.controller_plant is not station.plant
     simulator = Simulator(station)
-    station.InitializeContext(simulator.get_mutable_context())
     simulator.AdvanceTo(0.02)
     context = simulator.get_context()
     q = station.GetOutputPort("robot_state").Eval(context)[:6]

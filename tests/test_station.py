@@ -27,7 +27,6 @@ def pushed():
     station = MakePA10Station(ParseScenario(PUSH_ALONG_Y))
     simulator = Simulator(station)
     context = simulator.get_mutable_context()
-    station.InitializeContext(context)
     simulator.AdvanceTo(1.5)
     return station, context
 
@@ -54,7 +53,6 @@ def test_a_station_given_meshcat_draws_its_own_scene_graph():
     meshcat = Meshcat()
     station = MakePA10Station(ParseScenario(PUSH_ALONG_Y), meshcat=meshcat)
     simulator = Simulator(station)
-    station.InitializeContext(simulator.get_mutable_context())
     simulator.AdvanceTo(0.05)
     assert meshcat.HasPath("/drake/visualizer")
     query = station.GetOutputPort("query_object").Eval(simulator.get_context())

@@ -91,8 +91,7 @@ class InteractiveSession:
         require_period("poll_period", poll_period)
         self.scenario, self.meshcat, self.poll_period = scenario, meshcat, poll_period
         self.simulator = Simulator(self._build())
-        context = self.simulator.get_mutable_context()
-        self.station.InitializeContext(context)
+        context = self.simulator.get_mutable_context()  # its default state: the start
         self._fix(self.hand, "offset", np.zeros(6))
         self._fix(self.station, "rearm", [0.0])
         self._start = context.Clone()

@@ -110,8 +110,7 @@ def simulate(scenario: Scenario, meshcat: Meshcat | None = None, realtime_rate: 
     station, loggers = add_logged_station(builder, scenario)
     meshcat = _add_meshcat(builder, station, meshcat, replay_path)
     simulator = Simulator(builder.Build())
-    context = simulator.get_mutable_context()
-    station.InitializeContext(context)
+    context = simulator.get_mutable_context()  # its default state: the trial's start
     simulator.set_target_realtime_rate(realtime_rate)
     recording = meshcat is not None and replay_path is not None
     if recording:  # imported here: the visualization needs pydrake.geometry

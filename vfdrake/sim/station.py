@@ -14,6 +14,7 @@ real robot. ``MakeStation`` and ``Station`` are the same as ``MakePA10Station`` 
 """
 
 import dataclasses
+import warnings
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -33,6 +34,7 @@ from vfdrake.sim.surgeon import SimulatedSurgeon
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.drivers.inverse_dynamics_driver import InverseDynamicsDriver
 from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
+from vfdrake.systems.seed_source import MakeSeedSource
 from vfdrake.systems.sensing.external_wrench_observer import ExternalWrenchObserver
 from vfdrake.systems.sensing.ft_preprocessing import FTPreprocessor
 from vfdrake.systems.sensing.ft_sensor import FTSensor
@@ -61,6 +63,8 @@ class PA10Station(Diagram):
         status (1): the wrench source's WrenchStatus code; fault (1): the controller's latch.
         V_WC_limited (6): the twist of C the joint command makes, after every limit.
         F_H_W (6): the true hand wrench [tau; f] at the grasp point, N*m and N.
+        seed (1): the trial's seed (``vfdrake.systems.seed_source.seed_of`` of it), which
+            seeds the hand's tremor and imprecision and the sensor's noise.
     Abstract outputs: ``X_WT`` (RigidTransform), the target; ``X_WC`` (RigidTransform),
     the controller's TCP pose; the plant's ``body_poses``; ``query_object``, the
     SceneGraph's, for drawing the real scene (``MeshcatVisualizer.AddToBuilder(builder,
@@ -71,6 +75,16 @@ class PA10Station(Diagram):
             [rad/s; m/s] in W, replacing the scenario's motion (SimulatedSurgeon's inputs).
         rearm (1): the controller's: a rising edge above 0.5 re-arms a latched fault (see
             AddCooperativeController); unconnected, nothing is re-armed.
+
+    The Context is the trial: a default Context (``CreateDefaultContext``,
+    ``SetDefaultContext``, a plain ``Simulator(station)``) starts at q0 with the driver
+    holding the arm's weight (``SetDefaultHold`` at build time) and the scenario's ``seed``,
+    reproducing ``vfdrake run``'s numbers; ``SetRandomContext(context, generator)`` (e.g.
+    MonteCarloSimulation) draws a new seed into the ``seed`` source's state (the plant's
+    start stays q0); a Context may start at any time t0 (the sensor and the hand count from
+    the Simulator's initialization). The plant's parameters are read from the Context; the
+    controller's and the F/T chain's model and the start hold from the plants' defaults at
+    build time.
 
     Attributes:
         scenario: the Scenario it was built from.
@@ -121,6 +135,7 @@ class PA10Station(Diagram):
         X_WT = scenario.X_WT.GetDeterministicValue()
         self.q0, self.X_WC0 = self._solve_start(X_WT)
         plant.SetDefaultPositions(self.q0)
+        driver.SetDefaultHold(plant.CreateDefaultContext())
 
         self.servo = builder.AddNamedSystem("servo", driver)
         builder.Connect(plant.get_state_output_port(), self.servo.GetInputPort("robot_state"))
@@ -134,7 +149,12 @@ class PA10Station(Diagram):
         # with a zero twist only ever outputs X_WT.
         target = builder.AddNamedSystem(
             "target", ConstantValueSource(AbstractValue.Make(RigidTransform(X_WT))))
+        seed = builder.AddNamedSystem("seed", MakeSeedSource(scenario.seed))
+        if builder.HasSubsystemNamed("ft_sensor"):
+            builder.Connect(seed.get_output_port(), builder.GetMutableSubsystemByName(
+                "ft_sensor").GetInputPort("seed"))
         surgeon = builder.AddNamedSystem("surgeon", self._make_surgeon())
+        builder.Connect(seed.get_output_port(), surgeon.GetInputPort("seed"))
         builder.Connect(plant.get_body_poses_output_port(), surgeon.GetInputPort("body_poses"))
         builder.Connect(plant.get_body_spatial_velocities_output_port(),
                         surgeon.GetInputPort("body_spatial_velocities"))
@@ -158,6 +178,7 @@ class PA10Station(Diagram):
         for name in ("wrench", "status"):
             builder.ExportOutput(wrench_source.GetOutputPort(name), name)
         builder.ExportOutput(surgeon.GetOutputPort("F_H_W"), "F_H_W")
+        builder.ExportOutput(seed.get_output_port(), "seed")
         builder.ExportOutput(target.get_output_port(), "X_WT")
         builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
         for name in ("X_WC", "V_WC_limited"):
@@ -275,10 +296,12 @@ class PA10Station(Diagram):
         return self.model.C.CalcPoseInWorld(self._kinematics_context)
 
     def InitializeContext(self, root_context):
-        """Starts the driver holding the arm at q0 (its ``Hold``: the servo's integral at the
-        gravity torque, the inverse-dynamics driver's desired positions at q0, so the arm does
-        not sag at the start), in ``root_context``: the root context of this station or of a
-        Diagram that contains it, at its default state."""
+        """Deprecated: a default Context already starts holding the arm at q0 (see the class
+        docstring); this still applies the driver's ``Hold`` at the plant's positions in
+        ``root_context`` (the root context of this station or of a Diagram containing it)."""
+        warnings.warn("PA10Station.InitializeContext is deprecated: a default Context "
+                      "already starts holding the arm at q0; drop the call",
+                      DeprecationWarning, stacklevel=2)
         self.servo.Hold(root_context, self.plant.GetMyContextFromRoot(root_context))
 
 

@@ -6,11 +6,17 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from vfdrake.config import HandParams, validated
 from vfdrake.core.spatial import cross3_floats, quaternion_of_matrix, quaternion_rotation_vector
 from vfdrake.sim.hand_motion import BandLimitedNoise
+from vfdrake.systems.seed_source import require_seed, seed_of
+
+
+# s: a tick this close before the grasp is at the grasp (t - t0 rounds: with t0 = 5 s the
+# tick at 5.05 s is 0.04999999999999982 s after the start).
+_TIME_TOLERANCE = 1e-9
 
 
 class SimulatedSurgeon(LeafSystem):
@@ -27,9 +33,14 @@ class SimulatedSurgeon(LeafSystem):
     mass, modelled as a first-order lag on the force), and adds physiological tremor
     (band-limited, ``config.tremor_band_hz``) and the slowly varying imprecision of a real
     hand (off-axis force and wrist torque, band ``config.imprecision_band_hz``). Tremor
-    and imprecision are seeded (``seed``) functions of time, so runs repeat exactly.
-    The wrench is held between updates. Before ``config.grasp_time`` the hand does not
-    touch the handle (zero wrench); its motion's time and the noise start at the grasp.
+    and imprecision are seeded functions of time, so runs repeat exactly: the seed is the
+    optional ``seed`` input's (connect ``vfdrake.systems.seed_source.MakeSeedSource(seed)``
+    and ``SetRandomContext`` draws a new one), or the constructor's ``seed`` while it is
+    unconnected; the signals are a cache entry of the Context, rebuilt when the seed changes.
+    The wrench is held between updates. Times are from the start t0, which the Simulator's
+    initialization records (0 in a context never initialized): before t0 +
+    ``config.grasp_time`` the hand does not touch the handle (zero wrench); its motion's time
+    and the noise start at the grasp.
 
     .. pydrake_system::
 
@@ -39,6 +50,7 @@ class SimulatedSurgeon(LeafSystem):
         - body_spatial_velocities
         - X_WH (optional)
         - V_WH (optional)
+        - seed (optional)
         output_ports:
         - applied_spatial_force
         - F_H_W
@@ -53,6 +65,8 @@ class SimulatedSurgeon(LeafSystem):
             ``motion``; unconnected, the hand follows ``motion``.
         V_WH: 6-vector, the live target's twist [w (rad/s); v (m/s)] in W, read with X_WH
             (unconnected: zero).
+        seed: 1-vector (optional), the tremor's and imprecision's seed (``seed_of``: integer
+            part modulo 2**32), e.g. from ``MakeSeedSource``; unconnected: ``seed``.
 
     Output ports:
         applied_spatial_force: abstract std::vector<ExternallyAppliedSpatialForce>, one
@@ -69,7 +83,8 @@ class SimulatedSurgeon(LeafSystem):
             motion: VoluntaryMotion of the hand target H (its X_WH0 is the target's pose
                 at t = 0, normally the grasp frame's pose X_WG at the start).
             config: HandParams (defaults if None).
-            seed: seeds the tremor and imprecision signals.
+            seed: seeds the tremor and imprecision signals while the ``seed`` input is
+                unconnected, an integer in [0, 2**32).
         """
         super().__init__()
         self._config = validated(HandParams() if config is None else config, HandParams,
@@ -82,14 +97,9 @@ class SimulatedSurgeon(LeafSystem):
         self._p_BG = p_BG
         self._motion = motion
         self._gains = _SpringDamperGains(self._config)
-        rng = np.random.default_rng(seed)
+        require_seed(seed, "SimulatedSurgeon.seed")
+        self._default_seed = int(seed)
         cfg = self._config
-        tremor = BandLimitedNoise(
-            [cfg.tremor_torque_rms] * 3 + [cfg.tremor_force_rms] * 3, cfg.tremor_band_hz, 6, rng)
-        imprecision = BandLimitedNoise(
-            [cfg.wrist_torque_rms] * 3 + [cfg.off_axis_force_rms] * 3,
-            cfg.imprecision_band_hz, 6, rng)
-        self._noise = tremor + imprecision
         self._lag = float(1.0 - np.exp(-cfg.period * cfg.damping / cfg.mass))
         # The output's value, filled in and copied (set_value) into the cache on each Calc.
         self._force = ExternallyAppliedSpatialForce()
@@ -102,9 +112,16 @@ class SimulatedSurgeon(LeafSystem):
             "body_spatial_velocities", AbstractValue.Make([SpatialVelocity.Zero()]))
         self._X_WH = self.DeclareAbstractInputPort("X_WH", AbstractValue.Make(RigidTransform()))
         self._V_WH = self.DeclareVectorInputPort("V_WH", 6)
+        self._seed = self.DeclareVectorInputPort("seed", 1)
+        self._noise = self.DeclareCacheEntry(
+            "tremor + imprecision", ValueProducer(
+                allocate=AbstractValue.Make(self._make_noise(self._default_seed)).Clone,
+                calc=self._calc_noise), {self._seed.ticket()})
         self._spring_state = self.DeclareDiscreteState(6)
         self._wrench_state = self.DeclareDiscreteState(6)
+        self._start = self.DeclareDiscreteState(1)  # t0, the start time
         self.DeclarePeriodicDiscreteUpdateEvent(cfg.period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._record_start)
         self.DeclareAbstractOutputPort(
             "applied_spatial_force",
             lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
@@ -112,9 +129,31 @@ class SimulatedSurgeon(LeafSystem):
             prerequisites_of_calc={self.discrete_state_ticket(self._wrench_state)})
         self.DeclareStateOutputPort("F_H_W", self._wrench_state)
 
+    def _make_noise(self, seed):
+        """The tremor and imprecision signals of ``seed`` (one BandLimitedNoise)."""
+        rng = np.random.default_rng(seed)
+        cfg = self._config
+        tremor = BandLimitedNoise(
+            [cfg.tremor_torque_rms] * 3 + [cfg.tremor_force_rms] * 3, cfg.tremor_band_hz, 6, rng)
+        imprecision = BandLimitedNoise(
+            [cfg.wrist_torque_rms] * 3 + [cfg.off_axis_force_rms] * 3,
+            cfg.imprecision_band_hz, 6, rng)
+        return tremor + imprecision
+
+    def _calc_noise(self, context, abstract_value):
+        seed = (seed_of(self._seed.Eval(context)[0]) if self._seed.HasValue(context)
+                else self._default_seed)
+        abstract_value.set_value(self._make_noise(seed))
+
+    def _record_start(self, context, discrete_state):
+        """At initialization: the start time t0, while the hand has not pushed yet."""
+        if not context.get_discrete_state(self._wrench_state).value().any():
+            discrete_state.set_value(self._start, [context.get_time()])
+
     def _update(self, context, discrete_state):
-        t = context.get_time() - self._config.grasp_time
-        if t < 0.0:
+        t = (context.get_time() - context.get_discrete_state(self._start).get_value()[0]
+             - self._config.grasp_time)
+        if t < -_TIME_TOLERANCE:
             return  # not holding the handle yet: the wrench stays zero
         R_WH, p_WH, V_WH = self._hand_target(context, t)
         spring = self._gains.wrench(R_WH, p_WH, V_WH, *self._grasp_frame(context))
@@ -122,7 +161,7 @@ class SimulatedSurgeon(LeafSystem):
         lag = self._lag
         lowpassed = np.array([x + lag * (f - x) for x, f in zip(previous, spring)])
         discrete_state.set_value(self._spring_state, lowpassed)
-        discrete_state.set_value(self._wrench_state, lowpassed + self._noise(t))
+        discrete_state.set_value(self._wrench_state, lowpassed + self._noise.Eval(context)(t))
 
     def _grasp_frame(self, context):
         """(R_WG (3, 3) array, p_WG (3 floats, m), V_WG [w; v] (6 floats, rad/s; m/s)): the

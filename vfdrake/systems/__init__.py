@@ -23,6 +23,9 @@ _EXPORTS = {
     # drivers/: joint velocity control
     "JointVelocityServo": "vfdrake.systems.drivers.joint_velocity_servo",
     "InverseDynamicsDriver": "vfdrake.systems.drivers.inverse_dynamics_driver",
+    # the seeded blocks' seed, as Context state (SetRandomContext draws it)
+    "MakeSeedSource": "vfdrake.systems.seed_source",
+    "seed_of": "vfdrake.systems.seed_source",
     # the trial's actors and drawing, kept here for code written against the flat layout
     "SimulatedSurgeon": "vfdrake.sim.surgeon",
     "TargetSource": "vfdrake.sim.targets",

@@ -9,7 +9,7 @@ from pydrake.multibody.tree import Joint
 from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
-    DiscreteTimeIntegrator,
+    LinearSystem,
     MatrixGain,
     Multiplexer,
     Saturation,
@@ -43,7 +43,9 @@ class InverseDynamicsDriver(Diagram):
 
     The desired velocity v_d is ``v_command`` on the controlled joints and 0 on the others
     (a gripper's fingers: held where they start); the desired positions q_d integrate it
-    every ``period`` (a DiscreteTimeIntegrator, started by ``Hold``). The controller computes
+    every ``period`` (a discrete LinearSystem x + period u, DiscreteTimeIntegrator's numbers,
+    started at ``SetDefaultHold``'s positions in every default Context, or by ``Hold`` in
+    one Context). The controller computes
     ``tau = M(q) (K_p (q_d - q) + K_d (v_d - v)) + C(q, v) v - tau_g(q)`` from the plant's
     own model (the simulated plant: an exact model), with the critically damped gains
     K_p = w^2, K_d = 2 w, w = 2 pi ``bandwidth_hz``; no integral action (gravity is in the
@@ -78,8 +80,9 @@ class InverseDynamicsDriver(Diagram):
         omega = 2 * np.pi * params.bandwidth_hz
         builder = DiagramBuilder()
         expand = builder.AddNamedSystem("v_desired", MatrixGain(to_velocities))
-        self._integrator = builder.AddNamedSystem(
-            "q_desired", DiscreteTimeIntegrator(n, params.period))
+        self._integrator = builder.AddNamedSystem("q_desired", LinearSystem(
+            A=np.eye(n), B=params.period * np.eye(n), C=np.eye(n), D=np.zeros((n, n)),
+            time_period=params.period))
         desired = builder.AddNamedSystem("desired_state", Multiplexer([n, n]))
         controller = builder.AddNamedSystem("inverse_dynamics", InverseDynamicsController(
             plant, np.full(n, omega**2), np.zeros(n), np.full(n, 2 * omega), False))
@@ -94,6 +97,11 @@ class InverseDynamicsDriver(Diagram):
         builder.ExportInput(controller.get_input_port_estimated_state(), "robot_state")
         builder.ExportOutput(saturation.get_output_port(), "torque")
         builder.BuildInto(self)
+
+    def SetDefaultHold(self, plant_context: Context) -> None:
+        """Makes every default Context of this driver start with the desired positions at
+        the plant's positions in ``plant_context`` (read once, now)."""
+        self._integrator.configure_default_state(self._plant.GetPositions(plant_context))
 
     def Hold(self, root_context: Context, plant_context: Context) -> None:
         """Starts the desired positions at the plant's positions in ``plant_context``, so

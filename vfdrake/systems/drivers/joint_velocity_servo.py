@@ -9,7 +9,6 @@ from pydrake.multibody.tree import Joint
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
-    DiscreteTimeDelay,
     LinearSystem,
     MatrixGain,
     Multiplexer,
@@ -58,8 +57,15 @@ class JointVelocityServo(Diagram):
     Joint friction: f = -f_c sat(v / v_s, -1, 1), f_c = ``coulomb_friction_fraction`` times
     the effort limit, v_s = ``friction_velocity_scale`` (Drake's MultibodyPlant has no joint
     Coulomb friction, so it is modelled here, at the joint side of the driver).
-    Everything runs in Drake's C++ blocks: a discrete LinearSystem holds x, MatrixGain,
-    Adder, Saturation and DiscreteTimeDelay do the rest; no Python runs per step.
+    Everything runs in Drake's C++ blocks: a discrete LinearSystem holds x, another one the
+    dead time's buffer (a shift register, the same numbers as DiscreteTimeDelay, with a
+    configurable default state), MatrixGain, Adder and Saturation do the rest; no Python
+    runs per step.
+
+    Start state: the default Context (CreateDefaultContext, SetDefaultContext, the
+    SetRandomContext of a Monte Carlo run) starts the integral and the dead-time buffer at
+    the torque of ``SetDefaultHold`` (zero until it is called); ``Hold`` and
+    ``SetInitialTorque`` set one Context instead.
 
     Gains: with J the joint's diagonal of the mass matrix (link plus reflected rotor inertia)
     at the nominal pose (``nominal_positions``; by default ``PA10_NOMINAL_Q`` for the PA10,
@@ -132,8 +138,7 @@ class JointVelocityServo(Diagram):
         builder.Connect(sum_pi.get_output_port(), saturation.get_input_port())
         torque, delay = saturation.get_output_port(), None
         if params.dead_time_cycles:
-            delay = builder.AddNamedSystem(
-                "dead_time", DiscreteTimeDelay(h, params.dead_time_cycles, n))
+            delay = builder.AddNamedSystem("dead_time", _delay_line(h, params.dead_time_cycles, n))
             builder.Connect(torque, delay.get_input_port())
             torque = delay.get_output_port()
         if np.any(self.coulomb_friction > 0):
@@ -166,6 +171,26 @@ class JointVelocityServo(Diagram):
         gravity = self._plant.CalcGravityGeneralizedForces(plant_context)
         self.SetInitialTorque(root_context, -gravity[self._actuated])
 
+    def SetDefaultHold(self, plant_context: Context) -> None:
+        """Makes every default Context of this servo start holding the arm's weight where
+        ``plant_context`` has it (as ``Hold`` does for one Context): the gravity torque, read
+        once now from ``plant_context`` (e.g. the plant's default context at the start
+        positions; a plant parameter changed later in some other context is not read)."""
+        gravity = self._plant.CalcGravityGeneralizedForces(plant_context)
+        held = self._held(-gravity[self._actuated])
+        self._integrator.configure_default_state(held)
+        if self._delay is not None:
+            self._delay.configure_default_state(
+                np.tile(held, self._delay.num_states() // held.size))
+
+    def _held(self, torque):
+        """``torque`` checked (finite, shape (nu,)) and clipped to the torque limits."""
+        torque = np.asarray(torque, dtype=float)
+        if torque.shape != self.kp.shape or not np.all(np.isfinite(torque)):
+            raise ValueError(f"torque must be a finite vector of shape {self.kp.shape}, "
+                             f"got {torque!r}")
+        return np.clip(torque, -self.torque_limits, self.torque_limits)
+
     def SetInitialTorque(self, root_context, torque):
         """Starts the servo as if it had been holding ``torque`` (N·m, shape (nu,), actuator
         order), e.g. the gravity torque ``-plant.CalcGravityGeneralizedForces()`` of a fully
@@ -177,17 +202,26 @@ class JointVelocityServo(Diagram):
             root_context: the root context of this servo or of a Diagram that contains it.
             torque: the torque to hold, clipped to the torque limits.
         """
-        torque = np.asarray(torque, dtype=float)
-        if torque.shape != self.kp.shape or not np.all(np.isfinite(torque)):
-            raise ValueError(f"torque must be a finite vector of shape {self.kp.shape}, "
-                             f"got {torque!r}")
-        held = np.clip(torque, -self.torque_limits, self.torque_limits)
+        held = self._held(torque)
         context = self.GetMyMutableContextFromRoot(root_context)
         self.GetMutableSubsystemContext(self._integrator, context).SetDiscreteState(held)
         if self._delay is not None:  # its buffer holds dead_time_cycles + 1 torques
             delay_context = self.GetMutableSubsystemContext(self._delay, context)
             buffer_size = delay_context.get_discrete_state_vector().size()
             delay_context.SetDiscreteState(np.tile(held, buffer_size // held.size))
+
+
+def _delay_line(period, cycles, size):
+    """A discrete LinearSystem that delays its input (size) by ``cycles`` periods: the
+    buffer of cycles + 1 inputs, oldest first, shifted each period (DiscreteTimeDelay's
+    layout and numbers)."""
+    n = (cycles + 1) * size
+    A = np.eye(n, k=size)  # x[k+1][i] = x[k][i + size]
+    B = np.zeros((n, size))
+    B[n - size:] = np.eye(size)
+    C = np.zeros((size, n))
+    C[:, :size] = np.eye(size)
+    return LinearSystem(A=A, B=B, C=C, D=np.zeros((size, size)), time_period=period)
 
 
 def actuated_velocities(plant: MultibodyPlant) -> np.ndarray:
