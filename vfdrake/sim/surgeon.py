@@ -13,7 +13,6 @@ from vfdrake.core.spatial import cross3_floats, quaternion_of_matrix, quaternion
 from vfdrake.sim.hand_motion import BandLimitedNoise
 from vfdrake.systems.seed_source import require_seed, seed_of
 
-
 # s: a tick this close before the grasp is at the grasp (t - t0 rounds: with t0 = 5 s the
 # tick at 5.05 s is 0.04999999999999982 s after the start).
 _TIME_TOLERANCE = 1e-9
@@ -101,10 +100,6 @@ class SimulatedSurgeon(LeafSystem):
         self._default_seed = int(seed)
         cfg = self._config
         self._lag = float(1.0 - np.exp(-cfg.period * cfg.damping / cfg.mass))
-        # The output's value, filled in and copied (set_value) into the cache on each Calc.
-        self._force = ExternallyAppliedSpatialForce()
-        self._force.body_index = self._body_index
-        self._force.p_BoBq_B = p_BG
 
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
@@ -186,8 +181,10 @@ class SimulatedSurgeon(LeafSystem):
 
     def _calc_applied_force(self, context, output):
         F = context.get_discrete_state(self._wrench_state).value()
-        self._force.F_Bq_W = SpatialForce(F)
-        output.set_value([self._force])
+        force = ExternallyAppliedSpatialForce()
+        force.body_index, force.p_BoBq_B = self._body_index, self._p_BG
+        force.F_Bq_W = SpatialForce(F)
+        output.set_value([force])
 
 
 class _SpringDamperGains:
