@@ -301,3 +301,13 @@ def test_the_station_starting_at_5_s_is_the_station_starting_at_0_shifted():
     simulator.Initialize()
     np.testing.assert_allclose(trace(simulator, TIMES, STATION_OUTPUTS, t0=5.0), at_zero,
                                rtol=1e-9, atol=1e-9)
+
+
+def test_bad_seeds_are_one_line_errors():
+    with pytest.raises(ValueError, match=r"seed: expected an integer in \[0, 2\*\*32\)"):
+        MakeSeedSource(2**32)
+    with pytest.raises(ValueError, match=r"SimulatedSurgeon\.seed: expected an integer"):
+        SimulatedSurgeon(1, [0.0, 0.0, 0.0], VoluntaryMotion(MOTION, RigidTransform()), seed=-1)
+    with pytest.raises(ValueError, match="seed: expected a finite value"):
+        seed_of(float("nan"))
+    assert seed_of(7.0) == 7 and seed_of(-1.0) == 2**32 - 1

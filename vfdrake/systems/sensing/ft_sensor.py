@@ -63,8 +63,8 @@ class FTSensor(LeafSystem):
     ``faults`` (SensorFaultParams) inject NaN, saturated, frozen or spiking samples at given
     times, for rehearsing a fault: see :class:`vfdrake.config.faults.SensorFaultParams`. A
     sample's time (for the faults) is its sample number x period, from the start; after a
-    freeze the noise sequence resumes
-    where it stopped (the sample index counts samples taken).
+    freeze the noise sequence resumes where it stopped (the sample index counts samples
+    taken).
 
     .. pydrake_system::
 
