@@ -8,6 +8,7 @@ share it. The entry's calc writes the model's positions (and velocities) from th
 inputs; everything else in the plant context is the model plant's defaults.
 """
 
+import types
 from collections.abc import Callable, Iterable
 
 from pydrake.common.value import AbstractValue
@@ -33,8 +34,9 @@ def DeclarePlantContextCache(system: LeafSystem, plant: MultibodyPlant, descript
     """
     model = AbstractValue.Make(plant.CreateDefaultContext())
 
-    def calc(context, abstract_value):
+    def calc(_system, context, abstract_value):
         update(context, abstract_value.get_mutable_value())
 
-    return system.DeclareCacheEntry(description, ValueProducer(allocate=model.Clone, calc=calc),
-                                    set(prerequisites))
+    # A method of ``system``, so that profilers (benchmarks/bench_station.py) count it there.
+    return system.DeclareCacheEntry(description, ValueProducer(
+        allocate=model.Clone, calc=types.MethodType(calc, system)), set(prerequisites))
