@@ -287,8 +287,12 @@ def test_monte_carlo_over_the_station_spreads_the_seed():
                                    generator=RandomGenerator(5))
     assert len(set(seeds)) == 3 and 3 not in seeds
     assert len({result.output for result in results}) == 3  # the noise differs
-    # A default Context is the scenario's seed.
+    # A default Context is the scenario's seed; a random one still starts held at q0.
     assert seed_of(station.GetOutputPort("seed").Eval(station.CreateDefaultContext())[0]) == 3
+    context = station.CreateDefaultContext()
+    station.SetRandomContext(context, RandomGenerator(6))
+    q = trace(Simulator(station, context), TIMES[:8], ("robot_state",))[-1, :6]
+    assert np.abs(q - station.q0).max() < 1e-4  # rad (with the servo's integral at 0: 2e-3)
 
 
 @pytest.mark.slow
