@@ -5,7 +5,7 @@ import math
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, JacobianWrtVariable, ModelInstanceIndex
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import Context, LeafSystem
 
 from vfdrake.config import validated
 from vfdrake.config.observer import ExternalWrenchObserverParams
@@ -19,6 +19,7 @@ from vfdrake.core.wrench_estimation import (
 )
 from vfdrake.robots.arm import require_frame_of
 from vfdrake.systems.controller.joint_selection import JointSelection
+from vfdrake.systems.plant_context_cache import DeclarePlantContextCache
 
 # The memory group (written by the sample event only): the last sample, the residual and
 # cumulative counters (read by the output event, which keeps its own copy of what it saw,
@@ -116,7 +117,6 @@ class ExternalWrenchObserver(LeafSystem):
             ExternalWrenchObserverParams() if params is None else params,
             ExternalWrenchObserverParams, "ExternalWrenchObserver.params")
         self._plant, self._frame_C, self._n = plant, tcp_frame, n
-        self._plant_context = plant.CreateDefaultContext()
         self._instance = model_instance
         self._v_of = None if selection.every else selection.velocities  # into the plant's v
         actuators = _actuator_indices(plant, model_instance)
@@ -130,6 +130,9 @@ class ExternalWrenchObserver(LeafSystem):
 
         self._state = self.DeclareVectorInputPort("robot_state", 2 * n)
         self._torque = self.DeclareVectorInputPort("torque_measured", len(actuators))
+        self._plant_context = DeclarePlantContextCache(
+            self, plant, "the model plant's context at [q; v]", {self._state.ticket()},
+            self._set_state)
         self._memory = self.DeclareDiscreteState(self._slices["end"])
         self._wrench = self.DeclareDiscreteState(6)
         self._status = self.DeclareDiscreteState(1)
@@ -138,6 +141,17 @@ class ExternalWrenchObserver(LeafSystem):
         self.DeclareStateOutputPort("status", self._status)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._sample)
         self.DeclarePeriodicDiscreteUpdateEvent(p.output_period, 0.0, self._publish)
+
+    def _set_state(self, context, plant_context):
+        """The model's [q; v] from ``robot_state``, when finite (the events read no
+        dynamics otherwise; MultibodyPlant would abort on a NaN)."""
+        x = self._state.Eval(context)
+        if not math.isfinite(x.sum()):
+            return
+        if self._instance is None:
+            self._plant.SetPositionsAndVelocities(plant_context, x)
+        else:
+            self._plant.SetPositionsAndVelocities(plant_context, self._instance, x)
 
     def _sample(self, context, discrete_state):
         """One step of the momentum observer (writes the memory group only)."""
@@ -159,7 +173,7 @@ class ExternalWrenchObserver(LeafSystem):
         if not frozen or np.max(np.abs(x[n:])) * self._period <= _STILL_STEP:
             counters[_FRESH] += 1
         inputs[:2 * n], inputs[2 * n:] = x, tau
-        M, bias = self._dynamics(x)
+        M, bias = self._dynamics(self._plant_context.Eval(context))
         v = x[n:]
         if counters[_SAMPLES] > 0:
             sample = momentum_torque(memory[s["M"]].reshape(n, n), memory[s["v"]], v,
@@ -169,13 +183,10 @@ class ExternalWrenchObserver(LeafSystem):
         memory[s["v"]], memory[s["bias"]], memory[s["M"]] = v, bias, M.reshape(-1)
         counters[_SAMPLES] += 1
 
-    def _dynamics(self, x):
-        """The mass matrix and tau_g - C v at the state x, of the state's velocities."""
-        plant, plant_context = self._plant, self._plant_context
-        if self._instance is None:
-            plant.SetPositionsAndVelocities(plant_context, x)
-        else:
-            plant.SetPositionsAndVelocities(plant_context, self._instance, x)
+    def _dynamics(self, plant_context):
+        """The mass matrix and tau_g - C v at the state ``plant_context`` holds, of the
+        state's velocities."""
+        plant = self._plant
         M = plant.CalcMassMatrix(plant_context)
         bias = plant.CalcGravityGeneralizedForces(plant_context) - plant.CalcBiasTerm(
             plant_context)
@@ -200,21 +211,31 @@ class ExternalWrenchObserver(LeafSystem):
         elif stale_cycles and stale_updates >= stale_cycles:
             self._set_output(discrete_state, WrenchStatus.STALE, np.zeros(6))
         else:
-            self._set_output(discrete_state, WrenchStatus.OK,
-                             self.CalcWrench(x[:self._n], memory[self._slices["r"]]))
+            self._set_output(discrete_state, WrenchStatus.OK, self._wrench_at(
+                self._plant_context.Eval(context), memory[self._slices["r"]]))
 
-    def CalcWrench(self, q, tau_ext) -> np.ndarray:
+    def CalcWrench(self, q, tau_ext, plant_context: Context | None = None) -> np.ndarray:
         """The wrench [tau; f] at C in W (6, N*m and N, deadbands applied) whose joint
         torques best match ``tau_ext`` (nv, generalised forces) at positions ``q`` (of the
-        model instance if one was given)."""
-        p = self._params
+        model instance if one was given).
+
+        A pure function of its arguments: it writes q into ``plant_context`` (a Context of
+        the model plant, the caller's; None: a new default one, ~tens of us), never into
+        any state of the observer, so any number of contexts and threads may call it."""
+        if plant_context is None:
+            plant_context = self._plant.CreateDefaultContext()
         if self._instance is None:
-            self._plant.SetPositions(self._plant_context, q)
+            self._plant.SetPositions(plant_context, q)
         else:
-            self._plant.SetPositions(self._plant_context, self._instance, q)
+            self._plant.SetPositions(plant_context, self._instance, q)
+        return self._wrench_at(plant_context, tau_ext)
+
+    def _wrench_at(self, plant_context, tau_ext):
+        """CalcWrench at the positions ``plant_context`` holds."""
+        p = self._params
         world = self._plant.world_frame()
         J = self._plant.CalcJacobianSpatialVelocity(
-            self._plant_context, JacobianWrtVariable.kV, self._frame_C, np.zeros(3), world,
+            plant_context, JacobianWrtVariable.kV, self._frame_C, np.zeros(3), world,
             world)
         if self._v_of is not None:
             J = J[:, self._v_of]
