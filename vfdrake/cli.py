@@ -244,22 +244,9 @@ def _add_studies(commands):
 
 
 def _studies(args):
-    from vfdrake.experiments.reproduce import ReproductionFailed
     from vfdrake.experiments.studies import format_tables, studies
 
-    replay = not args.quick if args.replay is None else args.replay
-    try:
-        results = studies(args.out, quick=args.quick, replay=replay, seeds=args.seeds,
-                          workers=_trial_workers(args), dask_address=args.dask)
-    except ReproductionFailed as failure:
-        _fault_lines("studies", failure.results["meta"]["latched"])
-        raise _Exit(EXIT_ERROR, f"error: {failure}") from None
-    except KeyboardInterrupt:
-        raise _Interrupted(f"; the trials that finished are in "
-                           f"{pathlib.Path(args.out) / 'results.json'}") from None
-    print(format_tables(results))
-    print(f"results in {pathlib.Path(args.out).resolve()}")
-    return _fault_lines("studies", results["meta"]["latched"])
+    return _trial_command("studies", studies, format_tables, args)
 
 
 class _Exit(Exception):
@@ -291,22 +278,29 @@ def _fault_lines(command, latched):
 
 def _reproduce(args):
     from vfdrake.experiments.report import format_tables
-    from vfdrake.experiments.reproduce import ReproductionFailed, reproduce
+    from vfdrake.experiments.reproduce import reproduce
+
+    return _trial_command("reproduce", reproduce, format_tables, args)
+
+
+def _trial_command(command, run, format_tables, args):
+    """Runs ``run(out, quick=, replay=, seeds=, workers=, dask_address=)`` (reproduce,
+    studies) with the shared trial options, prints its tables, and returns the exit code."""
+    from vfdrake.experiments.reproduce import ReproductionFailed
 
     replay = not args.quick if args.replay is None else args.replay
     try:
-        workers = _trial_workers(args)
-        results = reproduce(args.out, quick=args.quick, replay=replay, seeds=args.seeds,
-                            workers=workers, dask_address=args.dask)
+        results = run(args.out, quick=args.quick, replay=replay, seeds=args.seeds,
+                      workers=_trial_workers(args), dask_address=args.dask)
     except ReproductionFailed as failure:
-        _fault_lines("reproduce", failure.results["meta"]["latched"])
+        _fault_lines(command, failure.results["meta"]["latched"])
         raise _Exit(EXIT_ERROR, f"error: {failure}") from None
     except KeyboardInterrupt:
         raise _Interrupted(f"; the trials that finished are in "
                            f"{pathlib.Path(args.out) / 'results.json'}") from None
     print(format_tables(results))
     print(f"results in {pathlib.Path(args.out).resolve()}")
-    return _fault_lines("reproduce", results["meta"]["latched"])
+    return _fault_lines(command, results["meta"]["latched"])
 
 
 def _run(args):

@@ -89,6 +89,38 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
     """
     check_executor_options(dask_address, workers)
     trials = seeded_trials(quick, seeds)
+    results, outcomes = run_seeded_trials(
+        trials, out_dir, _simulate,
+        lambda *run: _results(trials, *run, quick),
+        {"tables.md": report.format_tables, "claims.md": claims.format_claims},
+        replay=replay, workers=workers, dask_address=dask_address, progress=progress)
+    figures.write_reproduction_figures(out_dir, _by_row(trials, outcomes))
+    return results
+
+
+def run_seeded_trials(trials, out_dir, simulate, results_of, reports: dict, *, replay: bool,
+                      workers: int | None, dask_address: str | None, progress=None
+                      ) -> tuple[dict, dict]:
+    """Runs each trial's scenario (``simulate(scenario, replay_path)`` in a worker) and keeps
+    ``out_dir/results.json`` up to date as each finishes: the loop of ``vfdrake reproduce``
+    and ``vfdrake studies``.
+
+    Args:
+        trials: protocols.Trial-like rows (``scenario``, ``seed``), seed-major.
+        out_dir: created and checked writable before anything runs.
+        simulate: the worker's function (module level, so that it pickles).
+        results_of: ``(outcomes, failed, started, wall_seconds) -> results dict`` (its
+            ``meta`` gets ``worker_deaths``).
+        reports: file name -> ``format(results) -> str``, written once every trial ended.
+        replay, workers, dask_address, progress: as ``reproduce``'s.
+
+    Returns:
+        (the results dict, index -> TrialResult of the finished trials).
+
+    Raises:
+        ReproductionFailed: some trials raised (the others' results and the reports written).
+        KeyboardInterrupt: passes through once results.json holds what finished.
+    """
     progress = progress or ProgressBar()
     out_dir = prepare_output_dir(out_dir)
     jobs = _jobs(trials, out_dir, replay)
@@ -98,8 +130,7 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
     start = time.perf_counter()
 
     def write_results():
-        results = _results(trials, outcomes, failed, started, quick,
-                           time.perf_counter() - start)
+        results = results_of(outcomes, failed, started, time.perf_counter() - start)
         results["meta"]["worker_deaths"] = deaths.record()
         write_atomically(out_dir / "results.json",
                          json.dumps(results, indent=2, default=_json_default))
@@ -108,7 +139,7 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
     with make_executor(dask_address, workers) as executor:
         try:
             with contextlib.closing(
-                    as_finished(executor, _simulate, jobs, started, deaths)) as finished:
+                    as_finished(executor, simulate, jobs, started, deaths)) as finished:
                 for done, (i, future) in enumerate(finished, start=1):
                     error = future.exception()
                     if isinstance(error, KeyboardInterrupt):  # a worker was interrupted
@@ -121,16 +152,15 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
                     progress(done, len(trials), trials[i].scenario.name)
         finally:  # also on KeyboardInterrupt, before the workers are stopped: keep what finished
             results = write_results()
-    write_atomically(out_dir / "tables.md", report.format_tables(results))
-    write_atomically(out_dir / "claims.md", claims.format_claims(results))
+    for name, format_report in reports.items():
+        write_atomically(out_dir / name, format_report(results))
     if failed:
         first = next(iter(failed.items()))
         raise ReproductionFailed(
             f"{len(failed)} of {len(trials)} trials failed (first: {first[0]}: {first[1]}); "
             f"the {len(outcomes)} finished and every error are in {out_dir / 'results.json'}",
             results)
-    figures.write_reproduction_figures(out_dir, _by_row(trials, outcomes))
-    return results
+    return results, outcomes
 
 
 def _jobs(trials, out_dir, replay):
@@ -183,7 +213,7 @@ def _by_row(trials, outcomes):
     return rows
 
 
-def _results(trials, outcomes, failed, started, quick, wall_seconds):
+def _results(trials, outcomes, failed, started, wall_seconds, quick):
     """The results.json dict of the finished trials (``outcomes``: index -> TrialResult),
     the ``failed`` ones (name -> error text) and the ``started`` ones (indices)."""
     results = group_rows(trials, {i: {**outcome.metrics, **outcome.fault_fields()}

@@ -16,23 +16,19 @@ None of these is one of the paper's experiments; their tables say so. Writes res
 tables.md, claims.md, figures (PNG) and, for the first seed, Meshcat replays.
 """
 
-import contextlib
 import dataclasses
-import json
 import math
 import pathlib
-import time
 
 import numpy as np
 
 from vfdrake.experiments import figures, runner
 from vfdrake.experiments.claims import Claim, Verdict
-from vfdrake.experiments.executors import as_finished, check_executor_options, make_executor
+from vfdrake.experiments.executors import check_executor_options
 from vfdrake.experiments.protocols import SCENARIO_DIR, Trial, check_seeds, time_scaled
 from vfdrake.experiments.report import cell
-from vfdrake.experiments.reproduce import ProgressBar, ReproductionFailed, reproduction_meta
+from vfdrake.experiments.reproduce import reproduction_meta, run_seeded_trials
 from vfdrake.experiments.spread import aggregate, seed_view
-from vfdrake.files import prepare_output_dir, safe_file_name, write_atomically
 
 C_V_VALUES = (0.0, 0.25, 0.5, 0.75, 1.0)
 """The graded-guidance sweep's c_V (0 hard guidance, 1 none)."""
@@ -128,51 +124,12 @@ def studies(out_dir, quick: bool = False, workers: int | None = 2, replay: bool 
     """
     check_executor_options(dask_address, workers)
     trials = seeded_study_trials(quick, seeds)
-    progress = progress or ProgressBar()
-    out_dir = prepare_output_dir(out_dir)
-    jobs = _jobs(trials, out_dir, replay)
-    outcomes, failed, started = {}, {}, set()
-    start = time.perf_counter()
-
-    def write_results():
-        results = _results(trials, outcomes, failed, started, quick, time.perf_counter() - start)
-        write_atomically(out_dir / "results.json", json.dumps(results, indent=2, default=float))
-        return results
-
-    with make_executor(dask_address, workers) as executor:
-        try:
-            with contextlib.closing(as_finished(executor, _simulate, jobs, started)) as finished:
-                for done, (i, future) in enumerate(finished, start=1):
-                    error = future.exception()
-                    if isinstance(error, KeyboardInterrupt):
-                        raise error
-                    if error is None:
-                        outcomes[i] = future.result()
-                    else:
-                        failed[trials[i].scenario.name] = runner.error_line(error)
-                    write_results()
-                    progress(done, len(trials), trials[i].scenario.name)
-        finally:
-            results = write_results()
-    write_atomically(out_dir / "tables.md", format_tables(results))
-    write_atomically(out_dir / "claims.md", format_claims(results))
-    if failed:
-        first = next(iter(failed.items()))
-        raise ReproductionFailed(
-            f"{len(failed)} of {len(trials)} trials failed (first: {first[0]}: {first[1]}); "
-            f"the {len(outcomes)} finished and every error are in {out_dir / 'results.json'}",
-            results)
+    results, outcomes = run_seeded_trials(
+        trials, out_dir, _simulate, lambda *run: _results(trials, *run, quick),
+        {"tables.md": format_tables, "claims.md": format_claims},
+        replay=replay, workers=workers, dask_address=dask_address, progress=progress)
     write_figures(out_dir, _by_row(trials, outcomes))
     return results
-
-
-def _jobs(trials, out_dir, replay):
-    if not replay:
-        return [(trial.scenario, None) for trial in trials]
-    replay_dir = prepare_output_dir(out_dir / "replays", "--out (its replays folder)")
-    first = trials[0].seed
-    return [(trial.scenario, str(replay_dir / f"{safe_file_name(trial.scenario.name)}.html")
-             if trial.seed == first else None) for trial in trials]
 
 
 def _simulate(scenario, replay_path):
@@ -190,7 +147,7 @@ def _by_row(trials, outcomes):
     return rows
 
 
-def _results(trials, outcomes, failed, started, quick, wall_seconds):
+def _results(trials, outcomes, failed, started, wall_seconds, quick):
     runs = {}
     for i, outcome in outcomes.items():
         runs.setdefault(trials[i][:2], []).append(
