@@ -9,6 +9,7 @@ one walk (``validate(obj, path)``, see ``vfdrake.config.checked``).
 - ``faults``: SensorFaultParams (a scheduled sensor fault, for rehearsing one).
 - ``model_error``: KinematicModelErrorParams (the controller's model of the arm against the
   simulated one).
+- ``netft``: NetFTParams (the ATI Net F/T receiver: address, calibration, health).
 - ``sim``: HandParams, MotionParams, FixtureParams (a scenario's actors).
 - ``visualization``: VisualizationParams.
 - ``timing``: CONTROLLER_PERIOD and SERVO_PERIOD, the paper's two clocks.
@@ -30,6 +31,7 @@ from vfdrake.config.controller import (
 from vfdrake.config.drivers import JointVelocityServoParams
 from vfdrake.config.faults import SensorFaultParams
 from vfdrake.config.model_error import KinematicModelErrorParams
+from vfdrake.config.netft import NetFTParams
 from vfdrake.config.observer import ExternalWrenchObserverParams
 from vfdrake.config.sensing import FTPreprocessorParams, FTSensorParams, ToolParams
 from vfdrake.config.sim import MOTION_KINDS, FixtureParams, HandParams, MotionParams
@@ -53,6 +55,7 @@ __all__ = [
     "JointVelocityServoParams",
     "KinematicModelErrorParams",
     "MotionParams",
+    "NetFTParams",
     "PlaneWall",
     "SafetyParams",
     "SensorFaultParams",
