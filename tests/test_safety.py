@@ -176,6 +176,8 @@ EXPECTED_STATUS_FAULTS = {
     "NON_FINITE": ControllerFault.NON_FINITE,
     "STALE": ControllerFault.STALE,
     "IMPLAUSIBLE_JUMP": ControllerFault.IMPLAUSIBLE_JUMP,
+    "SENSOR_FAULT": ControllerFault.SENSOR_FAULT,
+    "RECORDS_LOST": ControllerFault.RECORDS_LOST,
 }
 
 

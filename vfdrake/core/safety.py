@@ -38,7 +38,7 @@ from vfdrake.core.status import WrenchStatus
 
 class ControllerFault(enum.IntEnum):
     """Why the controller latched a stop (0: armed). The F/T chain's statuses map to codes
-    1-4 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
+    1-4, 9 and 10 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
 
     OK = 0
     SATURATED = 1  # the F/T chain said SATURATED, or the wrench exceeds max_force/max_torque
@@ -49,6 +49,8 @@ class ControllerFault(enum.IntEnum):
     NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
     UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
     NON_FINITE_COMMAND = 8  # the computed command was not finite (a bug guard)
+    SENSOR_FAULT = 9  # the wrench source said SENSOR_FAULT (the sensor reported a fault)
+    RECORDS_LOST = 10  # the wrench source said RECORDS_LOST (too many records lost)
 
 
 STATUS_FAULTS = {
@@ -57,6 +59,8 @@ STATUS_FAULTS = {
     WrenchStatus.NON_FINITE: ControllerFault.NON_FINITE,
     WrenchStatus.STALE: ControllerFault.STALE,
     WrenchStatus.IMPLAUSIBLE_JUMP: ControllerFault.IMPLAUSIBLE_JUMP,
+    WrenchStatus.SENSOR_FAULT: ControllerFault.SENSOR_FAULT,
+    WrenchStatus.RECORDS_LOST: ControllerFault.RECORDS_LOST,
 }
 """The ControllerFault each F/T chain WrenchStatus latches, written out (every member; a
 status without an entry would latch UNKNOWN_STATUS)."""
@@ -78,6 +82,9 @@ FAULT_REASONS = {
                                     "WrenchStatus",
     ControllerFault.NON_FINITE_COMMAND: "the computed twist, Jacobian or joint command was "
                                         "not finite",
+    ControllerFault.SENSOR_FAULT: "the F/T sensor reported a fault (a non-zero status word)",
+    ControllerFault.RECORDS_LOST: "the F/T sensor's records were lost beyond the allowed "
+                                  "share of the window",
 }
 """A one-line human reason for every ControllerFault (the log line's last part)."""
 
