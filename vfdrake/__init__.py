@@ -68,6 +68,8 @@ _EXPORTS = {
     "PA10Station": "vfdrake.sim.station",
     "MakeStation": "vfdrake.sim.station",
     "Station": "vfdrake.sim.station",
+    "MakeSimulationStation": "vfdrake.sim.station",
+    "SimulationStation": "vfdrake.sim.station",
     # visualization
     "AddRunVisualization": "vfdrake.visualization.diagrams",
     "AddStationVisualization": "vfdrake.visualization.diagrams",

@@ -1,4 +1,5 @@
-"""MakePA10Station(scenario): the simulated hands-on robot of a scenario as one Diagram.
+"""MakeSimulationStation(scenario) (first named MakePA10Station): the simulated hands-on robot
+of a scenario as one Diagram; its hardware twin is ``vfdrake.hardware.station``.
 
 Plant (discrete, 1538 Hz) + the joint velocity driver (1538 Hz) + the wrench source + the
 fixed target X_WT + SimulatedSurgeon (hand, 200 Hz) + the cooperative controller (200 Hz),
@@ -45,7 +46,7 @@ DRIVERS = {"joint_velocity_servo": JointVelocityServo, "inverse_dynamics": Inver
 """RobotParams.driver -> the driver class (both take plant, JointVelocityServoParams, joints)."""
 
 
-class PA10Station(Diagram):
+class SimulationStation(Diagram):
     """The simulated hands-on station of a Scenario: the paper's modiCAS PA10, or the arm of
     its ``robot:`` field.
 
@@ -293,16 +294,21 @@ def _tool_params(plant, model):
                       p_SScm=list(X_BS.inverse() @ p_BScm))
 
 
-def MakePA10Station(scenario: Scenario, meshcat: Meshcat | None = None,
-                    visualization: VisualizationParams | None = None,
-                    compensation=None) -> PA10Station:
-    """Returns the PA10Station Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario),
+def MakeSimulationStation(scenario: Scenario, meshcat: Meshcat | None = None,
+                          visualization: VisualizationParams | None = None,
+                          compensation=None) -> SimulationStation:
+    """Returns the SimulationStation Diagram of ``scenario`` (a vfdrake.sim.scenario.Scenario),
     drawing its scene graph in ``meshcat`` if given; ``compensation``, if given, replaces the
     scenario's (see PA10Station)."""
-    return PA10Station(scenario, meshcat, visualization, compensation)
+    return SimulationStation(scenario, meshcat, visualization, compensation)
 
 
-Station = PA10Station
-"""The station of any robot: the same class as PA10Station (DESIGN's name)."""
-MakeStation = MakePA10Station
-"""Returns the station of any robot's scenario: the same function as MakePA10Station."""
+PA10Station = SimulationStation
+"""The simulated station's first name (the paper's robot): the same class as
+SimulationStation, whose hardware twin is vfdrake.hardware.station.HardwareStation."""
+MakePA10Station = MakeSimulationStation
+"""The same function as MakeSimulationStation (its first name)."""
+Station = SimulationStation
+"""The station of any robot: the same class as SimulationStation (DESIGN's name)."""
+MakeStation = MakeSimulationStation
+"""Returns the station of any robot's scenario: the same function as MakeSimulationStation."""
