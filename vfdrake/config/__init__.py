@@ -9,7 +9,8 @@ one walk (``validate(obj, path)``, see ``vfdrake.config.checked``).
 - ``faults``: SensorFaultParams (a scheduled sensor fault, for rehearsing one).
 - ``model_error``: KinematicModelErrorParams (the controller's model of the arm against the
   simulated one).
-- ``netft``: NetFTParams (the ATI Net F/T receiver: address, calibration, health).
+- ``netft``: NetFTParams (the ATI Net F/T receiver: address, calibration, health),
+  RdtFaultParams (a fault the simulated Net F/T injects).
 - ``sim``: HandParams, MotionParams, FixtureParams (a scenario's actors).
 - ``visualization``: VisualizationParams.
 - ``timing``: CONTROLLER_PERIOD and SERVO_PERIOD, the paper's two clocks.
@@ -31,7 +32,7 @@ from vfdrake.config.controller import (
 from vfdrake.config.drivers import JointVelocityServoParams
 from vfdrake.config.faults import SensorFaultParams
 from vfdrake.config.model_error import KinematicModelErrorParams
-from vfdrake.config.netft import NetFTParams
+from vfdrake.config.netft import NetFTParams, RdtFaultParams
 from vfdrake.config.observer import ExternalWrenchObserverParams
 from vfdrake.config.sensing import FTPreprocessorParams, FTSensorParams, ToolParams
 from vfdrake.config.sim import MOTION_KINDS, FixtureParams, HandParams, MotionParams
@@ -57,6 +58,7 @@ __all__ = [
     "MotionParams",
     "NetFTParams",
     "PlaneWall",
+    "RdtFaultParams",
     "SafetyParams",
     "SensorFaultParams",
     "ToolParams",

@@ -1,5 +1,6 @@
-"""Config of the ATI Net F/T receiver (``vfdrake.hardware.NetFTReceiver``, RDT over UDP) and of
-the LCM ``lcmt_force_torque`` receiver, which shares its health rules.
+"""Config of the ATI Net F/T receiver (``vfdrake.hardware.NetFTReceiver``, RDT over UDP), of the
+LCM ``lcmt_force_torque`` receiver, which shares its health rules, and of the faults the
+simulated Net F/T (``RdtServer``) injects.
 
 Example (a scenario's YAML)::
 
@@ -13,8 +14,16 @@ import dataclasses
 import ipaddress
 
 from vfdrake.config.checked import Checked, check_ranges, field_path
+from vfdrake.config.limits import MAX_DURATION
 from vfdrake.config.timing import CONTROLLER_PERIOD
-from vfdrake.core.checks import require, require_int, require_period
+from vfdrake.core.checks import (
+    is_real,
+    require,
+    require_choice,
+    require_int,
+    require_number,
+    require_period,
+)
 
 RDT_PORT = 49152
 """The Net F/T's RDT port (ATI's manual; the sensor listens on it, not configurable there)."""
@@ -102,3 +111,53 @@ def require_ipv4(field: str, value) -> None:
     except ValueError:
         ok = False
     require(ok, field, "an IPv4 address such as 192.168.1.1", value)
+
+
+RDT_FAULT_KINDS = ("drop", "delay", "freeze", "status", "saturate")
+
+
+@dataclasses.dataclass
+class RdtFaultParams(Checked):
+    """One fault the simulated Net F/T (``vfdrake.hardware.RdtServer``) injects into the
+    records it would send in ``[start, start + duration)`` (s since streaming started).
+
+    Kinds:
+        drop: a share ``value`` in (0, 1] of the records is not sent (1: all; otherwise a
+            seeded random choice); ``rdt_sequence`` still advances, as when the network
+            loses them.
+        delay: each record is sent ``value`` s late, in order (a congested link).
+        freeze: ``rdt_sequence`` stops advancing (records keep coming, all repeats).
+        status: the status word is ``value`` (a non-zero integer: a sensor fault).
+        saturate: every count is pinned at the int32 limit of its sign.
+
+    Args:
+        kind: one of "drop", "delay", "freeze", "status", "saturate".
+        start: when the fault begins, s, in [0, 3600].
+        duration: how long it lasts, s, in (0, 3600].
+        value: the share dropped, in (0, 1]; the delay, s, in (0, 10]; the status word, an
+            integer in [1, 2**32 - 1]; unused by "freeze" and "saturate".
+    """
+
+    kind: str = "drop"
+    start: float = 0.0
+    duration: float = 0.1
+    value: float = 1.0
+
+    def check(self, path):
+        require_choice(field_path(path, "kind"), self.kind, RDT_FAULT_KINDS)
+        require_number(field_path(path, "start"), self.start, 0.0, MAX_DURATION, "s")
+        require_number(field_path(path, "duration"), self.duration, 0.0, MAX_DURATION, "s",
+                       open_low=True)
+        value = field_path(path, "value")
+        if self.kind == "drop":
+            require_number(value, self.value, 0.0, 1.0, open_low=True)
+        elif self.kind == "delay":
+            require_number(value, self.value, 0.0, 10.0, "s", open_low=True)
+        elif self.kind == "status":
+            require(is_real(self.value) and float(self.value).is_integer()
+                    and 1 <= self.value < 2**32, value,
+                    "a status word, an integer in [1, 2**32 - 1]", self.value)
+
+    def active(self, t: float) -> bool:
+        """Whether the fault acts at ``t`` (s since streaming started)."""
+        return self.start <= t < self.start + self.duration
