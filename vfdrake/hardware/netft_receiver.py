@@ -15,6 +15,7 @@ from vfdrake.hardware.wrench_receiver import RecordHealth, WrenchRecord, WrenchR
 
 _RECEIVE_BUFFER = 1 << 20  # bytes: ~29000 records, seconds of the fastest stream
 _TIMESPEC = struct.Struct("@qq")  # SO_TIMESTAMPNS's struct timespec (seconds, ns)
+_ANCILLARY_SIZE = socket.CMSG_SPACE(_TIMESPEC.size)
 
 
 class NetFTReceiver(WrenchRecordReceiver):
@@ -58,6 +59,7 @@ class NetFTReceiver(WrenchRecordReceiver):
             params.period, params.stale_timeout, params.lost_window, params.max_lost_share),
             clock)
         self._sensor = (params.address, params.port)
+        self._per_count = (1.0 / params.counts_per_force, 1.0 / params.counts_per_torque)
         self._socket = _bind_udp(params.local_bind_address(), params.local_port)
         self._kernel_times = hasattr(socket, "SO_TIMESTAMPNS")
         if self._kernel_times:
@@ -106,31 +108,33 @@ class NetFTReceiver(WrenchRecordReceiver):
         self.start()
 
     def _read_records(self):
-        params, records, invalid = self._params, [], 0
-        offset = self._clock() - time.time()  # kernel times are wall-clock seconds
-        for _ in range(params.max_records_per_tick):
+        records, invalid = [], 0
+        sensor_host, receive, clock = self._sensor[0], self._socket.recvmsg, self._clock
+        offset = clock() - time.time()  # kernel times are wall-clock seconds
+        for _ in range(self._params.max_records_per_tick):
             try:
-                data, ancillary, _, sender = self._socket.recvmsg(
-                    rdt.RECORD_SIZE + 1, _TIMESPEC.size * 2 + 64)
+                data, ancillary, _, sender = receive(rdt.RECORD_SIZE + 1, _ANCILLARY_SIZE)
             except (BlockingIOError, InterruptedError):
                 break
             except ConnectionRefusedError:  # an ICMP error from an earlier send
                 continue
-            if sender[0] != self._sensor[0] or len(data) != rdt.RECORD_SIZE:
+            if sender[0] != sensor_host or len(data) != rdt.RECORD_SIZE:
                 invalid += 1
                 continue
-            records.append(self._record(rdt.decode_record(data),
-                                        _arrival(ancillary, offset, self._clock)))
+            records.append(self._record(rdt.unpack_record(data),
+                                        _arrival(ancillary, offset, clock)))
         return records, invalid
 
-    def _record(self, record: rdt.Record, arrival: float) -> WrenchRecord:
-        params = self._params
-        limit = params.saturation_counts
+    def _record(self, fields: tuple[int, ...], arrival: float) -> WrenchRecord:
+        """A WrenchRecord from ``rdt.unpack_record``'s fields (the hot loop: inline)."""
+        sequence, _, status, fx, fy, fz, tx, ty, tz = fields
+        per_newton, per_newton_metre = self._per_count
+        limit = self._params.saturation_counts
         return WrenchRecord(
-            arrival, record.rdt_sequence, record.status,
-            rdt.wrench_of_counts(record.counts, params.counts_per_force,
-                                 params.counts_per_torque),
-            any(abs(c) >= limit for c in record.counts))
+            arrival, sequence, status,
+            [tx * per_newton_metre, ty * per_newton_metre, tz * per_newton_metre,
+             fx * per_newton, fy * per_newton, fz * per_newton],
+            max(fields[3:]) >= limit or min(fields[3:]) <= -limit)
 
 
 def _arrival(ancillary, offset: float, clock: Callable[[], float]) -> float:

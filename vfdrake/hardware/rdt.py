@@ -82,6 +82,13 @@ def encode_record(rdt_sequence: int, ft_sequence: int, status: int,
                         status, *counts)
 
 
+def unpack_record(data: bytes) -> tuple[int, ...]:
+    """The record in ``data`` (exactly 36 bytes) as a flat tuple (rdt_sequence, ft_sequence,
+    status, Fx, Fy, Fz, Tx, Ty, Tz): :func:`decode_record` without the object, for a
+    receiver's hot loop; struct.error for another size."""
+    return _RECORD.unpack(data)
+
+
 def decode_record(data: bytes) -> Record:
     """The record in ``data`` (exactly 36 bytes); ValueError for another size."""
     if len(data) != RECORD_SIZE:

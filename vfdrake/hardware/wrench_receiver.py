@@ -28,7 +28,7 @@ receiver sums wrenches already calibrated, in FTPreprocessor's ``[tau; f]`` orde
 _OK, _STALE = float(WrenchStatus.OK), float(WrenchStatus.STALE)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(slots=True)
 class WrenchRecord:
     """One record as read: ``arrival`` (s, on the receiver's clock), ``sequence`` (the
     sender's record counter, uint32, or None when the transport has none), the sensor's
