@@ -422,6 +422,16 @@ def test_no_record_for_the_stale_timeout_is_stale_and_the_last_one_is_held_until
     assert b.status() == WrenchStatus.OK
 
 
+def test_the_socket_never_blocks_and_a_failed_send_is_one_clear_error(bench):
+    b = bench()
+    assert b.receiver._socket.getblocking() is False
+    b.tick()  # nothing waiting: returns at once
+    b.receiver._socket.close()
+    with pytest.raises(RuntimeError, match=r"^Net F/T at 127.0.0.1:\d+: cannot send the RDT "
+                                           r"request \(.*\)$"):
+        b.receiver.start()
+
+
 def test_an_unbindable_address_is_one_clear_error():
     peer = Peer()
     try:
