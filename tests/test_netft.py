@@ -340,6 +340,7 @@ def test_start_up_sends_the_start_request_and_is_stale_until_a_record(bench):
     assert list(b.out("records")) == [0, 0, 0, 0, -1]
     b.tick()
     assert b.status() == WrenchStatus.STALE and list(b.out("ft_samples")) == [0.0] * 9
+    assert not b.receiver.wait_for_data(0.05)  # a start-up check: nothing came
     b.peer.send(1, counts=counts_for([0.1, 0.2, 0.3, 1.0, 2.0, 3.0]))
     b.wait()
     b.tick()
