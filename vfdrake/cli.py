@@ -29,6 +29,7 @@ command runs, so that ``vfdrake --help`` does not import pydrake).
 """
 
 import argparse
+import dataclasses
 import json
 import pathlib
 import sys
@@ -60,6 +61,7 @@ def _parser():
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity, _add_hypotheses):
         add(commands)
+    _add_rehearse(commands)
     return parser
 
 
@@ -106,6 +108,16 @@ def _add_run(commands):
                              "sliders or a gamepad and switching the compensation and its gains "
                              "live (README, 'Try it yourself'), until Stop (Esc); --out then "
                              "gets metrics.json and the session's replay")
+    parser.add_argument("--hardware", action="store_true",
+                        help="run on the real arm and sensor of the scenario's hardware: "
+                             "section (README, 'On a real robot'), in real time; held until "
+                             "armed")
+    parser.add_argument("--armed", action="store_true",
+                        help="with --hardware: arm by itself once the sensor's bias is taken "
+                             "(otherwise nothing moves until armed by hand)")
+    parser.add_argument("--keep-gc", action="store_true",
+                        help="with --hardware: leave Python's garbage collector on in the "
+                             "real-time loop")
     parser.set_defaults(func=_run)
 
 
@@ -235,6 +247,8 @@ def _run(args):
         raise _Exit(EXIT_USAGE, "error: --interactive needs --meshcat (the session is shown "
                                 "and driven in Meshcat)")
     scenario = LoadScenario(args.scenario)
+    if args.hardware:
+        return _run_hardware(args, scenario)
     if args.interactive:
         interactive.check_scenario(scenario)
     out = prepare_output_dir(args.out) if args.out else None
@@ -258,6 +272,70 @@ def _run(args):
     if out:
         write_atomically(out / "metrics.json", text)
     return _fault_lines("run", {trial.name: trial.fault_fields()} if trial.latched else {})
+
+
+def _run_hardware(args, scenario):
+    """``run --hardware``: one session on the scenario's real arm and sensor (held on every
+    exit path; metrics.json and the replay written as for a simulated run)."""
+    from vfdrake.experiments.runner import error_line
+    from vfdrake.files import prepare_output_dir
+    from vfdrake.hardware.session import HardwareStartupError, run_session, write_session
+
+    if args.meshcat or args.interactive:
+        raise _Exit(EXIT_USAGE, "error: --hardware runs without --meshcat / --interactive")
+    scenario.hardware.require_arm_driver()
+    out = prepare_output_dir(args.out) if args.out else None
+    try:
+        result = run_session(scenario, armed=args.armed, disable_gc=not args.keep_gc)
+    except HardwareStartupError as error:
+        raise _Exit(EXIT_ERROR, f"error: {error}") from None
+    except KeyboardInterrupt:
+        raise
+    except BaseException as error:  # noqa: BLE001 - the session failed: held, exit 1
+        raise _Exit(EXIT_ERROR, f"error: session {scenario.name} failed: "
+                                 f"{error_line(error)}") from None
+    text = write_session(result, out)
+    print(text)
+    if isinstance(result.interrupted, KeyboardInterrupt):
+        raise result.interrupted
+    if result.interrupted is not None:
+        raise _Exit(EXIT_ERROR, f"error: session {scenario.name} failed (the arm held, "
+                                 f"metrics written): {error_line(result.interrupted)}")
+    return _fault_lines("run", {result.name: result.fault_fields()} if result.latched else {})
+
+
+def _add_rehearse(commands):
+    parser = commands.add_parser(
+        "rehearse", help="play a scenario's robot side (arm, Net F/T, surgeon) on 127.0.0.1",
+        description="Simulates the scenario's arm behind its LCM driver, the mini45 as a Net "
+                    "F/T and the surgeon, on the scenario's hardware: bus and sensor address "
+                    "(loopback), for `vfdrake run SCENARIO --hardware` in another process.")
+    parser.add_argument("scenario", help="scenario YAML with a hardware: section")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="seconds after the controller connects (default: the "
+                             "scenario's duration + 1)")
+    parser.add_argument("--fault", action="append", default=[], metavar="KIND:START[:DUR[:V]]",
+                        help="inject a fault (repeatable): robot status late (V s) or "
+                             "missing; F/T records drop (share V), delay (V s), freeze, "
+                             "status (word V), saturate")
+    parser.set_defaults(func=_rehearse)
+
+
+def _rehearse(args):
+    from vfdrake.hardware.rehearsal import StatusFault, parse_fault, rehearse
+    from vfdrake.sim.scenario import LoadScenario
+
+    scenario = LoadScenario(args.scenario)
+    scenario.hardware.require_arm_driver()
+    faults = [parse_fault(text) for text in args.fault]
+    status_faults = [fault for fault in faults if isinstance(fault, StatusFault)]
+    ft_faults = [fault for fault in faults if not isinstance(fault, StatusFault)]
+    try:
+        result = rehearse(scenario, args.duration, status_faults, ft_faults)
+    except RuntimeError as error:
+        raise _Exit(EXIT_ERROR, f"error: {error}") from None
+    print(json.dumps(dataclasses.asdict(result)))
+    return EXIT_OK
 
 
 def _sweep(args):

@@ -24,6 +24,7 @@ from vfdrake.config import (
 )
 from vfdrake.config.checked import field_path
 from vfdrake.config.faults import SensorFaultParams
+from vfdrake.config.hardware import HardwareParams
 from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.loading import load_config, load_config_file
 from vfdrake.config.model_error import KinematicModelErrorParams
@@ -85,6 +86,9 @@ class Scenario(Checked):
             1538 Hz step it logs nothing new).
         model_error: KinematicModelErrorParams, how the controller's model of the arm differs
             from the simulated one (none by default; link lengths for the PA10 only).
+        hardware: HardwareParams, the real arm's LCM driver and F/T sensor for ``vfdrake run
+            --hardware`` (and the robot side ``vfdrake rehearse`` plays); unused in
+            simulation (``vfdrake.hardware.station``).
     """
 
     name: str = "scenario"
@@ -106,6 +110,7 @@ class Scenario(Checked):
     log_period: float = 0.01
     model_error: KinematicModelErrorParams = dataclasses.field(
         default_factory=KinematicModelErrorParams)
+    hardware: HardwareParams = dataclasses.field(default_factory=HardwareParams)
 
     def check(self, path):
         require(isinstance(self.name, str) and self.name != "", field_path(path, "name"),

@@ -1,0 +1,211 @@
+"""The hardware station's real-time loop, measured: one controller tick per 5 ms of wall time.
+
+``RealtimeLoop`` paces a Simulator of the hardware station by the wall clock (its own loop, not
+the Simulator's realtime rate: each tick is due at ``t0 + k h``; the loop sleeps to it, pumping
+LCM, then advances the diagram through the tick and its command's publication, which is then on
+the wire). Per tick it records the due, start and end times; ``TickTimes.summary`` gives the
+session's tick-to-command latency (end minus due), the period jitter (start minus the previous
+start, minus h), and the deadline misses (ticks that end later than ``deadline`` after their due
+time). Several consecutive misses, or robot status older than ``status_timeout``, latch a
+SessionFault; the caller then holds the arm.
+
+The garbage collector is where a Python loop loses milliseconds: the loop freezes the objects
+that exist at its start (``gc.freeze``) and disables automatic collection while it runs, and
+collects nothing itself (the loop's steady state allocates little; benchmarks/bench_hardware.py
+measures both settings).
+"""
+
+import enum
+import gc
+import math
+import struct
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from vfdrake.config.hardware import RealtimeParams
+from vfdrake.config.timing import CONTROLLER_PERIOD
+
+
+class SessionFault(enum.IntEnum):
+    """Faults of a hardware session that the controller cannot see (codes apart from
+    ControllerFault's)."""
+
+    MISSED_DEADLINES = 20  # max_consecutive_misses ticks in a row ended past the deadline
+    STALE_ROBOT_STATUS = 21  # no robot status for longer than arm_driver.status_timeout
+
+
+SESSION_FAULT_REASONS = {
+    SessionFault.MISSED_DEADLINES: "consecutive controller ticks sent their command later "
+                                   "than the deadline",
+    SessionFault.STALE_ROBOT_STATUS: "the robot's status stopped arriving (older than "
+                                     "arm_driver.status_timeout)",
+}
+
+_UTIME = struct.Struct(">q")  # every lcmt_*_status: 8-byte fingerprint, then int64 utime
+
+
+class StatusWatch:
+    """Watches the arm's status channel: arrival times, count, lost messages, the newest.
+
+    A second subscriber on the channel (the station's LcmSubscriberSystem is the first) that
+    reads only each message's ``utime`` (after the 8-byte LCM fingerprint): a forward jump
+    of more than 1.5 status periods counts the missing ones lost; a step back (a restarted
+    sender) is not counted.
+    """
+
+    def __init__(self, lcm, channel: str, period: float = CONTROLLER_PERIOD,
+                 clock: Callable[[], float] = time.perf_counter):
+        self.channel = channel
+        self._period_us = period * 1e6
+        self._clock = clock
+        self.count = self.lost = 0
+        self.last_arrival = -math.inf
+        self.last_data: bytes | None = None
+        self._last_utime = None
+        lcm.Subscribe(channel, self._handle)
+
+    def _handle(self, data: bytes) -> None:
+        self.last_arrival = self._clock()
+        self.count += 1
+        self.last_data = data
+        if len(data) < 16:
+            return
+        utime = _UTIME.unpack_from(data, 8)[0]
+        if self._last_utime is not None and utime > self._last_utime:
+            self.lost += max(0, round((utime - self._last_utime) / self._period_us) - 1)
+        self._last_utime = utime
+
+    def age(self, now: float) -> float:
+        """Seconds since the newest status arrived (inf before the first)."""
+        return now - self.last_arrival
+
+
+class TickTimes:
+    """The wall times of up to ``capacity`` ticks (preallocated: nothing allocated per tick)."""
+
+    def __init__(self, capacity: int, period: float = CONTROLLER_PERIOD):
+        self.period = period
+        self.times = np.zeros((3, capacity))  # due, start, end (s)
+        self.count = 0
+
+    def record(self, due: float, start: float, end: float) -> None:
+        if self.count < self.times.shape[1]:
+            self.times[:, self.count] = due, start, end
+            self.count += 1
+
+    def summary(self, deadline: float) -> dict:
+        """The session's figures (ms): ``latency_ms`` (tick-to-command: end - due) and
+        ``jitter_ms`` (|start - previous start - h|), each {p50, p99, max}; ``ticks``;
+        ``deadline_misses`` (end - due > ``deadline``)."""
+        due, start, end = self.times[:, :self.count]
+        latency = (end - due) * 1e3
+        jitter = np.abs(np.diff(start) - self.period) * 1e3
+        return {"ticks": int(self.count), "latency_ms": _percentiles(latency),
+                "jitter_ms": _percentiles(jitter),
+                "deadline_misses": int(np.count_nonzero(end - due > deadline))}
+
+
+def _percentiles(values: np.ndarray) -> dict:
+    if values.size == 0:
+        return {"p50": None, "p99": None, "max": None}
+    p50, p99 = np.percentile(values, [50, 99])
+    return {"p50": float(p50), "p99": float(p99), "max": float(values.max())}
+
+
+class RealtimeLoop:
+    """Runs a hardware station's Simulator one tick per period of wall time.
+
+    Args:
+        simulator: a pydrake Simulator of a diagram containing the station, initialized,
+            not paced (realtime rate 0).
+        lcm: the DrakeLcm buses to pump while waiting for a tick (their subscribers'
+            messages reach the diagram at its next step).
+        watch: the arm's StatusWatch.
+        params: RealtimeParams (deadline, consecutive misses).
+        status_timeout: s, robot status older than this latches STALE_ROBOT_STATUS.
+        publish_lag: s after a tick's time by which its command is published (the
+            ArmInterface's publish offset): each advance goes to k h + publish_lag.
+        disable_gc: freeze and disable the garbage collector while the loop runs.
+    """
+
+    def __init__(self, simulator, lcm: list, watch: StatusWatch, params: RealtimeParams,
+                 status_timeout: float, publish_lag: float, disable_gc: bool = True,
+                 clock: Callable[[], float] = time.perf_counter):
+        self._simulator = simulator
+        self._lcm = lcm
+        self._watch = watch
+        self._params = params
+        self._status_timeout = status_timeout
+        self._lag = publish_lag
+        self._disable_gc = disable_gc
+        self._clock = clock
+        self.fault: SessionFault | None = None
+        self.times: TickTimes | None = None
+
+    def run(self, duration: float, stop: Callable[[float], bool] | None = None,
+            on_tick: Callable[[float], None] | None = None,
+            armed: Callable[[], bool] = lambda: True) -> SessionFault | None:
+        """Runs ticks until ``duration`` s of session time, ``stop(t)`` is true (checked
+        each tick) or a SessionFault latches (returned; None otherwise). ``on_tick(t)``
+        runs before each tick's advance (e.g. to arm or hold the station). A tick that
+        starts more than a period late moves the clock's anchor to itself (the ticks after
+        it are due a period apart again, not run back to back to catch up). Deadline misses
+        latch only after ``armed()`` is true (while the arm is held a late tick sends a
+        late hold); they are counted from the start."""
+        period = CONTROLLER_PERIOD
+        ticks = int(math.floor(duration / period + 1e-9))
+        self.times = times = TickTimes(ticks + 1, period)
+        params, clock, simulator = self._params, self._clock, self._simulator
+        misses = 0
+        was_enabled = gc.isenabled()
+        if self._disable_gc:
+            gc.collect()
+            gc.freeze()
+            gc.disable()
+        try:
+            t0 = clock() - simulator.get_context().get_time()
+            start_tick = int(round(simulator.get_context().get_time() / period)) + 1
+            for k in range(start_tick, start_tick + ticks):
+                t = k * period
+                due = t0 + t
+                self._wait_until(due)
+                start = clock()
+                if start - due > period:  # overrun: re-anchor on this tick
+                    t0 += start - due
+                    due = start
+                if self._watch.age(start) > self._status_timeout:
+                    self.fault = SessionFault.STALE_ROBOT_STATUS
+                    return self.fault
+                if on_tick is not None:
+                    on_tick(t)
+                simulator.AdvanceTo(t + self._lag)
+                end = clock()
+                times.record(due, start, end)
+                misses = misses + 1 if end - due > params.deadline else 0
+                if misses >= params.max_consecutive_misses and armed():
+                    self.fault = SessionFault.MISSED_DEADLINES
+                    return self.fault
+                if stop is not None and stop(t):
+                    return None
+            return None
+        finally:
+            if self._disable_gc:
+                gc.unfreeze()
+                if was_enabled:
+                    gc.enable()
+
+    def _wait_until(self, due: float) -> None:
+        """Pumps LCM until ``due`` (s, on the clock), then sleeps the rest."""
+        while True:
+            remaining = due - self._clock()
+            if remaining <= 0.0:
+                return
+            if remaining > 0.002:
+                for lcm in self._lcm:
+                    lcm.HandleSubscriptions(0)
+                time.sleep(min(remaining - 0.001, 0.001))
+            else:
+                time.sleep(remaining)
+                return

@@ -1,0 +1,43 @@
+"""The replay of a hardware session: the scenario's arm drawn at each measured state, recorded
+in this process's replay Meshcat and written as one offline HTML (as a simulated run's)."""
+
+import os
+
+import numpy as np
+
+
+def export_measured_replay(scenario, times: np.ndarray, robot_state: np.ndarray,
+                           path: str | os.PathLike) -> None:
+    """Writes the replay HTML of ``robot_state`` ((2n, N) measured [q; v], the logged
+    columns at ``times`` (N,) s) of ``scenario``'s arm to ``path``."""
+    from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
+    from pydrake.multibody.plant import AddMultibodyPlant
+    from pydrake.systems.framework import DiagramBuilder
+
+    from vfdrake.robots.arm import AddRobot
+    from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
+    from vfdrake.visualization.replay import (
+        export_replay,
+        replay_meshcat,
+        start_replay_recording,
+    )
+
+    meshcat = replay_meshcat()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
+    X_EC = (TOOL_TIP_X_EC if scenario.tcp == "tool_tip"
+            else scenario.robot.X_EC.GetDeterministicValue())
+    AddRobot(plant, scenario.robot, X_EC)
+    plant.Finalize()
+    MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
+                                   MeshcatVisualizerParams(publish_period=1.0))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    n = plant.num_positions()
+    start_replay_recording(meshcat)
+    for i, t in enumerate(times):
+        context.SetTime(float(t))
+        plant.SetPositions(plant_context, robot_state[:n, i])
+        diagram.ForcedPublish(context)
+    export_replay(meshcat, path)

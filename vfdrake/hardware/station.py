@@ -1,0 +1,204 @@
+"""MakeHardwareStation(scenario): the hardware twin of the simulation station, from the same
+scenario.
+
+The controller and the F/T preprocessing are the same blocks as in simulation
+(``vfdrake.sim.station``), on the controller's model of the scenario's ``robot:``; in place of
+the plant, the simulated sensor and the surgeon, they are connected to the arm's LCM driver
+(an ArmInterface: ``hardware.arm_driver``) and to the real sensor (the Net F/T over UDP or an
+``lcmt_force_torque`` channel: ``hardware.ft``), or, with ``robot.wrench_source: observer``,
+to the arm's own external-torque estimate through the Jacobian.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.lcm import DrakeLcm
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.lcm import LcmInterfaceSystem
+from pydrake.systems.primitives import ConstantValueSource
+
+from vfdrake.config import CONTROLLER_PERIOD, validate
+from vfdrake.config.hardware import HardwareParams
+from vfdrake.hardware.netft_receiver import NetFTReceiver
+from vfdrake.hardware.wrench_receiver import IDENTITY_CALIBRATION
+from vfdrake.robots.arm import AddRobot
+from vfdrake.robots.pa10 import MakePA10PlantConfig
+from vfdrake.sim.scenario import Scenario
+from vfdrake.sim.station import _tool_params
+from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
+from vfdrake.systems.drivers.arm_interface import ArmInterface
+from vfdrake.systems.drivers.iiwa_lcm import IiwaLcmInterface
+from vfdrake.systems.drivers.panda_lcm import PandaLcmInterface
+from vfdrake.systems.sensing.ft_preprocessing import FTPreprocessor
+from vfdrake.systems.sensing.worst_status import WorstStatus
+
+ARM_INTERFACES: dict[str, type[ArmInterface]] = {
+    IiwaLcmInterface.name: IiwaLcmInterface, PandaLcmInterface.name: PandaLcmInterface}
+"""``hardware.arm_driver.kind`` -> its ArmInterface; a third arm registers its own here."""
+
+HARDWARE_OUTPUTS = ("robot_state", "e", "e_V", "V_WC_command", "V_WC_limited", "v_command",
+                    "wrench", "status", "fault")
+"""The hardware station's vector outputs, all worth logging (as the simulated station's)."""
+
+
+def MakeLcmBuses(hardware: HardwareParams) -> dict[str, DrakeLcm]:
+    """One DrakeLcm per bus of ``hardware.lcm_buses``, on its explicit URL."""
+    validate(hardware, "hardware")
+    return {name: DrakeLcm(bus.lcm_url) for name, bus in hardware.lcm_buses.items()}
+
+
+def MakeArmInterface(scenario: Scenario, num_joints: int) -> ArmInterface:
+    """The ArmInterface of ``scenario.hardware.arm_driver`` for an arm of ``num_joints``;
+    ValueError naming ``hardware.arm_driver.kind`` when the arm has no driver."""
+    hardware = scenario.hardware
+    hardware.require_arm_driver()
+    driver = hardware.arm_driver
+    status, command = driver.channels()
+    return ARM_INTERFACES[driver.kind](num_joints, status, command, driver.control_mode,
+                                       driver.max_position_step)
+
+
+@dataclasses.dataclass
+class _WrenchSource:
+    """The wrench source's two output ports: ``wrench`` (6) and ``status`` (1)."""
+
+    wrench: OutputPort
+    status: OutputPort
+
+
+class HardwareStation(Diagram):
+    """The hands-on station of a Scenario on a real arm and sensor, over LCM and UDP.
+
+    Output ports (as SimulationStation's; Drake order, SI units, in W):
+        robot_state (2n): the arm's measured [q (rad); v (rad/s)] from its status.
+        e (6), e_V (6), V_WC_command (6), V_WC_limited (6), v_command (n), fault (1): the
+            controller's (see AddCooperativeController).
+        wrench (6), status (1): the F/T chain's [tau; f] at C in W (N*m, N) and its
+            WrenchStatus (the worst of the receiver's and the preprocessing's).
+        ft_records (5): the F/T receiver's [received, lost, out of order, invalid, age (s)]
+            (zeros with the observer).
+        X_WT, X_WC (abstract RigidTransform): the target and the controller's TCP pose.
+    Input ports:
+        hold (1): > 0.5 holds the arm (position = measured, or zero velocity): the
+            session starts held until armed, and holds on any fault or exit.
+        rearm (1): the controller's re-arm (a rising edge above 0.5).
+
+    Attributes:
+        scenario, plant (the controller's model, finalized), model (RobotModel), arm (the
+        ArmInterface), arm_ports (ArmPorts), lcm (bus name -> DrakeLcm), ft_receiver (the
+        NetFTReceiver / LcmForceTorqueReceiver, or None with the observer).
+
+    Args:
+        scenario: the Scenario (its ``hardware:`` names the driver, buses and sensor).
+        lcm: bus name -> DrakeLcmInterface (e.g. two ends of one ``memq://`` in a test); None
+            makes them from ``hardware.lcm_buses`` (``MakeLcmBuses``).
+    """
+
+    def __init__(self, scenario: Scenario, lcm: dict | None = None):
+        super().__init__()
+        if not isinstance(scenario, Scenario):
+            raise TypeError(
+                f"scenario: expected a vfdrake.Scenario, got {type(scenario).__name__}")
+        validate(scenario, "")
+        self.scenario = scenario
+        hardware = scenario.hardware
+        hardware.require_arm_driver()
+        self.lcm = MakeLcmBuses(hardware) if lcm is None else lcm
+        self.plant, self.model = self._controller_model()
+        self.arm = MakeArmInterface(scenario, self.plant.num_positions())
+        builder = DiagramBuilder()
+        for name, bus in self.lcm.items():
+            builder.AddNamedSystem(f"lcm_{name}", LcmInterfaceSystem(bus))
+        self.arm_ports = ports = self.arm.AddToBuilder(
+            builder, self.lcm[hardware.arm_driver.lcm_bus])
+        wrench_source, records = self._add_wrench_source(builder, ports)
+        target = builder.AddNamedSystem("target", ConstantValueSource(
+            AbstractValue.Make(RigidTransform(scenario.X_WT.GetDeterministicValue()))))
+        controller = AddCooperativeController(
+            builder, self.plant, self.model.C, scenario.fixture.to_fixture(),
+            scenario.compensation, scenario.controller, period=CONTROLLER_PERIOD,
+            joints=self.model.joints)
+        builder.Connect(wrench_source.wrench, controller.GetInputPort("wrench"))
+        builder.Connect(wrench_source.status, controller.GetInputPort("status"))
+        builder.Connect(target.get_output_port(), controller.GetInputPort("X_WT"))
+        builder.Connect(ports.robot_state, controller.GetInputPort("robot_state"))
+        builder.Connect(controller.GetOutputPort("v_command"), ports.v_command)
+
+        builder.ExportOutput(ports.robot_state, "robot_state")
+        for name in ("e", "e_V", "V_WC_command", "V_WC_limited", "v_command", "fault",
+                     "X_WC"):
+            builder.ExportOutput(controller.GetOutputPort(name), name)
+        builder.ExportOutput(wrench_source.wrench, "wrench")
+        builder.ExportOutput(wrench_source.status, "status")
+        builder.ExportOutput(records, "ft_records")
+        builder.ExportOutput(target.get_output_port(), "X_WT")
+        builder.ExportInput(ports.hold, "hold")
+        builder.ExportInput(controller.GetInputPort("rearm"), "rearm")
+        builder.BuildInto(self)
+
+    def _controller_model(self):
+        """(plant, RobotModel): the controller's model of the scenario's arm (nominal: a
+        real arm has no simulated twin to differ from), its tool welded: the arm's
+        joints only."""
+        from vfdrake.robots.pa10 import TOOL_TIP_X_EC
+
+        scenario = self.scenario
+        X_EC = (TOOL_TIP_X_EC if scenario.tcp == "tool_tip"
+                else scenario.robot.X_EC.GetDeterministicValue())
+        plant = MultibodyPlant(MakePA10PlantConfig().time_step)
+        model = AddRobot(plant, scenario.robot, X_EC)
+        plant.Finalize()
+        if plant.num_positions() != len(model.joints) or \
+                plant.num_velocities() != len(model.joints):
+            raise ValueError(f"robot: expected an arm whose every joint is controlled on "
+                             f"hardware ({plant.num_positions()} positions, "
+                             f"{len(model.joints)} controlled joints; a gripper is driven "
+                             f"apart)")
+        return plant, model
+
+    def _add_wrench_source(self, builder, ports):
+        """(the system with ``wrench`` and ``status`` outputs, the ``ft_records`` port)."""
+        scenario = self.scenario
+        if scenario.robot.wrench_source == "observer":
+            return self._add_torque_wrench(builder, ports)
+        self.ft_receiver = receiver = builder.AddNamedSystem("ft_receiver",
+                                                             self._make_ft_receiver())
+        preprocessing = scenario.preprocessing
+        if scenario.hardware.ft.keep_sensor_bias:
+            preprocessing = dataclasses.replace(preprocessing, bias_time=0.0)
+        preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
+            self.plant, self.model.S, self.model.C, preprocessing,
+            tool=_tool_params(self.plant, self.model), calibration=IDENTITY_CALIBRATION))
+        builder.Connect(receiver.GetOutputPort("ft_samples"),
+                        preprocessor.GetInputPort("ft_samples"))
+        builder.Connect(ports.robot_state, preprocessor.GetInputPort("robot_state"))
+        worst = builder.AddNamedSystem("wrench_status", WorstStatus(num_inputs=2))
+        builder.Connect(receiver.GetOutputPort("status"), worst.GetInputPort("status_0"))
+        builder.Connect(preprocessor.GetOutputPort("status"), worst.GetInputPort("status_1"))
+        return _WrenchSource(preprocessor.GetOutputPort("wrench"),
+                             worst.GetOutputPort("status")), receiver.GetOutputPort("records")
+
+    def _make_ft_receiver(self):
+        ft = self.scenario.hardware.ft
+        if ft.kind == "netft":
+            return NetFTReceiver(ft.netft)
+        from vfdrake.hardware.lcm_force_torque import LcmForceTorqueReceiver
+
+        return LcmForceTorqueReceiver(self.lcm[ft.lcm_bus], ft.netft, ft.lcm_channel)
+
+    def _add_torque_wrench(self, builder, ports):
+        raise NotImplementedError
+
+    def X_WC(self, q: np.ndarray) -> RigidTransform:
+        """The TCP pose in W at joint positions q (the controller's model)."""
+        context = self.plant.CreateDefaultContext()
+        self.plant.SetPositions(context, q)
+        return self.model.C.CalcPoseInWorld(context)
+
+
+def MakeHardwareStation(scenario: Scenario, lcm: dict | None = None) -> HardwareStation:
+    """Returns the HardwareStation Diagram of ``scenario`` (see HardwareStation)."""
+    return HardwareStation(scenario, lcm)
