@@ -352,6 +352,18 @@ def test_start_up_sends_the_start_request_and_is_stale_until_a_record(bench):
     assert b.peer.request() == (0x1234, 0x0000, 0)
 
 
+def test_start_is_sent_once_when_called_before_initialization(bench):
+    """A start-up wait calls start() before the Simulator initializes: one request only
+    (a second would restart the sensor's rdt_sequence mid-stream)."""
+    b = bench()
+    b.receiver.start()
+    b.receiver.ExecuteInitializationEvents(b.context)
+    assert b.peer.request() == (0x1234, 0x0002, 0)
+    b.peer.socket.settimeout(0.1)
+    with pytest.raises(TimeoutError):
+        b.peer.request()
+
+
 def test_each_tick_drains_every_record_and_keeps_the_newest(bench):
     """A reader taking one record per tick lags by the backlog; this one does not."""
     lagging, draining = bench(max_records_per_tick=1), bench()

@@ -23,13 +23,13 @@ class NetFTReceiver(WrenchRecordReceiver):
 
     At construction a UDP socket is bound (``params.local_bind_address()``, non-blocking);
     at the context's initialization it sends the start request (real-time streaming,
-    endless). Each tick it reads every record that has arrived (at most
-    ``params.max_records_per_tick``), keeps the newest with its arrival time (the kernel's
-    receive time where the platform gives it, else the read time) and counts lost and
-    out-of-order records by ``rdt_sequence``; see WrenchRecordReceiver for the outputs and
-    RecordHealth for the statuses. A record counts as saturated when any of its counts
-    reaches ``params.saturation_counts``. Datagrams from another address or of another size
-    than 36 bytes are counted invalid and dropped.
+    endless) unless :meth:`start` already did. Each tick it reads every record that has
+    arrived (at most ``params.max_records_per_tick``), keeps the newest with its arrival
+    time (the kernel's receive time where the platform gives it, else the read time) and
+    counts lost and out-of-order records by ``rdt_sequence``; see WrenchRecordReceiver for
+    the outputs and RecordHealth for the statuses. A record counts as saturated when any of
+    its counts reaches ``params.saturation_counts``. Datagrams from another address or of
+    another size than 36 bytes are counted invalid and dropped.
 
     Only the records' Fx..Tz are used; the wire order is force first, the outputs are
     ``[tau; f]`` (Drake's order). Call :meth:`close` when done (sends the stop request).
@@ -61,6 +61,7 @@ class NetFTReceiver(WrenchRecordReceiver):
         self._sensor = (params.address, params.port)
         self._per_count = (1.0 / params.counts_per_force, 1.0 / params.counts_per_torque)
         self._socket = _bind_udp(params.local_bind_address(), params.local_port)
+        self._started = False
         self._kernel_times = hasattr(socket, "SO_TIMESTAMPNS")
         if self._kernel_times:
             self._socket.setsockopt(socket.SOL_SOCKET, socket.SO_TIMESTAMPNS, 1)
@@ -91,8 +92,12 @@ class NetFTReceiver(WrenchRecordReceiver):
         return bool(readable)
 
     def start(self) -> None:
-        """Sends the start request (the context's initialization does it too)."""
-        self.send(rdt.START_REALTIME)
+        """Sends the start request, once: the context's initialization sends it unless this
+        was called first (a start-up wait before the Simulator's Initialize). A second
+        request would restart the sensor's rdt_sequence mid-stream."""
+        if not self._started:
+            self.send(rdt.START_REALTIME)
+            self._started = True
 
     def close(self) -> None:
         """Sends the stop request (best effort) and closes the socket; idempotent."""
@@ -103,6 +108,7 @@ class NetFTReceiver(WrenchRecordReceiver):
         except OSError:
             pass
         self._socket.close()
+        self._started = False
 
     def _start(self) -> None:
         self.start()

@@ -36,6 +36,9 @@ PUBLISH, SUBSCRIBE, UNSUBSCRIBE = 1, 2, 3
 MAX_CHANNEL = 4096  # bytes; LCM's channels are at most 63 characters
 MAX_DATA = 64 << 20  # bytes of one message
 MAX_BACKLOG = 64 << 20  # bytes queued for one client before it is dropped (a stalled reader)
+_QUICKACK = getattr(socket, "TCP_QUICKACK", None)
+"""Acknowledge at once: LCM's tcpq client does not set TCP_NODELAY, so each of its small
+writes waits for the relay's ACK, which Linux delays by up to ~40 ms unless asked not to."""
 _WORD = struct.Struct(">I")
 _TWO_WORDS = struct.Struct(">II")
 
@@ -154,6 +157,8 @@ class TcpqRelayServer:
         if events & selectors.EVENT_READ:
             try:
                 data = client.socket.recv(1 << 16)
+                if _QUICKACK is not None:  # re-armed after each read (Linux)
+                    client.socket.setsockopt(socket.IPPROTO_TCP, _QUICKACK, 1)
             except (BlockingIOError, InterruptedError):
                 data = None
             except OSError:
