@@ -18,6 +18,9 @@ import numpy as np
 import pytest
 from drake import lcmt_force_torque
 from pydrake.lcm import DrakeLcm
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 from test_ft_sensor import make_test_plant
 
 from vfdrake.config import FTPreprocessorParams, NetFTParams, RdtFaultParams, ToolParams
@@ -484,6 +487,57 @@ def test_the_receivers_samples_give_the_preprocessor_the_wrench_at_s():
     np.testing.assert_allclose(pre.GetOutputPort("wrench").Eval(context), expected,
                                atol=2e-6)
     assert pre.GetOutputPort("status").Eval(context)[0] == WrenchStatus.OK
+
+
+def test_the_chain_in_a_simulator_reports_the_hand_at_c_and_the_sensors_fault():
+    """RdtServer -> NetFTReceiver -> FTPreprocessor, statuses through WorstStatus, in a
+    Simulator at real time: the wrench at C in W from the records, then the status word
+    fault (which the preprocessor alone cannot see) on the combined status."""
+    plant, _, S, C, _ = make_test_plant()
+    wrench_S = [0.05, 0.0, -0.1, 2.0, -3.0, 4.0]
+    fault = RdtFaultParams(kind="status", start=0.35, duration=5.0, value=0x1)
+    with RdtServer(lambda t: wrench_S if t >= 0.1 else [0.0] * 6, rate=1000,
+                   counts_per_force=CPF, counts_per_torque=CPT, faults=[fault],
+                   max_duration=10) as server:
+        builder = DiagramBuilder()
+        receiver = builder.AddNamedSystem("netft", NetFTReceiver(NetFTParams(
+            address="127.0.0.1", port=server.port, counts_per_force=CPF,
+            counts_per_torque=CPT, stale_timeout=0.1)))
+        pre = builder.AddNamedSystem("pre", FTPreprocessor(plant, S, C, FTPreprocessorParams(
+            bias_time=0.05, filter_cutoff=1e4, deadband_force=0.0, deadband_torque=0.0,
+            drift_time_constant=0.0, stale_cycles=20), ToolParams(mass=0.0),
+            calibration=IDENTITY_CALIBRATION))
+        worst = builder.AddNamedSystem("worst", WorstStatus(2))
+        state = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+        builder.Connect(receiver.GetOutputPort("ft_samples"), pre.GetInputPort("ft_samples"))
+        builder.Connect(state.get_output_port(), pre.GetInputPort("robot_state"))
+        builder.Connect(receiver.GetOutputPort("status"), worst.GetInputPort("status_0"))
+        builder.Connect(pre.GetOutputPort("status"), worst.GetInputPort("status_1"))
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        simulator.set_target_realtime_rate(1.0)
+        context = simulator.get_mutable_context()
+        try:
+            simulator.Initialize()
+            simulator.AdvanceTo(0.3)
+            pre_context = pre.GetMyContextFromRoot(context)
+            worst_context = worst.GetMyContextFromRoot(context)
+            got = pre.GetOutputPort("wrench").Eval(pre_context).copy()
+            ok = worst.GetOutputPort("status").Eval(worst_context)[0]
+            simulator.AdvanceTo(0.6)
+            faulted = worst.GetOutputPort("status").Eval(worst_context)[0]
+            alone = pre.GetOutputPort("status").Eval(pre_context)[0]
+        finally:
+            receiver.close()
+    plant_context = plant.CreateDefaultContext()
+    R_WS = S.CalcPoseInWorld(plant_context).rotation().matrix()
+    p_SC = C.CalcPose(plant_context, S).translation()
+    w = np.array(wrench_S)
+    expected = np.concatenate([R_WS @ (w[:3] - np.cross(p_SC, w[3:])), R_WS @ w[3:]])
+    np.testing.assert_allclose(got, expected, atol=2e-6)
+    assert ok == WrenchStatus.OK
+    assert faulted == WrenchStatus.SENSOR_FAULT
+    assert alone != WrenchStatus.SENSOR_FAULT  # seen only through the receiver's status
 
 
 # --- The simulated Net F/T (RdtServer), checked with the hand-written client ---------------
