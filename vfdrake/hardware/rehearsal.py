@@ -182,10 +182,11 @@ def rehearse(scenario, duration: float | None = None, faults=(), ft_faults=(),
                    counts_per_force=netft.counts_per_force,
                    counts_per_torque=netft.counts_per_torque, faults=ft_faults,
                    max_duration=min(3600.0, duration + connect_timeout + 10.0)) as server:
-        diagram, internal_channels = _build_robot_side(scenario, internal, server)
+        diagram, internal_channels, hold = _build_robot_side(scenario, internal, server)
         relay = StatusRelay(internal, external, hardware.arm_driver.channels(),
                             internal_channels, faults)
         simulator = Simulator(diagram)
+        hold(simulator.get_mutable_context())
         initial = diagram.CreateDefaultContext()
         initial.SetTimeStateAndParametersFrom(simulator.get_context())
         simulator.set_target_realtime_rate(1.0)
@@ -225,7 +226,8 @@ def _idle_until_connected(simulator, initial, relay, timeout):
 
 
 def _build_robot_side(scenario, internal, server):
-    """(the robot side's Diagram, its internal (status, command) channels)."""
+    """(the robot side's Diagram, its internal (status, command) channels, a function
+    that sets a root context's driver to hold the arm at its start)."""
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.lcm import LcmInterfaceSystem
@@ -252,8 +254,9 @@ def _build_robot_side(scenario, internal, server):
         AddRobot(controller_plant, scenario.robot, X_EC)
         controller_plant.Finalize()
         _add_iiwa(builder, internal, plant, model, controller_plant)
+        servo = None
     else:
-        _add_panda(builder, internal, plant, model, scenario)
+        servo = _add_panda(builder, internal, plant, model, scenario)
     surgeon = builder.AddNamedSystem("surgeon", twin._make_surgeon())
     builder.Connect(plant.get_body_poses_output_port(), surgeon.GetInputPort("body_poses"))
     builder.Connect(plant.get_body_spatial_velocities_output_port(),
@@ -267,7 +270,12 @@ def _build_robot_side(scenario, internal, server):
     feed = builder.AddNamedSystem("rdt_feed", _RdtFeed(server, CONTROLLER_PERIOD))
     builder.Connect(sensor.GetOutputPort("ft_samples"), feed.GetInputPort("ft_samples"))
     builder.ExportOutput(plant.get_state_output_port(), "robot_state")
-    return builder.Build(), DEFAULT_CHANNELS[kind]
+
+    def hold(root_context):
+        if servo is not None:  # the servo's integral at the gravity torque (no sag)
+            servo.Hold(root_context, plant.GetMyContextFromRoot(root_context))
+
+    return builder.Build(), DEFAULT_CHANNELS[kind], hold
 
 
 def _add_iiwa(builder, internal, plant, model, controller_plant):
@@ -288,7 +296,7 @@ def _add_panda(builder, internal, plant, model, scenario):
         PandaStatusSender,
     )
     from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
-    from pydrake.systems.primitives import Demultiplexer
+    from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
 
     from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 
@@ -311,7 +319,13 @@ def _add_panda(builder, internal, plant, model, scenario):
     for name, port in (("position_measured", 0), ("position_commanded", 0),
                        ("velocity_measured", 1), ("velocity_commanded", 1)):
         builder.Connect(split.get_output_port(port), sender.GetInputPort(name))
+    for name in ("torque_commanded", "torque_measured"):
+        builder.Connect(servo.GetOutputPort("torque"), sender.GetInputPort(name))
+    zeros = builder.AddNamedSystem("zeros", ConstantVectorSource(np.zeros(n)))
+    for name in ("acceleration_commanded", "torque_external"):
+        builder.Connect(zeros.get_output_port(), sender.GetInputPort(name))
     publisher = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
         status_channel, lcmt_panda_status, internal, publish_period=CONTROLLER_PERIOD,
         use_cpp_serializer=True))
     builder.Connect(sender.get_output_port(), publisher.get_input_port())
+    return servo

@@ -38,19 +38,25 @@ class HoldPublisher:
     position) at once and then every period, on a daemon thread, until the process ends."""
 
     def __init__(self, lcm, channel: str, message: bytes, period: float = CONTROLLER_PERIOD):
-        self._lcm, self._channel, self._message, self._period = lcm, channel, message, period
+        self._lcm, self._channel, self.message, self._period = lcm, channel, message, period
         self.count = 0
+        self._stop = threading.Event()
         self.publish()
         self._thread = threading.Thread(target=self._run, name="vfdrake-hold", daemon=True)
         self._thread.start()
 
     def publish(self) -> None:
-        self._lcm.Publish(self._channel, self._message)
+        """Publishes the hold command once."""
+        self._lcm.Publish(self._channel, self.message)
         self.count += 1
 
+    def stop(self) -> None:
+        """Stops publishing (a notebook's or a test's; a session's holds until exit)."""
+        self._stop.set()
+        self._thread.join()
+
     def _run(self) -> None:
-        while True:
-            time.sleep(self._period)
+        while not self._stop.wait(self._period):
             self.publish()
 
 
@@ -223,6 +229,7 @@ def _hold(station, lcm, watch):
 
 
 def _result(scenario, station, loggers, context, loop, watch, hold, armed):
+    from vfdrake.core.safety import FAULT_REASONS
     from vfdrake.experiments.runner import fault_summary
 
     logs = {name: logger.FindLog(context) for name, logger in loggers.items()}
@@ -230,6 +237,11 @@ def _result(scenario, station, loggers, context, loop, watch, hold, armed):
     data = {name: log.data() for name, log in logs.items()}
     fault_log = data["fault"][0]
     fields = fault_summary(times, fault_log)
+    code = int(station.GetOutputPort("fault").Eval(station.GetMyContextFromRoot(context))[0])
+    if code != fields["fault_code"]:  # latched after the last logged sample
+        fields = fault_summary(np.append(times, context.get_time()), np.append(fault_log, code))
+    if code != 0:
+        fields["fault_reason"] = FAULT_REASONS.get(code, "")
     if loop is not None and loop.fault is not None:
         fields = {"fault_code": int(loop.fault), "fault_name": loop.fault.name,
                   "fault_time_s": float(context.get_time()),
