@@ -609,10 +609,22 @@ def test_the_server_streams_on_start_and_stops_on_stop(client):
 def test_the_server_only_binds_loopback_and_stops_by_itself():
     with pytest.raises(ValueError, match="RdtServer.host: expected a loopback address"):
         RdtServer(host="0.0.0.0")
+    with pytest.raises(ValueError, match="RdtServer.host: expected a loopback address"):
+        RdtServer(host="localhost")
     server = RdtServer(max_duration=0.2).start()
     server._thread.join(timeout=2.0)
-    assert not server._thread.is_alive()
+    assert not server._thread.is_alive() and server.error is None
     server.close()
+
+
+def test_a_failing_source_stops_the_stream_and_is_kept(client):
+    def source(t):
+        raise RuntimeError("the simulated surgeon broke")
+    with RdtServer(source, max_duration=10) as server:
+        client(server.port).request(2)
+        server._thread.join(timeout=WAIT)
+        assert not server.streaming
+        assert str(server.error) == "the simulated surgeon broke"
 
 
 @pytest.mark.parametrize("kind, value", [("drop", 1.0), ("freeze", 1.0), ("status", 0x4000),

@@ -46,7 +46,11 @@ class RdtServer:
                  counts_per_force: float = 1e6, counts_per_torque: float = 1e6,
                  faults: Sequence[RdtFaultParams] = (), max_duration: float = 600.0,
                  seed: int = 0):
-        if not ipaddress.IPv4Address(host).is_loopback:
+        try:
+            loopback = ipaddress.IPv4Address(host).is_loopback
+        except ValueError:
+            loopback = False
+        if not loopback:
             raise ValueError(f"RdtServer.host: expected a loopback address such as "
                              f"127.0.0.1, got {host!r}")
         if not 0 < rate <= 10000:
@@ -76,6 +80,8 @@ class RdtServer:
         self.requests: list[int] = []
         """Every request's command as received, in order (invalid ones as -1)."""
         self.sent = self.dropped = 0
+        self.error: Exception | None = None
+        """What stopped the thread early (e.g. ``source`` raised), else None."""
 
     @property
     def port(self) -> int:
@@ -118,6 +124,14 @@ class RdtServer:
         self.close()
 
     def _run(self) -> None:
+        try:
+            self._serve()
+        except Exception as error:  # noqa: BLE001 -- reported, the stream stops (STALE)
+            self.error = error
+        finally:
+            self._client = None
+
+    def _serve(self) -> None:
         deadline = time.monotonic() + self._max_duration
         while not self._stop.is_set():
             now = time.monotonic()
@@ -132,7 +146,6 @@ class RdtServer:
             if self.streaming and now >= self._next_send:
                 self._stream(now)
             self._send_delayed(now)
-        self._client = None
 
     def _answer(self) -> None:
         """Handles the waiting requests (bounded: what the socket holds now)."""
@@ -150,6 +163,7 @@ class RdtServer:
             if command == rdt.START_REALTIME:
                 self._client, self._rdt_sequence = sender, 0
                 self._stream_start = self._next_send = time.monotonic()
+                self._delayed.clear()
             elif command == rdt.STOP and sender == self._client:
                 self._client = None
                 self._delayed.clear()
