@@ -25,7 +25,8 @@ class LcmForceTorqueReceiver(WrenchRecordReceiver):
     when a force component reaches ``params.saturation_counts / params.counts_per_force``
     (N) or a torque ``saturation_counts / counts_per_torque`` (N*m): the bridged sensor's
     calibration and range. ``params.address`` and ``port`` are unused; an undecodable
-    message counts invalid.
+    message counts invalid; beyond ``params.max_records_per_tick`` messages in one tick the
+    oldest are forgotten (only the newest matters).
 
     .. pydrake_system::
 
