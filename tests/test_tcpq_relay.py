@@ -1,6 +1,7 @@
 """The project's LCM tcpq relay: the wire format checked with clients written here from the
 protocol (struct only), then pydrake's own DrakeLcm through it (tcpq://127.0.0.1:PORT, two
-instances), memq:// for the in-process case, and the command line. All on 127.0.0.1, every
+instances), memq:// for the in-process case, the command line, and an lcmt_force_torque
+bridge in another process into LcmForceTorqueReceiver. All on 127.0.0.1, every
 wait bounded."""
 
 import socket
@@ -13,6 +14,9 @@ import pytest
 from drake import lcmt_force_torque
 from pydrake.lcm import DrakeLcm
 
+from vfdrake.config import NetFTParams
+from vfdrake.core.status import WrenchStatus
+from vfdrake.hardware.lcm_force_torque import LcmForceTorqueReceiver
 from vfdrake.hardware.tcpq_relay import TcpqRelay, TcpqRelayServer
 
 WAIT = 5.0  # s: the longest any step waits
@@ -208,3 +212,47 @@ def test_the_command_line_prints_its_url_and_stops_after_its_duration():
     assert bad.stderr.strip().splitlines() == [
         "tcpq_relay: TcpqRelay.host: expected a loopback IPv4 address such as 127.0.0.1, "
         "got '10.0.0.1'"]
+
+
+PUBLISHER = """
+import sys, time
+from drake import lcmt_force_torque
+from pydrake.lcm import DrakeLcm
+lcm = DrakeLcm(sys.argv[1])
+message = lcmt_force_torque()
+end = time.monotonic() + float(sys.argv[2])
+while time.monotonic() < end:
+    message.timestamp = int(time.time() * 1e6)
+    message.fx, message.tz = 1.5, -0.25
+    lcm.Publish("FT_SENSOR", message.encode())
+    time.sleep(0.002)
+"""
+
+
+def test_an_ft_bridge_in_another_process_reaches_the_lcm_receiver():
+    """A lab's bridge publishing lcmt_force_torque from its own process, through the relay,
+    into LcmForceTorqueReceiver: OK and the wrench, then STALE once the bridge stops."""
+    with TcpqRelay(max_duration=60) as relay:
+        lcm = DrakeLcm(relay.url)
+        receiver = LcmForceTorqueReceiver(lcm, NetFTParams(stale_timeout=0.2))
+        context = receiver.CreateDefaultContext()
+        receiver.ExecuteInitializationEvents(context)
+        bridge = subprocess.Popen([sys.executable, "-c", PUBLISHER, relay.url, "1.5"])
+        statuses = []
+        try:
+            deadline = time.monotonic() + 20.0
+            while time.monotonic() < deadline and bridge.poll() is None:
+                context.SetTime(context.get_time() + 0.005)
+                context.SetDiscreteState(receiver.EvalUniquePeriodicDiscreteUpdate(context))
+                statuses.append(int(receiver.GetOutputPort("status").Eval(context)[0]))
+                time.sleep(0.005)
+            assert bridge.wait(timeout=10) == 0
+        finally:
+            bridge.kill()
+            bridge.wait()
+        assert WrenchStatus.OK in statuses
+        assert receiver.GetOutputPort("wrench_S").Eval(context)[[2, 3]].tolist() == [-0.25, 1.5]
+        time.sleep(0.3)
+        context.SetTime(context.get_time() + 0.3)
+        context.SetDiscreteState(receiver.EvalUniquePeriodicDiscreteUpdate(context))
+        assert receiver.GetOutputPort("status").Eval(context)[0] == WrenchStatus.STALE
