@@ -175,14 +175,14 @@ class RealtimeLoop:
                 if start - due > period:  # overrun: re-anchor on this tick
                     t0 += start - due
                     due = start
-                if self._watch.age(start) > self._status_timeout:
-                    self.fault = SessionFault.STALE_ROBOT_STATUS
-                    return self.fault
                 if on_tick is not None:
                     on_tick(t)
-                simulator.AdvanceTo(t + self._lag)
+                simulator.AdvanceTo(t + self._lag)  # handles the LCM messages that came
                 end = clock()
                 times.record(due, start, end)
+                if self._watch.age(end) > self._status_timeout:
+                    self.fault = SessionFault.STALE_ROBOT_STATUS
+                    return self.fault
                 misses = misses + 1 if end - due > params.deadline else 0
                 if misses >= params.max_consecutive_misses and armed():
                     self.fault = SessionFault.MISSED_DEADLINES

@@ -98,30 +98,38 @@ class HardwareResult:
         return {key: self.metrics[key] for key in ("fault_code", "fault_name", "fault_time_s")}
 
 
-def wait_for_first_data(lcm_buses: list, watch: StatusWatch, ft_receiver, timeout: float,
-                        clock=time.monotonic) -> None:
-    """Pumps LCM until the first robot status and F/T record arrived; HardwareStartupError
-    naming what did not after ``timeout`` s. ``ft_receiver`` None (the observer) needs no
-    record; a NetFTReceiver is started (its start request sent) first."""
-    if ft_receiver is not None and hasattr(ft_receiver, "start"):
-        ft_receiver.start()
+def wait_for_first_data(lcm_buses: list, watch: StatusWatch, ft_ready, ft_name: str,
+                        timeout: float, clock=time.monotonic) -> None:
+    """Pumps LCM until the first robot status arrived and ``ft_ready()`` is true (None:
+    no F/T record needed, the observer); HardwareStartupError naming what did not arrive
+    (``ft_name``: the F/T source) after ``timeout`` s."""
     deadline = clock() + timeout
-    ft_seen = ft_receiver is None
+    ft_seen = ft_ready is None
     while clock() < deadline and not (watch.count and ft_seen):
         for lcm in lcm_buses:
             lcm.HandleSubscriptions(10)
-        if not ft_seen:
-            ft_seen = ft_receiver.wait_for_data(0.0)
+        ft_seen = ft_seen or ft_ready()
     missing = ([] if watch.count else [f"robot status on LCM channel {watch.channel}"]) + (
-        [] if ft_seen else [f"F/T record from {_ft_source(ft_receiver)}"])
+        [] if ft_seen else [f"F/T record from {ft_name}"])
     if missing:
         raise HardwareStartupError(f"no {' and no '.join(missing)} within {timeout:g} s "
                                    f"(hardware.realtime.startup_timeout)")
 
 
-def _ft_source(receiver) -> str:
-    address = getattr(receiver, "_sensor", None)
-    return f"the Net F/T at {address[0]}:{address[1]}" if address else "the F/T channel"
+def _ft_readiness(station):
+    """(ft_ready, ft_name) for wait_for_first_data: the Net F/T started and its socket
+    readable, or a record counted on the lcmt_force_torque channel; (None, "") with the
+    observer."""
+    receiver = getattr(station, "ft_receiver", None)
+    if receiver is None:
+        return None, ""
+    ft = station.scenario.hardware.ft
+    if ft.kind == "netft":
+        receiver.start()
+        return (lambda: receiver.wait_for_data(0.0),
+                f"the Net F/T at {ft.netft.address}:{ft.netft.port}")
+    counter = StatusWatch(station.lcm[ft.lcm_bus], ft.lcm_channel)
+    return (lambda: counter.count > 0), f"LCM channel {ft.lcm_channel}"
 
 
 def run_session(scenario, duration: float | None = None, armed: bool = False,
@@ -154,12 +162,12 @@ def run_session(scenario, duration: float | None = None, armed: bool = False,
     arm_lcm = station.lcm[hardware.arm_driver.lcm_bus]
     watch = StatusWatch(arm_lcm, station.arm.status_channel)
     buses = list(station.lcm.values())
-    receiver = getattr(station, "ft_receiver", None)
+    ft_ready, ft_name = _ft_readiness(station)
     hold = loop = simulator = None
     state = {"armed": False}
     interrupted = None
     try:
-        wait_for_first_data(buses, watch, receiver, hardware.realtime.startup_timeout)
+        wait_for_first_data(buses, watch, ft_ready, ft_name, hardware.realtime.startup_timeout)
         simulator = Simulator(diagram)
         context = simulator.get_mutable_context()
         station_context = station.GetMyMutableContextFromRoot(context)

@@ -1,0 +1,228 @@
+"""A hardware session in one process over memq:// (vfdrake.hardware.session): the start-up
+wait and its timeouts, held until armed, the hold on every exit path, the real-time latches;
+the scenario's hardware: field and the CLI's one-line errors."""
+
+import math
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from drake import lcmt_force_torque, lcmt_iiwa_command, lcmt_iiwa_status
+from pydrake.lcm import DrakeLcm
+
+from vfdrake.cli import main
+from vfdrake.hardware import session
+from vfdrake.hardware.realtime import SessionFault, StatusWatch, TickTimes
+from vfdrake.hardware.session import HardwareStartupError, run_session
+from vfdrake.sim.scenario import ParseScenario
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+ARM7 = (ROOT / "models/scenarios/test_arm7_translational.yaml").read_text()
+Q0 = [0.0, 0.8, 0.0, 1.5, 0.0, 0.84, 0.0]
+
+
+def _scenario(ft="{kind: lcm}", realtime="{startup_timeout: 0.2, max_consecutive_misses: 1000}",
+              duration=0.3):
+    return ParseScenario(ARM7.replace("duration: 12.0", f"duration: {duration}") + f"""
+hardware:
+  lcm_buses: {{default: {{lcm_url: "memq://"}}}}
+  arm_driver: {{kind: iiwa, status_timeout: 0.05}}
+  ft: {ft}
+  realtime: {realtime}
+""")
+
+
+def _status(utime, q=Q0):
+    message = lcmt_iiwa_status()
+    message.utime, message.num_joints = utime, 7
+    message.joint_position_measured = list(q)
+    for name in ("joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
+                 "joint_torque_measured", "joint_torque_commanded", "joint_torque_external"):
+        setattr(message, name, [0.0] * 7)
+    return message.encode()
+
+
+def _wrench(utime, fz=0.0):
+    message = lcmt_force_torque()
+    message.timestamp = utime
+    message.fx, message.fy, message.fz, message.tx, message.ty, message.tz = 0, 0, fz, 0, 0, 0
+    return message.encode()
+
+
+class FakeRobot:
+    """The robot side, played from the session's own loop (its ``arm_request`` hook is
+    polled each tick until armed): one status and one F/T message per tick, until
+    ``silent_after`` ticks; ``fail`` (an exception) raised at tick ``fail_at``."""
+
+    def __init__(self, lcm, silent_after=math.inf, fz=0.0, fail=None, fail_at=20, arm_at=None):
+        self.lcm, self.silent_after, self.fz = lcm, silent_after, fz
+        self.fail, self.fail_at, self.arm_at = fail, fail_at, arm_at
+        self.ticks = 0
+        self.commands = []
+        lcm.Subscribe("IIWA_COMMAND", self.commands.append)
+
+    def publish(self):
+        utime = 5000 * self.ticks
+        self.lcm.Publish("IIWA_STATUS", _status(utime))
+        self.lcm.Publish("FT_SENSOR", _wrench(utime, self.fz))
+
+    def __call__(self):
+        self.ticks += 1
+        if self.fail is not None and self.ticks == self.fail_at:
+            raise self.fail
+        if self.ticks < self.silent_after:
+            self.publish()
+        return self.arm_at is not None and self.ticks >= self.arm_at
+
+
+@pytest.fixture
+def publish_at_startup(monkeypatch):
+    """Makes the session's start-up wait see what ``publish()`` sends (memq delivers only
+    to the subscribers that exist when a message is published)."""
+    calls = []
+    wait = session.wait_for_first_data
+
+    def wait_after_publishing(*args, **kwargs):
+        for publish in calls:
+            publish()
+        return wait(*args, **kwargs)
+
+    monkeypatch.setattr(session, "wait_for_first_data", wait_after_publishing)
+    return calls
+
+
+def _session(publish_at_startup, scenario, robot_kwargs=None, **kwargs):
+    lcm = DrakeLcm("memq://")
+    robot = FakeRobot(lcm, **(robot_kwargs or {}))
+    publish_at_startup.append(robot.publish)
+    result = run_session(scenario, arm_request=robot, lcm={"default": lcm}, **kwargs)
+    result.hold.stop()
+    return result, robot
+
+
+def _held_at_measured(result):
+    message = lcmt_iiwa_command.decode(result.hold.message)
+    np.testing.assert_allclose(message.joint_position, Q0)
+    assert result.hold.count >= 1
+    assert result.metrics["hold_published"] is True
+
+
+def test_a_session_that_runs_its_duration_held_ends_ok_and_holds(publish_at_startup):
+    result, robot = _session(publish_at_startup, _scenario())
+    assert result.metrics["fault_code"] == 0 and result.interrupted is None
+    assert result.metrics["armed"] is False
+    assert result.metrics["realtime"]["ticks"] == 60  # 0.3 s at 200 Hz
+    for data in robot.commands:  # never armed: every command was the measured position
+        np.testing.assert_allclose(lcmt_iiwa_command.decode(data).joint_position, Q0)
+    assert len(robot.commands) >= 50
+    _held_at_measured(result)
+
+
+def test_silent_robot_status_latches_stale_robot_status_and_holds(publish_at_startup):
+    result, _ = _session(publish_at_startup, _scenario(), {"silent_after": 20})
+    assert result.metrics["fault_name"] == "STALE_ROBOT_STATUS"
+    assert result.metrics["fault_code"] == SessionFault.STALE_ROBOT_STATUS
+    assert "status stopped arriving" in result.metrics["fault_reason"]
+    assert 0.1 <= result.metrics["fault_time_s"] < 0.2
+    _held_at_measured(result)
+
+
+def test_a_saturated_lcm_wrench_latches_the_controller_and_holds(publish_at_startup):
+    scenario = _scenario(ft="{kind: lcm, netft: {saturation_counts: 1000000}}")
+    result, _ = _session(publish_at_startup, scenario, {"fz": 5.0}, armed=True)  # 1e6 counts = 1 N
+    assert result.metrics["fault_name"] == "SATURATED"
+    _held_at_measured(result)
+
+
+def test_missed_deadlines_latch_once_armed(publish_at_startup):
+    scenario = _scenario(realtime="{deadline: 0.0001, max_consecutive_misses: 2, "
+                                  "startup_timeout: 0.2}")
+    result, _ = _session(publish_at_startup, scenario, {"arm_at": 10})
+    assert result.metrics["fault_name"] == "MISSED_DEADLINES"
+    assert result.metrics["realtime"]["deadline_misses"] >= 10  # counted while held too
+    _held_at_measured(result)
+
+
+@pytest.mark.parametrize("error", [RuntimeError("boom"), KeyboardInterrupt()])
+def test_an_exception_or_interrupt_in_the_loop_holds_and_keeps_the_results(
+        publish_at_startup, error):
+    result, _ = _session(publish_at_startup, _scenario(), {"fail": error})
+    assert result.interrupted is error
+    assert result.times.size > 0 and result.metrics["realtime"]["ticks"] > 0
+    _held_at_measured(result)
+
+
+def test_no_robot_and_no_sensor_is_a_startup_error_naming_both():
+    with pytest.raises(HardwareStartupError, match=r"no robot status on LCM channel "
+                       r"IIWA_STATUS and no F/T record from LCM channel FT_SENSOR within 0.2 s"):
+        run_session(_scenario(), lcm={"default": DrakeLcm("memq://")})
+
+
+def test_a_robot_without_its_sensor_is_a_startup_error_naming_the_sensor(publish_at_startup):
+    lcm = DrakeLcm("memq://")
+    publish_at_startup.append(lambda: lcm.Publish("IIWA_STATUS", _status(0)))
+    with pytest.raises(HardwareStartupError, match=r"^no F/T record from LCM channel FT_SENSOR"):
+        run_session(_scenario(), lcm={"default": lcm})
+
+
+def test_the_status_watch_counts_lost_status_by_its_time_stamps():
+    lcm = DrakeLcm("memq://")
+    watch = StatusWatch(lcm, "S", clock=iter(range(100)).__next__)
+    for utime in (0, 5000, 10000, 25000, 30000, 0):  # two lost, then a restarted sender
+        lcm.Publish("S", _status(utime))
+    lcm.HandleSubscriptions(0)
+    assert (watch.count, watch.lost) == (6, 2)
+    assert watch.age(10.0) == 5.0
+
+
+def test_tick_times_summarise_latency_jitter_and_misses():
+    times = TickTimes(10)
+    for k in range(4):  # due every 5 ms; ends 1, 2, 3, 7 ms after
+        due = 0.005 * k
+        times.record(due, due + 0.0005, due + 0.001 * (k + 1 if k < 3 else 7))
+    summary = times.summary(deadline=0.005)
+    assert summary["ticks"] == 4 and summary["deadline_misses"] == 1
+    assert summary["latency_ms"]["max"] == pytest.approx(7.0)
+    assert summary["latency_ms"]["p50"] == pytest.approx(2.5)
+    assert summary["jitter_ms"]["max"] == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("", "hardware.arm_driver.kind: expected 'iiwa' or 'panda' (the arm's LCM driver; "
+         "--hardware needs one), got ''"),
+    ("hardware: {arm_driver: {kind: iiwa}, lcm_buses: {default: {lcm_url: 'tcpq://h'}}}",
+     "hardware.lcm_buses.default.lcm_url: expected an LCM URL"),
+    ("hardware: {arm_driver: {kind: iiwa}, lcm_buses: {default: {lcm_url: 'udp://x:1'}}}",
+     "unknown provider 'udp'"),
+    ("hardware: {arm_driver: {kind: iiwa, lcm_bus: lab}}",
+     "hardware.arm_driver.lcm_bus: expected one of hardware.lcm_buses (default), got 'lab'"),
+    ("hardware: {arm_driver: {kind: iiwa, max_position_step: 0.5}}",
+     "hardware.arm_driver.max_position_step: expected a number in (0, 0.1] rad"),
+])
+def test_run_hardware_refuses_a_bad_hardware_section_in_one_line(tmp_path, capsys, extra,
+                                                                 message):
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(ARM7 + extra)
+    assert main(["run", str(scenario), "--hardware"]) == 1
+    error = capsys.readouterr().err
+    assert message in error and error.count("\n") == 1
+
+
+def test_run_hardware_without_a_robot_exits_1_naming_what_did_not_arrive(tmp_path):
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(ARM7 + """
+hardware:
+  arm_driver: {kind: panda}
+  ft: {netft: {address: 127.0.0.1, port: 9}}
+  realtime: {startup_timeout: 0.2}
+""")
+    run = subprocess.run([sys.executable, "-m", "vfdrake.cli", "run", str(scenario),
+                          "--hardware", "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert run.returncode == 1
+    assert run.stderr.strip().splitlines()[-1] == (
+        "vfdrake run: error: no robot status on LCM channel PANDA_STATUS and no F/T record "
+        "from the Net F/T at 127.0.0.1:9 within 0.2 s (hardware.realtime.startup_timeout)")
+    assert not (tmp_path / "out" / "metrics.json").exists()
