@@ -35,9 +35,11 @@ def _free_udp_port():
         return probe.getsockname()[1]
 
 
-def _scenario_text(url, kind="iiwa", duration=3.0):
+def _scenario_text(url, kind="iiwa", duration=3.0, wrench_source="ft_sensor"):
     mode = "velocity" if kind == "panda" else "position"
-    return ARM7.replace("duration: 12.0", f"duration: {duration}") + f"""
+    text = ARM7.replace("duration: 12.0", f"duration: {duration}").replace(
+        "wrench_source: ft_sensor", f"wrench_source: {wrench_source}")
+    return text + f"""
 hardware:
   lcm_buses: {{default: {{lcm_url: "{url}"}}}}
   arm_driver: {{kind: {kind}, control_mode: {mode}, status_timeout: 0.2}}
@@ -50,15 +52,17 @@ class Rehearsal:
     """A relay, the rehearsal and the controller as subprocesses, and a listener on the
     arm's channels; ``run()`` returns the controller's CompletedProcess-like result."""
 
-    def __init__(self, tmp_path, kind="iiwa", duration=3.0, faults=()):
+    def __init__(self, tmp_path, kind="iiwa", duration=3.0, faults=(),
+                 wrench_source="ft_sensor"):
         self.tmp_path, self.kind, self.faults = tmp_path, kind, faults
+        self.wrench_source = wrench_source
         self.duration = duration
         self.out = tmp_path / "out"
         self.commands, self.status = [], []
 
     def run(self, signal_after=None):
         with TcpqRelay(max_duration=300.0) as relay:
-            text = _scenario_text(relay.url, self.kind, self.duration)
+            text = _scenario_text(relay.url, self.kind, self.duration, self.wrench_source)
             self.scenario = ParseScenario(text)
             path = self.tmp_path / "scenario.yaml"
             path.write_text(text)
@@ -151,6 +155,19 @@ def test_the_rehearsed_panda_tracks_the_translational_scenario_as_the_simulation
     assert run.returncode == 0, run.stderr
     simulated = _simulated_mean_position_error_mm(run.scenario)
     assert run.metrics["mean_position_error_mm"] <= 2.0 * simulated, (run.metrics, simulated)
+
+
+@pytest.mark.slow
+def test_the_rehearsed_iiwa_without_a_wrist_sensor_tracks_through_its_external_torque(
+        rehearsal):
+    """robot.wrench_source: observer on hardware: the hand's wrench from the iiwa's
+    torque_external (the rehearsal adds the hand's J^T F) through J_WC."""
+    run = rehearsal(kind="iiwa", wrench_source="observer").run()
+    assert run.returncode == 0, run.stderr
+    metrics = run.metrics
+    assert metrics["ft_records"]["received"] == 0
+    assert metrics["mean_position_error_mm"] < 0.5, metrics
+    run.assert_held()
 
 
 FAULTS = [

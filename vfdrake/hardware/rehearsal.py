@@ -1,13 +1,15 @@
 """``vfdrake rehearse SCENARIO.yaml``: the robot's side of a hardware session, simulated, on
 127.0.0.1, so that ``vfdrake run SCENARIO --hardware`` can be tried without a robot.
 
-It plays what the lab would have: the scenario's arm (the simulated plant) behind its LCM driver
-(the iiwa: Drake's own ``BuildIiwaControl`` / SimIiwaDriver, position mode, as Drake's kuka
-simulation; the Panda: Drake's PandaCommandReceiver / PandaStatusSender around the project's
-JointVelocityServo, velocity mode), the simulated mini45 on its handle served as a Net F/T
-(``RdtServer``), and the simulated surgeon. The driver talks on an internal ``memq://`` bus; a
-relay forwards commands in and status out on the scenario's bus, which is where late or missing
-status is injected (``StatusFault``); the RDT server injects the F/T faults (RdtFaultParams).
+It plays what the lab would have: the scenario's arm (the simulated plant) behind its LCM
+driver (the iiwa: Drake's own SimIiwaDriver, position mode, wired as Drake's kuka
+simulation's ``BuildIiwaControl``, its status's external torque with the hand's push J^T F
+added, as joint torque sensors would report it; the Panda: Drake's PandaCommandReceiver /
+PandaStatusSender around the project's JointVelocityServo, velocity mode), the simulated
+mini45 on its handle served as a Net F/T (``RdtServer``), and the simulated surgeon. The
+driver talks on an internal ``memq://`` bus; a relay forwards commands in and status out on
+the scenario's bus, which is where late or missing status is injected (``StatusFault``); the
+RDT server injects the F/T faults (RdtFaultParams).
 
 The rehearsal idles (holding the arm, the hand not yet there) until the controller's first
 command arrives, then starts its clock again from zero: the hand grasps at ``hand.grasp_time``
@@ -16,6 +18,7 @@ of the session, after the controller's start-up bias, as in simulation.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import heapq
 import time
@@ -178,10 +181,13 @@ def rehearse(scenario, duration: float | None = None, faults=(), ft_faults=(),
     duration = scenario.duration + 1.0 if duration is None else duration
     external = DrakeLcm(hardware.lcm_buses[hardware.arm_driver.lcm_bus].lcm_url)
     internal = DrakeLcm("memq://")
-    with RdtServer(host=netft.address, port=netft.port,
-                   counts_per_force=netft.counts_per_force,
-                   counts_per_torque=netft.counts_per_torque, faults=ft_faults,
-                   max_duration=min(3600.0, duration + connect_timeout + 10.0)) as server:
+    with contextlib.ExitStack() as stack:
+        server = None
+        if scenario.robot.wrench_source == "ft_sensor":  # the mini45 as a Net F/T
+            server = stack.enter_context(RdtServer(
+                host=netft.address, port=netft.port, counts_per_force=netft.counts_per_force,
+                counts_per_torque=netft.counts_per_torque, faults=ft_faults,
+                max_duration=min(3600.0, duration + connect_timeout + 10.0)))
         diagram, internal_channels, hold = _build_robot_side(scenario, internal, server)
         relay = StatusRelay(internal, external, hardware.arm_driver.channels(),
                             internal_channels, faults)
@@ -199,7 +205,8 @@ def rehearse(scenario, duration: float | None = None, faults=(), ft_faults=(),
             t = min(duration, t + CONTROLLER_PERIOD)
             simulator.AdvanceTo(t)
             relay.pump(t)
-        return RehearsalResult(relay.commands, relay.sent, relay.dropped, server.sent, t)
+        return RehearsalResult(relay.commands, relay.sent, relay.dropped,
+                               0 if server is None else server.sent, t)
 
 
 def _restart(simulator, initial):
@@ -249,26 +256,35 @@ def _build_robot_side(scenario, internal, server):
     plant.Finalize()
     plant.SetDefaultPositions(twin.q0)
     kind = scenario.hardware.arm_driver.kind
+    surgeon = builder.AddNamedSystem("surgeon", twin._make_surgeon())
+    frame = model.S if model.S is not None else model.E  # the grasp, as the surgeon's
+    hand = builder.AddNamedSystem("hand_joint_torque", _HandJointTorque(
+        plant, frame.body(), frame.GetFixedPoseInBodyFrame() @ np.array(
+            [0.0, 0.0, scenario.hand.grasp_offset])))
+    builder.Connect(plant.get_state_output_port(), hand.GetInputPort("robot_state"))
+    builder.Connect(surgeon.GetOutputPort("F_H_W"), hand.GetInputPort("F_H_W"))
     if kind == "iiwa":
         controller_plant = MultibodyPlant(plant.time_step())
         AddRobot(controller_plant, scenario.robot, X_EC)
         controller_plant.Finalize()
-        _add_iiwa(builder, internal, plant, model, controller_plant)
+        _add_iiwa(builder, internal, plant, model, controller_plant,
+                  hand.GetOutputPort("torque"))
         servo = None
     else:
-        servo = _add_panda(builder, internal, plant, model, scenario)
-    surgeon = builder.AddNamedSystem("surgeon", twin._make_surgeon())
+        servo = _add_panda(builder, internal, plant, model, scenario,
+                           hand.GetOutputPort("torque"))
     builder.Connect(plant.get_body_poses_output_port(), surgeon.GetInputPort("body_poses"))
     builder.Connect(plant.get_body_spatial_velocities_output_port(),
                     surgeon.GetInputPort("body_spatial_velocities"))
     builder.Connect(surgeon.GetOutputPort("applied_spatial_force"),
                     plant.get_applied_spatial_force_input_port())
-    sensor = builder.AddNamedSystem("ft_sensor", FTSensor(
-        model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed)))
-    builder.Connect(plant.get_reaction_forces_output_port(),
-                    sensor.GetInputPort("reaction_forces"))
-    feed = builder.AddNamedSystem("rdt_feed", _RdtFeed(server, CONTROLLER_PERIOD))
-    builder.Connect(sensor.GetOutputPort("ft_samples"), feed.GetInputPort("ft_samples"))
+    if model.sensor_weld is not None:  # the F/T tool: its mini45, served as a Net F/T
+        sensor = builder.AddNamedSystem("ft_sensor", FTSensor(
+            model.sensor_weld, dataclasses.replace(scenario.sensor, seed=scenario.seed)))
+        builder.Connect(plant.get_reaction_forces_output_port(),
+                        sensor.GetInputPort("reaction_forces"))
+        feed = builder.AddNamedSystem("rdt_feed", _RdtFeed(server, CONTROLLER_PERIOD))
+        builder.Connect(sensor.GetOutputPort("ft_samples"), feed.GetInputPort("ft_samples"))
     builder.ExportOutput(plant.get_state_output_port(), "robot_state")
 
     def hold(root_context):
@@ -278,17 +294,75 @@ def _build_robot_side(scenario, internal, server):
     return builder.Build(), DEFAULT_CHANNELS[kind], hold
 
 
-def _add_iiwa(builder, internal, plant, model, controller_plant):
-    from pydrake.manipulation import BuildIiwaControl, IiwaDriver
+def _add_iiwa(builder, internal, plant, model, controller_plant, hand_torque):
+    """Drake's LCM-simulated iiwa, wired as BuildIiwaControl does (SimIiwaDriver in position
+    mode, IiwaCommandReceiver, IiwaStatusSender) with one difference: the status's
+    ``torque_external`` is SimIiwaDriver's (from contact only) plus the hand's push J^T F,
+    as the arm's joint torque sensors would report it."""
+    from drake import lcmt_iiwa_command, lcmt_iiwa_status
+    from pydrake.manipulation import (
+        IiwaCommandReceiver,
+        IiwaControlMode,
+        IiwaDriver,
+        IiwaStatusSender,
+        SimIiwaDriver,
+    )
+    from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
+    from pydrake.systems.primitives import Adder
 
     n = controller_plant.num_positions()
-    driver = IiwaDriver(control_mode="position_only", lcm_bus="default",
-                        desired_kp_gains=[IIWA_KP] * n)
-    BuildIiwaControl(builder, internal, plant, model.instance, driver, controller_plant)
+    config = IiwaDriver(control_mode="position_only", desired_kp_gains=[IIWA_KP] * n)
+    driver = SimIiwaDriver.AddToBuilder(builder, plant, model.instance, config,
+                                        controller_plant)
+    subscriber = builder.AddNamedSystem("command_subscriber", LcmSubscriberSystem.Make(
+        "IIWA_COMMAND", lcmt_iiwa_command, internal, use_cpp_serializer=True))
+    receiver = builder.AddNamedSystem("command_receiver", IiwaCommandReceiver(
+        n, IiwaControlMode.kPositionOnly))
+    builder.Connect(subscriber.get_output_port(), receiver.GetInputPort("lcmt_iiwa_command"))
+    builder.Connect(driver.GetOutputPort("position_measured"),
+                    receiver.GetInputPort("position_measured"))
+    builder.Connect(receiver.GetOutputPort("position"), driver.GetInputPort("position"))
+    sender = builder.AddNamedSystem("status_sender", IiwaStatusSender(n))
+    for name in ("position_commanded", "position_measured", "velocity_estimated",
+                 "torque_commanded", "torque_measured"):
+        builder.Connect(driver.GetOutputPort(name), sender.GetInputPort(name))
+    external = builder.AddNamedSystem("torque_external", Adder(2, n))
+    builder.Connect(driver.GetOutputPort("torque_external"), external.get_input_port(0))
+    builder.Connect(hand_torque, external.get_input_port(1))
+    builder.Connect(external.get_output_port(), sender.GetInputPort("torque_external"))
+    publisher = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
+        "IIWA_STATUS", lcmt_iiwa_status, internal, publish_period=CONTROLLER_PERIOD,
+        use_cpp_serializer=True))
+    builder.Connect(sender.get_output_port(), publisher.get_input_port())
     builder._controller_plant = controller_plant  # outlives the diagram's reference
 
 
-def _add_panda(builder, internal, plant, model, scenario):
+class _HandJointTorque(LeafSystem):
+    """The joint torques the hand's push makes, J_WG^T F_H_W (what joint torque sensors
+    would see of it): input ``robot_state`` (the plant's [q; v]) and ``F_H_W`` (6, the
+    hand's [tau; f] at G in W, N*m, N); output ``torque`` (nv, N*m)."""
+
+    def __init__(self, plant, body, p_BG):
+        super().__init__()
+        self._plant, self._frame, self._p_BG = plant, body.body_frame(), np.asarray(p_BG)
+        self._context = plant.CreateDefaultContext()
+        nx = plant.num_multibody_states()
+        self._state = self.DeclareVectorInputPort("robot_state", nx)
+        self._wrench = self.DeclareVectorInputPort("F_H_W", 6)
+        self.DeclareVectorOutputPort("torque", plant.num_velocities(), self._torque)
+
+    def _torque(self, context, output):
+        from pydrake.multibody.tree import JacobianWrtVariable
+
+        plant = self._plant
+        plant.SetPositionsAndVelocities(self._context, self._state.Eval(context))
+        world = plant.world_frame()
+        J = plant.CalcJacobianSpatialVelocity(self._context, JacobianWrtVariable.kV,
+                                              self._frame, self._p_BG, world, world)
+        output.SetFromVector(J.T @ self._wrench.Eval(context))
+
+
+def _add_panda(builder, internal, plant, model, scenario, hand_torque):
     from drake import lcmt_panda_command, lcmt_panda_status
     from pydrake.manipulation import (
         PandaCommandReceiver,
@@ -322,8 +396,8 @@ def _add_panda(builder, internal, plant, model, scenario):
     for name in ("torque_commanded", "torque_measured"):
         builder.Connect(servo.GetOutputPort("torque"), sender.GetInputPort(name))
     zeros = builder.AddNamedSystem("zeros", ConstantVectorSource(np.zeros(n)))
-    for name in ("acceleration_commanded", "torque_external"):
-        builder.Connect(zeros.get_output_port(), sender.GetInputPort(name))
+    builder.Connect(zeros.get_output_port(), sender.GetInputPort("acceleration_commanded"))
+    builder.Connect(hand_torque, sender.GetInputPort("torque_external"))  # J^T F
     publisher = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
         status_channel, lcmt_panda_status, internal, publish_period=CONTROLLER_PERIOD,
         use_cpp_serializer=True))

@@ -18,7 +18,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.lcm import LcmInterfaceSystem
-from pydrake.systems.primitives import ConstantValueSource
+from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
 from vfdrake.config import CONTROLLER_PERIOD, validate
 from vfdrake.config.hardware import HardwareParams
@@ -32,6 +32,7 @@ from vfdrake.systems.controller.cooperative_controller import AddCooperativeCont
 from vfdrake.systems.drivers.arm_interface import ArmInterface
 from vfdrake.systems.drivers.iiwa_lcm import IiwaLcmInterface
 from vfdrake.systems.drivers.panda_lcm import PandaLcmInterface
+from vfdrake.systems.sensing.external_torque_wrench import ExternalTorqueWrench
 from vfdrake.systems.sensing.ft_preprocessing import FTPreprocessor
 from vfdrake.systems.sensing.worst_status import WorstStatus
 
@@ -190,7 +191,20 @@ class HardwareStation(Diagram):
         return LcmForceTorqueReceiver(self.lcm[ft.lcm_bus], ft.netft, ft.lcm_channel)
 
     def _add_torque_wrench(self, builder, ports):
-        raise NotImplementedError
+        """The observer's hardware twin: the arm's own external-torque estimate through
+        J_WC (ExternalTorqueWrench); ``ft_records`` are zeros."""
+        if ports.torque_external is None:
+            raise ValueError(f"robot.wrench_source: expected 'ft_sensor' for the "
+                             f"{self.arm.name}, whose driver reports no external torque, "
+                             f"got 'observer'")
+        self.ft_receiver = None
+        source = builder.AddNamedSystem("torque_wrench", ExternalTorqueWrench(
+            self.plant, self.model.C, self.scenario.robot.observer, CONTROLLER_PERIOD))
+        builder.Connect(ports.robot_state, source.GetInputPort("robot_state"))
+        builder.Connect(ports.torque_external, source.GetInputPort("torque_external"))
+        records = builder.AddNamedSystem("no_ft_records", ConstantVectorSource(np.zeros(5)))
+        return (_WrenchSource(source.GetOutputPort("wrench"), source.GetOutputPort("status")),
+                records.get_output_port())
 
     def X_WC(self, q: np.ndarray) -> RigidTransform:
         """The TCP pose in W at joint positions q (the controller's model)."""

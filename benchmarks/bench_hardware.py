@@ -1,0 +1,96 @@
+"""Real time, measured: a rehearsal of the hardware station (``vfdrake rehearse`` as the robot
+side, ``vfdrake run --hardware --armed`` as the controller, LCM over tcpq://127.0.0.1 through
+the project's relay, the Net F/T over UDP on 127.0.0.1), the controller's figures per session:
+tick-to-command latency (the command on the wire minus the tick's due time) and period jitter
+(p50, p99, max, ms), ticks past the 5 ms period, lost robot status and F/T records.
+
+Each session is printed once with the garbage collector frozen and disabled in the loop (the
+default) and once with it left on (``--keep-gc``), so the two can be compared. Three processes
+on the machine's cores (the relay, the robot side, the controller) beside whatever else runs:
+the load average is printed before each session. Not a test.
+
+    /work/venv/bin/python benchmarks/bench_hardware.py [--duration 60] [--gc both|off|on]
+"""
+
+import argparse
+import json
+import os
+import pathlib
+import socket
+import subprocess
+import sys
+import tempfile
+
+from vfdrake.hardware.tcpq_relay import TcpqRelay
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+ARM7 = (ROOT / "models/scenarios/test_arm7_translational.yaml").read_text()
+
+
+def _free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def session(duration: float, keep_gc: bool, kind: str) -> dict:
+    """One rehearsed session's metrics.json (the controller's)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    mode = "velocity" if kind == "panda" else "position"
+    with TcpqRelay(max_duration=duration + 120.0) as relay, \
+            tempfile.TemporaryDirectory() as folder:
+        path = pathlib.Path(folder) / "scenario.yaml"
+        # Many misses tolerated: the benchmark measures them instead of stopping at them.
+        path.write_text(ARM7.replace("duration: 12.0", f"duration: {duration}") + f"""
+hardware:
+  lcm_buses: {{default: {{lcm_url: "{relay.url}"}}}}
+  arm_driver: {{kind: {kind}, control_mode: {mode}, status_timeout: 0.5}}
+  ft: {{netft: {{address: 127.0.0.1, port: {_free_udp_port()}, stale_timeout: 0.5}}}}
+  realtime: {{max_consecutive_misses: 1000, startup_timeout: 30.0}}
+""")
+        robot = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", "rehearse", str(path)],
+                                 env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            command = [sys.executable, "-m", "vfdrake.cli", "run", str(path), "--hardware",
+                       "--armed", "--out", folder] + (["--keep-gc"] if keep_gc else [])
+            run = subprocess.run(command, env=env, capture_output=True, text=True,
+                                 timeout=duration + 180.0)
+            if run.returncode not in (0, 3):
+                raise RuntimeError(run.stderr.strip().splitlines()[-1])
+            return json.loads((pathlib.Path(folder) / "metrics.json").read_text())
+        finally:
+            robot.terminate()
+            robot.wait(timeout=30)
+
+
+def _row(label, metrics):
+    realtime = metrics["realtime"]
+    latency, jitter = realtime["latency_ms"], realtime["jitter_ms"]
+    records = metrics["ft_records"]
+    return (f"| {label} | {realtime['ticks']} | {latency['p50']:.2f} | {latency['p99']:.2f} | "
+            f"{latency['max']:.1f} | {jitter['p50']:.2f} | {jitter['p99']:.2f} | "
+            f"{jitter['max']:.1f} | {realtime['deadline_misses']} | {metrics['lost_status']} | "
+            f"{records['lost']} | {metrics['fault_name']} |")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=60.0, help="s per session")
+    parser.add_argument("--gc", choices=("both", "off", "on"), default="both",
+                        help="the garbage collector in the loop: off (frozen, disabled), on")
+    parser.add_argument("--arm", choices=("iiwa", "panda"), default="iiwa")
+    args = parser.parse_args()
+    print(f"rehearsal of {args.duration:g} s, {args.arm} (the 7-DOF test arm), "
+          f"{os.cpu_count()} CPUs")
+    print("| gc in loop | ticks | latency p50 | p99 | max (ms) | jitter p50 | p99 | max (ms) "
+          "| ticks past 5 ms | lost status | lost F/T | fault |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for keep_gc in {"both": (False, True), "off": (False,), "on": (True,)}[args.gc]:
+        load = os.getloadavg()[0]
+        metrics = session(args.duration, keep_gc, args.arm)
+        label = f"{'on' if keep_gc else 'off'} (load {load:.1f})"
+        print(_row(label, metrics), flush=True)
+
+
+if __name__ == "__main__":
+    main()
