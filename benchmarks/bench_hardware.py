@@ -10,6 +10,7 @@ on the machine's cores (the relay, the robot side, the controller) beside whatev
 the load average is printed before each session. Not a test.
 
     /work/venv/bin/python benchmarks/bench_hardware.py [--duration 60] [--gc both|off|on]
+        [--held] [--arm iiwa|panda]
 """
 
 import argparse
@@ -33,7 +34,7 @@ def _free_udp_port():
         return probe.getsockname()[1]
 
 
-def session(duration: float, keep_gc: bool, kind: str) -> dict:
+def session(duration: float, keep_gc: bool, kind: str, held: bool = False) -> dict:
     """One rehearsed session's metrics.json (the controller's)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     mode = "velocity" if kind == "panda" else "position"
@@ -44,15 +45,16 @@ def session(duration: float, keep_gc: bool, kind: str) -> dict:
         path.write_text(ARM7.replace("duration: 12.0", f"duration: {duration}") + f"""
 hardware:
   lcm_buses: {{default: {{lcm_url: "{relay.url}"}}}}
-  arm_driver: {{kind: {kind}, control_mode: {mode}, status_timeout: 0.5}}
+  arm_driver: {{kind: {kind}, control_mode: {mode}, status_timeout: 1.0}}
   ft: {{netft: {{address: 127.0.0.1, port: {_free_udp_port()}, stale_timeout: 0.5}}}}
   realtime: {{max_consecutive_misses: 1000, startup_timeout: 30.0}}
 """)
         robot = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", "rehearse", str(path)],
                                  env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
-            command = [sys.executable, "-m", "vfdrake.cli", "run", str(path), "--hardware",
-                       "--armed", "--out", folder] + (["--keep-gc"] if keep_gc else [])
+            command = ([sys.executable, "-m", "vfdrake.cli", "run", str(path), "--hardware",
+                        "--out", folder] + ([] if held else ["--armed"])
+                       + (["--keep-gc"] if keep_gc else []))
             run = subprocess.run(command, env=env, capture_output=True, text=True,
                                  timeout=duration + 180.0)
             if run.returncode not in (0, 3):
@@ -79,15 +81,19 @@ def main():
     parser.add_argument("--gc", choices=("both", "off", "on"), default="both",
                         help="the garbage collector in the loop: off (frozen, disabled), on")
     parser.add_argument("--arm", choices=("iiwa", "panda"), default="iiwa")
+    parser.add_argument("--held", action="store_true",
+                        help="never arm: the controller ticks and the arm is held (the loop's "
+                             "figures without the hand's physics, which a late loop can make "
+                             "latch a wrench fault)")
     args = parser.parse_args()
     print(f"rehearsal of {args.duration:g} s, {args.arm} (the 7-DOF test arm), "
-          f"{os.cpu_count()} CPUs")
+          f"{'held' if args.held else 'armed'}, {os.cpu_count()} CPUs")
     print("| gc in loop | ticks | latency p50 | p99 | max (ms) | jitter p50 | p99 | max (ms) "
           "| ticks past 5 ms | lost status | lost F/T | fault |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for keep_gc in {"both": (False, True), "off": (False,), "on": (True,)}[args.gc]:
         load = os.getloadavg()[0]
-        metrics = session(args.duration, keep_gc, args.arm)
+        metrics = session(args.duration, keep_gc, args.arm, args.held)
         label = f"{'on' if keep_gc else 'off'} (load {load:.1f})"
         print(_row(label, metrics), flush=True)
 

@@ -70,6 +70,9 @@ _EXPORTS = {
     "Station": "vfdrake.sim.station",
     "MakeSimulationStation": "vfdrake.sim.station",
     "SimulationStation": "vfdrake.sim.station",
+    # hardware
+    "MakeHardwareStation": "vfdrake.hardware.station",
+    "HardwareStation": "vfdrake.hardware.station",
     # visualization
     "AddRunVisualization": "vfdrake.visualization.diagrams",
     "AddStationVisualization": "vfdrake.visualization.diagrams",

@@ -114,7 +114,8 @@ def _add_run(commands):
                              "armed")
     parser.add_argument("--armed", action="store_true",
                         help="with --hardware: arm by itself once the sensor's bias is taken "
-                             "(otherwise nothing moves until armed by hand)")
+                             "(otherwise nothing moves until armed: with --meshcat, its Arm "
+                             "button or the R key)")
     parser.add_argument("--keep-gc", action="store_true",
                         help="with --hardware: leave Python's garbage collector on in the "
                              "real-time loop")
@@ -281,12 +282,15 @@ def _run_hardware(args, scenario):
     from vfdrake.files import prepare_output_dir
     from vfdrake.hardware.session import HardwareStartupError, run_session, write_session
 
-    if args.meshcat or args.interactive:
-        raise _Exit(EXIT_USAGE, "error: --hardware runs without --meshcat / --interactive")
+    if args.interactive:
+        raise _Exit(EXIT_USAGE, "error: --hardware runs without --interactive (your hand is "
+                                "the surgeon's)")
     scenario.hardware.require_arm_driver()
     out = prepare_output_dir(args.out) if args.out else None
+    arm_request = _meshcat_arm_button() if args.meshcat else None
     try:
-        result = run_session(scenario, armed=args.armed, disable_gc=not args.keep_gc)
+        result = run_session(scenario, armed=args.armed, arm_request=arm_request,
+                             disable_gc=not args.keep_gc)
     except HardwareStartupError as error:
         raise _Exit(EXIT_ERROR, f"error: {error}") from None
     except KeyboardInterrupt:
@@ -302,6 +306,17 @@ def _run_hardware(args, scenario):
         raise _Exit(EXIT_ERROR, f"error: session {scenario.name} failed (the arm held, "
                                  f"metrics written): {error_line(result.interrupted)}")
     return _fault_lines("run", {result.name: result.fault_fields()} if result.latched else {})
+
+
+def _meshcat_arm_button():
+    """``run --hardware --meshcat``: a Meshcat (its URL printed) with an "Arm" button (or
+    the R key); returns the session's arm request (true once clicked)."""
+    from pydrake.geometry import Meshcat
+
+    meshcat = Meshcat()
+    meshcat.AddButton("Arm (R)", "KeyR")
+    print(f"Meshcat: {meshcat.web_url()} (held until you press Arm or R)", flush=True)
+    return lambda: meshcat.GetButtonClicks("Arm (R)") > 0
 
 
 def _add_rehearse(commands):

@@ -142,7 +142,8 @@ def run_session(scenario, duration: float | None = None, armed: bool = False,
         scenario: the Scenario (``hardware.arm_driver`` set).
         duration: s of session; None: scenario.duration.
         armed: arm once the start-up bias is taken (else only ``arm_request``).
-        arm_request: None or a callable () -> bool polled each tick: true arms.
+        arm_request: None or a callable () -> bool polled each tick until armed: true arms
+            (once the bias is taken).
         disable_gc: RealtimeLoop's.
         lcm: bus name -> DrakeLcmInterface (tests); None: from hardware.lcm_buses.
     """
@@ -177,8 +178,10 @@ def run_session(scenario, duration: float | None = None, armed: bool = False,
         fault_port = station.GetOutputPort("fault")
 
         def on_tick(t):
-            if not state["armed"] and ((armed and t >= bias_time) or (
-                    arm_request is not None and arm_request())):
+            if state["armed"]:
+                return
+            requested = arm_request is not None and arm_request()
+            if (armed or requested) and t >= bias_time:  # never before the bias is taken
                 state["armed"] = True
                 hold_value.GetMutableData().set_value(np.array([0.0]))
 

@@ -25,7 +25,7 @@ from vfdrake.config.hardware import HardwareParams
 from vfdrake.hardware.netft_receiver import NetFTReceiver
 from vfdrake.hardware.wrench_receiver import IDENTITY_CALIBRATION
 from vfdrake.robots.arm import AddRobot
-from vfdrake.robots.pa10 import MakePA10PlantConfig
+from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
 from vfdrake.sim.scenario import Scenario
 from vfdrake.sim.station import _tool_params
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
@@ -144,8 +144,6 @@ class HardwareStation(Diagram):
         """(plant, RobotModel): the controller's model of the scenario's arm (nominal: a
         real arm has no simulated twin to differ from), its tool welded: the arm's
         joints only."""
-        from vfdrake.robots.pa10 import TOOL_TIP_X_EC
-
         scenario = self.scenario
         X_EC = (TOOL_TIP_X_EC if scenario.tcp == "tool_tip"
                 else scenario.robot.X_EC.GetDeterministicValue())
