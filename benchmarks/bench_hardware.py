@@ -65,6 +65,57 @@ hardware:
             robot.wait(timeout=30)
 
 
+def tick_costs(ticks: int, keep_gc: bool) -> dict:
+    """The controller's tick alone, in this process over memq:// (no pacing, no other
+    process): a status and an F/T message published, then the station advanced through the
+    tick and its command's publication; wall ms per tick, p50 / p99 / max."""
+    import gc
+    import time
+
+    import numpy as np
+    from drake import lcmt_force_torque, lcmt_iiwa_status
+    from pydrake.lcm import DrakeLcm
+    from pydrake.systems.analysis import Simulator
+
+    from vfdrake.hardware.station import MakeHardwareStation
+    from vfdrake.sim.scenario import ParseScenario
+
+    scenario = ParseScenario(ARM7 + """
+hardware:
+  arm_driver: {kind: iiwa}
+  ft: {kind: lcm, netft: {stale_timeout: 10.0}}
+""")
+    lcm = DrakeLcm("memq://")
+    station = MakeHardwareStation(scenario, {"default": lcm})
+    status, wrench = lcmt_iiwa_status(), lcmt_force_torque()
+    status.num_joints = 7
+    status.joint_position_measured = [0.0, 0.8, 0.0, 1.5, 0.0, 0.84, 0.0]
+    for name in ("joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
+                 "joint_torque_measured", "joint_torque_commanded", "joint_torque_external"):
+        setattr(status, name, [0.0] * 7)
+    simulator = Simulator(station)
+    station.GetInputPort("hold").FixValue(simulator.get_mutable_context(), [1.0])
+    costs = np.zeros(ticks)
+    gc.collect()
+    if not keep_gc:
+        gc.freeze()
+        gc.disable()
+    try:
+        for k in range(ticks):
+            start = time.perf_counter()
+            status.utime = wrench.timestamp = 5000 * k
+            lcm.Publish("IIWA_STATUS", status.encode())
+            lcm.Publish("FT_SENSOR", wrench.encode())
+            simulator.AdvanceTo(k * 0.005 + 2e-4)
+            costs[k] = time.perf_counter() - start
+    finally:
+        gc.unfreeze()
+        gc.enable()
+    costs = costs[20:] * 1e3  # after the first ticks' warm-up
+    p50, p99 = np.percentile(costs, [50, 99])
+    return {"p50": p50, "p99": p99, "max": costs.max()}
+
+
 def _row(label, metrics):
     realtime = metrics["realtime"]
     latency, jitter = realtime["latency_ms"], realtime["jitter_ms"]
@@ -81,11 +132,20 @@ def main():
     parser.add_argument("--gc", choices=("both", "off", "on"), default="both",
                         help="the garbage collector in the loop: off (frozen, disabled), on")
     parser.add_argument("--arm", choices=("iiwa", "panda"), default="iiwa")
+    parser.add_argument("--ticks", type=int, default=4000,
+                        help="ticks of the in-process tick-cost measurement (0: skip)")
     parser.add_argument("--held", action="store_true",
                         help="never arm: the controller ticks and the arm is held (the loop's "
                              "figures without the hand's physics, which a late loop can make "
                              "latch a wrench fault)")
     args = parser.parse_args()
+    if args.ticks:
+        print(f"the controller's tick in this process over memq:// ({args.ticks} ticks, "
+              f"load {os.getloadavg()[0]:.1f}), wall ms per tick:")
+        for keep_gc in (False, True):
+            cost = tick_costs(args.ticks, keep_gc)
+            print(f"  gc {'on ' if keep_gc else 'off'}: p50 {cost['p50']:.3f}, "
+                  f"p99 {cost['p99']:.3f}, max {cost['max']:.2f}", flush=True)
     print(f"rehearsal of {args.duration:g} s, {args.arm} (the 7-DOF test arm), "
           f"{'held' if args.held else 'armed'}, {os.cpu_count()} CPUs")
     print("| gc in loop | ticks | latency p50 | p99 | max (ms) | jitter p50 | p99 | max (ms) "
