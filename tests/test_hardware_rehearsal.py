@@ -9,6 +9,7 @@ Real time on a shared machine: the scenario allows 20 consecutive deadline misse
 import json
 import os
 import pathlib
+import re
 import signal
 import socket
 import subprocess
@@ -23,6 +24,7 @@ from pydrake.lcm import DrakeLcm
 from vfdrake.experiments.runner import simulate
 from vfdrake.hardware.tcpq_relay import TcpqRelay
 from vfdrake.sim.scenario import ParseScenario
+from vfdrake.testing import DRAKE_MODELS_SKIP_REASON, have_drake_models
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 ARM7 = (ROOT / "models/scenarios/test_arm7_translational.yaml").read_text()
@@ -35,10 +37,10 @@ def _free_udp_port():
         return probe.getsockname()[1]
 
 
-def _scenario_text(url, kind="iiwa", duration=3.0, wrench_source="ft_sensor"):
+def _scenario_text(url, kind="iiwa", duration=3.0, wrench_source="ft_sensor", base=ARM7):
     mode = "velocity" if kind == "panda" else "position"
-    text = ARM7.replace("duration: 12.0", f"duration: {duration}").replace(
-        "wrench_source: ft_sensor", f"wrench_source: {wrench_source}")
+    text = re.sub(r"(?m)^duration: .*$", f"duration: {duration}", base)
+    text = re.sub(r"(?m)^  wrench_source: .*$", f"  wrench_source: {wrench_source}", text)
     return text + f"""
 hardware:
   lcm_buses: {{default: {{lcm_url: "{url}"}}}}
@@ -53,16 +55,17 @@ class Rehearsal:
     arm's channels; ``run()`` returns the controller's CompletedProcess-like result."""
 
     def __init__(self, tmp_path, kind="iiwa", duration=3.0, faults=(),
-                 wrench_source="ft_sensor"):
+                 wrench_source="ft_sensor", base=ARM7):
         self.tmp_path, self.kind, self.faults = tmp_path, kind, faults
-        self.wrench_source = wrench_source
+        self.wrench_source, self.base = wrench_source, base
         self.duration = duration
         self.out = tmp_path / "out"
         self.commands, self.status = [], []
 
     def run(self, signal_after=None):
         with TcpqRelay(max_duration=300.0) as relay:
-            text = _scenario_text(relay.url, self.kind, self.duration, self.wrench_source)
+            text = _scenario_text(relay.url, self.kind, self.duration, self.wrench_source,
+                                  self.base)
             self.scenario = ParseScenario(text)
             path = self.tmp_path / "scenario.yaml"
             path.write_text(text)
@@ -168,6 +171,22 @@ def test_the_rehearsed_iiwa_without_a_wrist_sensor_tracks_through_its_external_t
     assert metrics["ft_records"]["received"] == 0
     assert metrics["mean_position_error_mm"] < 0.5, metrics
     run.assert_held()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not have_drake_models(), reason=DRAKE_MODELS_SKIP_REASON)
+@pytest.mark.parametrize("kind, file", [("iiwa", "iiwa14_translational.yaml")])
+def test_drakes_iiwa14_model_tracks_as_in_simulation(rehearsal, kind, file):
+    """With DRAKE_MODELS: Drake's own iiwa14 in place of the test arm (its scenario's
+    observer becomes the iiwa's torque_external). Drake's Panda model carries its fingers,
+    which the hardware station does not drive (a gripper is driven apart)."""
+    base = (ROOT / "models/scenarios" / file).read_text()
+    source = re.search(r"(?m)^  wrench_source: (\S+)", base)
+    run = rehearsal(kind=kind, base=base,
+                    wrench_source=source.group(1) if source else "ft_sensor").run()
+    assert run.returncode == 0, run.stderr
+    simulated = _simulated_mean_position_error_mm(run.scenario)
+    assert run.metrics["mean_position_error_mm"] <= 2.0 * simulated, (run.metrics, simulated)
 
 
 FAULTS = [

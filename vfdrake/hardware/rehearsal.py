@@ -205,6 +205,8 @@ def rehearse(scenario, duration: float | None = None, faults=(), ft_faults=(),
             t = min(duration, t + CONTROLLER_PERIOD)
             simulator.AdvanceTo(t)
             relay.pump(t)
+            if server is not None and server.error is not None:
+                raise RuntimeError(f"the simulated Net F/T stopped: {server.error}")
         return RehearsalResult(relay.commands, relay.sent, relay.dropped,
                                0 if server is None else server.sent, t)
 
