@@ -78,10 +78,11 @@ def settle(relay, clients):
     """Waits until the relay has greeted and read every client's subscriptions (TCP order
     holds within a connection only): a round trip on a private channel per client."""
     for client in clients:
-        client.subscribe("settle")
-        client.publish("settle", b"")
-        assert client.message()[1] == "settle"
-        client.subscribe("settle", kind=3)
+        channel = f"settle_{id(client)}"  # nobody else's: no stray copy reaches another
+        client.subscribe(channel)
+        client.publish(channel, b"")
+        assert client.message()[1] == channel
+        client.subscribe(channel, kind=3)
 
 
 def test_the_handshake_is_the_magic_words_and_the_version(relay):
