@@ -18,6 +18,8 @@ from __future__ import annotations
 import dataclasses
 import threading
 import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +27,9 @@ from vfdrake.config.timing import CONTROLLER_PERIOD
 from vfdrake.core.metrics import trial_metrics
 from vfdrake.hardware.realtime import SESSION_FAULT_REASONS, RealtimeLoop, StatusWatch
 from vfdrake.systems.drivers.arm_interface import COMMAND_OFFSET
+
+if TYPE_CHECKING:
+    from vfdrake.sim.scenario import Scenario
 
 LOGGED = ("robot_state", "e", "e_V", "wrench", "fault", "ft_records", "v_command")
 
@@ -69,8 +74,10 @@ class HardwareResult:
         times (N,) s; robot_state (2n, N) measured [q; v]; e, e_V, wrench (6, N); fault (N,);
             v_command (n, N) rad/s, the controller's.
         metrics: eq. 19's over the session from the hand's grasp time on (trial_metrics),
-            the fault fields, ``realtime`` (TickTimes.summary), ``lost_status``,
-            ``ft_records`` ([received, lost, out of order, invalid]), ``end`` (why it ended).
+            the fault fields (and ``fault_reason`` when latched), ``session_seconds``,
+            ``armed``, ``realtime`` (TickTimes.summary), ``lost_status``,
+            ``status_received``, ``ft_records`` (received, lost, out of order, invalid),
+            ``hold_published``.
         scenario: the Scenario.
         hold: the HoldPublisher holding the arm (None if no status ever came).
         interrupted: the exception that ended it (KeyboardInterrupt: Ctrl-C or SIGTERM;
@@ -85,16 +92,18 @@ class HardwareResult:
     wrench: np.ndarray
     fault: np.ndarray
     metrics: dict
-    scenario: object = None
+    scenario: Scenario | None = None
     v_command: np.ndarray | None = None
     hold: HoldPublisher | None = None
     interrupted: BaseException | None = None
 
     @property
     def latched(self) -> bool:
+        """Whether the session ended with a fault latched (the controller's or its own)."""
         return self.metrics["fault_code"] != 0
 
     def fault_fields(self) -> dict:
+        """The fault fields, as a TrialResult's (``runner.FAULT_FIELDS``)."""
         return {key: self.metrics[key] for key in ("fault_code", "fault_name", "fault_time_s")}
 
 
@@ -132,9 +141,9 @@ def _ft_readiness(station):
     return (lambda: counter.count > 0), f"LCM channel {ft.lcm_channel}"
 
 
-def run_session(scenario, duration: float | None = None, armed: bool = False,
-                arm_request=None, disable_gc: bool = True, lcm: dict | None = None,
-                ) -> HardwareResult:
+def run_session(scenario: Scenario, duration: float | None = None, armed: bool = False,
+                arm_request: Callable[[], bool] | None = None, disable_gc: bool = True,
+                lcm: dict | None = None) -> HardwareResult:
     """Runs ``scenario`` on the hardware its ``hardware:`` names; returns the HardwareResult.
     The arm is held (HoldPublisher) before this returns or raises, whatever the reason.
 
