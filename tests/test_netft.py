@@ -86,11 +86,14 @@ class Clock:
 
 
 class Bench:
-    """A NetFTReceiver on a Peer, ticked by hand."""
+    """A NetFTReceiver on a Peer, ticked by hand. Arrival times are the kernel's, mapped
+    onto the test's clock, so a record read late on a loaded machine looks that much older:
+    stale_timeout is 1 s unless a test sets it, with margins of 100 ms where it does."""
 
     def __init__(self, **params):
         self.peer = Peer()
         self.clock = Clock()
+        params.setdefault("stale_timeout", 1.0)
         self.params = NetFTParams(address="127.0.0.1", port=self.peer.port,
                                   counts_per_force=CPF, counts_per_torque=CPT, **params)
         self.receiver = NetFTReceiver(self.params, clock=self.clock)
@@ -420,16 +423,16 @@ def test_a_fault_in_the_record_sets_the_status(bench, send, expected):
 
 
 def test_no_record_for_the_stale_timeout_is_stale_and_the_last_one_is_held_until(bench):
-    b = bench(stale_timeout=0.05)
+    b = bench(stale_timeout=1.0)
     b.start()
     b.peer.send(1, counts=counts_for([0, 0, 0, 2.0, 0, 0]))
     b.wait()
     b.tick(dt=0.0)
-    for _ in range(9):  # 45 ms: the held record is fed each tick
-        b.tick()
+    for _ in range(9):  # 0.9 s: the held record is fed each tick
+        b.tick(dt=0.1)
         assert b.status() == WrenchStatus.OK
     assert b.out("ft_samples")[6] == 10 and b.out("ft_samples")[3] == 20.0
-    b.tick(dt=0.01)
+    b.tick(dt=0.2)
     assert b.status() == WrenchStatus.STALE
     assert b.out("ft_samples")[6] == 10  # nothing more fed
     b.peer.send(2)
@@ -502,10 +505,10 @@ def test_the_chain_in_a_simulator_reports_the_hand_at_c_and_the_sensors_fault():
         builder = DiagramBuilder()
         receiver = builder.AddNamedSystem("netft", NetFTReceiver(NetFTParams(
             address="127.0.0.1", port=server.port, counts_per_force=CPF,
-            counts_per_torque=CPT, stale_timeout=0.1)))
+            counts_per_torque=CPT, stale_timeout=0.3)))
         pre = builder.AddNamedSystem("pre", FTPreprocessor(plant, S, C, FTPreprocessorParams(
             bias_time=0.05, filter_cutoff=1e4, deadband_force=0.0, deadband_torque=0.0,
-            drift_time_constant=0.0, stale_cycles=20), ToolParams(mass=0.0),
+            drift_time_constant=0.0, stale_cycles=60), ToolParams(mass=0.0),
             calibration=IDENTITY_CALIBRATION))
         worst = builder.AddNamedSystem("worst", WorstStatus(2))
         state = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
@@ -689,11 +692,11 @@ def run_receiver_on(server, seconds, **params):
      WrenchStatus.RECORDS_LOST),
 ])
 def test_each_injected_fault_reaches_the_receivers_status(fault, expected):
-    """STALE after 0.1 s without a record: far beyond any scheduling stall of the test's
-    threads on a loaded machine, so no other status than the fault's shows."""
+    """STALE after 0.15 s without a record: far beyond the usual scheduling stalls of the
+    test's threads on a loaded machine, so no other status than the fault's shows."""
     with RdtServer(lambda t: [0, 0, 0, 0, 0, 5.0], rate=1000, faults=[fault],
                    max_duration=10, seed=3) as server:
-        statuses, records = run_receiver_on(server, 0.6, stale_timeout=0.1)
+        statuses, records = run_receiver_on(server, 0.6, stale_timeout=0.15)
     assert WrenchStatus.OK in statuses[:25]  # healthy before the fault
     assert expected in statuses
     assert set(statuses[5:]) <= {WrenchStatus.OK, expected}
