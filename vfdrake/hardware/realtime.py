@@ -9,10 +9,11 @@ start, minus h), and the deadline misses (ticks that end later than ``deadline``
 time). Several consecutive misses, or robot status older than ``status_timeout``, latch a
 SessionFault; the caller then holds the arm.
 
-The garbage collector is where a Python loop loses milliseconds: the loop freezes the objects
-that exist at its start (``gc.freeze``) and disables automatic collection while it runs, and
-collects nothing itself (the loop's steady state allocates little; benchmarks/bench_hardware.py
-measures both settings).
+The loop freezes the objects that exist at its start (``gc.freeze``) and disables automatic
+collection while it runs, so that no collection pause lands in a tick (``disable_gc=False``,
+``vfdrake run --hardware --keep-gc``, leaves it on). benchmarks/bench_hardware.py measures
+both: the README's "Real time, measured" has the figures (no consistent difference on this
+machine, where waiting for a core decides the latency).
 """
 
 import enum
