@@ -49,7 +49,10 @@ hardware:
   ft: {{netft: {{address: 127.0.0.1, port: {_free_udp_port()}, stale_timeout: 0.5}}}}
   realtime: {{max_consecutive_misses: 1000, startup_timeout: 30.0}}
 """)
-        robot = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", "rehearse", str(path)],
+        # The robot side runs 30 s longer: the controller's session time falls behind the
+        # wall clock by each overrun it re-anchors on, the rehearsal's does not.
+        robot = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", "rehearse", str(path),
+                                  "--duration", str(duration + 30.0)],
                                  env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
             command = ([sys.executable, "-m", "vfdrake.cli", "run", str(path), "--hardware",
