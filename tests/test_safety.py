@@ -176,6 +176,8 @@ EXPECTED_STATUS_FAULTS = {
     "SATURATED": ControllerFault.SATURATED,
     "NON_FINITE": ControllerFault.NON_FINITE,
     "STALE": ControllerFault.STALE,
+    "SENSOR_FAULT": ControllerFault.SENSOR_FAULT,
+    "RECORDS_LOST": ControllerFault.RECORDS_LOST,
 }
 
 

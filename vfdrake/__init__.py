@@ -75,6 +75,11 @@ _EXPORTS = {
     "PA10Station": "vfdrake.sim.station",
     "MakeStation": "vfdrake.sim.station",
     "Station": "vfdrake.sim.station",
+    "MakeSimulationStation": "vfdrake.sim.station",
+    "SimulationStation": "vfdrake.sim.station",
+    # hardware
+    "MakeHardwareStation": "vfdrake.hardware.station",
+    "HardwareStation": "vfdrake.hardware.station",
     # visualization
     "AddRunVisualization": "vfdrake.visualization.diagrams",
     "AddStationVisualization": "vfdrake.visualization.diagrams",

@@ -35,6 +35,7 @@ command runs, so that ``vfdrake --help`` does not import pydrake).
 
 import argparse
 import contextlib
+import dataclasses
 import functools
 import json
 import os
@@ -84,6 +85,7 @@ def _parser():
     for add in (_add_reproduce, _add_run, _add_sweep, _add_sensitivity, _add_hypotheses,
                 _add_studies):
         add(commands)
+    _add_rehearse(commands)
     return parser
 
 
@@ -144,6 +146,17 @@ def _add_run(commands):
                              "sliders or a gamepad and switching the compensation and its gains "
                              "live (the guide 'Be the surgeon'), until Stop (Esc); --out then "
                              "gets metrics.json and the session's replay")
+    parser.add_argument("--hardware", action="store_true",
+                        help="run on the real arm and sensor of the scenario's hardware: "
+                             "section (the guide 'On a real robot'), in real time; held until "
+                             "armed")
+    parser.add_argument("--armed", action="store_true",
+                        help="with --hardware: arm by itself once the sensor's bias is taken "
+                             "(otherwise nothing moves until armed: with --meshcat, its Arm "
+                             "button or the R key)")
+    parser.add_argument("--keep-gc", action="store_true",
+                        help="with --hardware: leave Python's garbage collector on in the "
+                             "real-time loop")
     parser.set_defaults(func=_run)
 
 
@@ -314,6 +327,8 @@ def _run(args):
     from vfdrake.resources import SCENARIO_DIR, resolve_builtin
 
     scenario = LoadScenario(resolve_builtin(args.scenario, SCENARIO_DIR))
+    if args.hardware:
+        return _run_hardware(args, scenario)
     if args.interactive:
         interactive.check_scenario(scenario)
     out = prepare_output_dir(args.out) if args.out else None
@@ -357,6 +372,90 @@ def _keep_serving(meshcat, stdin=None):
         stdin.readline()
     except KeyboardInterrupt:
         pass
+
+
+def _run_hardware(args, scenario):
+    """``run --hardware``: one session on the scenario's real arm and sensor (held on every
+    exit path; metrics.json and the replay written as for a simulated run)."""
+    from vfdrake.experiments.hardware_session import (
+        HardwareStartupError,
+        run_session,
+        write_session,
+    )
+    from vfdrake.experiments.runner import error_line
+    from vfdrake.files import prepare_output_dir
+
+    if args.interactive:
+        raise _Exit(EXIT_USAGE, "error: --hardware runs without --interactive (your hand is "
+                                "the surgeon's)")
+    scenario.hardware.require_arm_driver()
+    out = prepare_output_dir(args.out) if args.out else None
+    arm_request = _meshcat_arm_button() if args.meshcat else None
+    try:
+        result = run_session(scenario, armed=args.armed, arm_request=arm_request,
+                             disable_gc=not args.keep_gc)
+    except HardwareStartupError as error:
+        raise _Exit(EXIT_ERROR, f"error: {error}") from None
+    except KeyboardInterrupt:
+        raise
+    except BaseException as error:  # noqa: BLE001 - the session failed: held, exit 1
+        raise _Exit(EXIT_ERROR, f"error: session {scenario.name} failed: "
+                                 f"{error_line(error)}") from None
+    text = write_session(result, out)
+    print(text)
+    if isinstance(result.interrupted, KeyboardInterrupt):
+        raise result.interrupted
+    if result.interrupted is not None:
+        raise _Exit(EXIT_ERROR, f"error: session {scenario.name} failed (the arm held, "
+                                 f"metrics written): {error_line(result.interrupted)}")
+    return _fault_lines("run", {result.name: result.fault_fields()} if result.latched else {})
+
+
+def _meshcat_arm_button():
+    """``run --hardware --meshcat``: a Meshcat (its URL printed) with an "Arm" button (or
+    the R key); returns the session's arm request (true once clicked)."""
+    from pydrake.geometry import Meshcat
+
+    meshcat = Meshcat()
+    meshcat.AddButton("Arm (R)", "KeyR")
+    print(f"Meshcat: {meshcat.web_url()} (held until you press Arm or R)", flush=True)
+    return lambda: meshcat.GetButtonClicks("Arm (R)") > 0
+
+
+def _add_rehearse(commands):
+    parser = commands.add_parser(
+        "rehearse", help="play a scenario's robot side (arm, Net F/T, surgeon) on 127.0.0.1",
+        description="Simulates the scenario's arm behind its LCM driver, the mini45 as a Net "
+                    "F/T and the surgeon, on the scenario's hardware: bus and sensor address "
+                    "(loopback), for `vfdrake run SCENARIO --hardware` in another process.")
+    parser.add_argument("scenario", help="scenario YAML (or a built-in name) with a hardware: "
+                                         "section")
+    parser.add_argument("--duration", type=float, default=None, metavar="S",
+                        help="seconds after the controller connects (default: the "
+                             "scenario's duration + 1)")
+    parser.add_argument("--fault", action="append", default=[], metavar="KIND:START[:DUR[:V]]",
+                        help="inject a fault (repeatable): robot status late (V s) or "
+                             "missing; F/T records drop (share V), delay (V s), freeze, "
+                             "status (word V), saturate")
+    parser.set_defaults(func=_rehearse)
+
+
+def _rehearse(args):
+    from vfdrake.hardware.rehearsal import StatusFault, parse_fault, rehearse
+    from vfdrake.resources import SCENARIO_DIR, resolve_builtin
+    from vfdrake.sim.scenario import LoadScenario
+
+    scenario = LoadScenario(resolve_builtin(args.scenario, SCENARIO_DIR))
+    scenario.hardware.require_arm_driver()
+    faults = [parse_fault(text) for text in args.fault]
+    status_faults = [fault for fault in faults if isinstance(fault, StatusFault)]
+    ft_faults = [fault for fault in faults if not isinstance(fault, StatusFault)]
+    try:
+        result = rehearse(scenario, args.duration, status_faults, ft_faults)
+    except RuntimeError as error:
+        raise _Exit(EXIT_ERROR, f"error: {error}") from None
+    print(json.dumps(dataclasses.asdict(result)))
+    return EXIT_OK
 
 
 def _sweep(args):

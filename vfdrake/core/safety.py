@@ -45,7 +45,8 @@ from vfdrake.core.status import WrenchStatus
 
 class ControllerFault(enum.IntEnum):
     """Why the controller latched a stop (0: armed). The wrench source's statuses map to
-    codes 1-3 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in words."""
+    codes 1-3, 9 and 10 through :data:`STATUS_FAULTS`; :data:`FAULT_REASONS` says each in
+    words."""
 
     OK = 0
     SATURATED = 1  # the source said SATURATED, or the wrench exceeds max_force/max_torque
@@ -56,6 +57,8 @@ class ControllerFault(enum.IntEnum):
     NON_FINITE_STATE = 6  # NaN or inf in the robot state [q; v]
     UNKNOWN_STATUS = 7  # the status input carried a code that is not a WrenchStatus
     NON_FINITE_COMMAND = 8  # the computed command was not finite (a bug guard)
+    SENSOR_FAULT = 9  # the wrench source said SENSOR_FAULT (the sensor reported a fault)
+    RECORDS_LOST = 10  # the wrench source said RECORDS_LOST (too many records lost)
 
 
 STATUS_FAULTS = {
@@ -63,6 +66,8 @@ STATUS_FAULTS = {
     WrenchStatus.SATURATED: ControllerFault.SATURATED,
     WrenchStatus.NON_FINITE: ControllerFault.NON_FINITE,
     WrenchStatus.STALE: ControllerFault.STALE,
+    WrenchStatus.SENSOR_FAULT: ControllerFault.SENSOR_FAULT,
+    WrenchStatus.RECORDS_LOST: ControllerFault.RECORDS_LOST,
 }
 """The ControllerFault each wrench source's WrenchStatus latches, written out (every member; a
 status without an entry would latch UNKNOWN_STATUS)."""
@@ -83,6 +88,9 @@ FAULT_REASONS = {
                                     "WrenchStatus",
     ControllerFault.NON_FINITE_COMMAND: "the computed twist, Jacobian or joint command was "
                                         "not finite",
+    ControllerFault.SENSOR_FAULT: "the F/T sensor reported a fault (a non-zero status word)",
+    ControllerFault.RECORDS_LOST: "the F/T sensor's records were lost beyond the allowed "
+                                  "share of the window",
 }
 """A one-line human reason for every ControllerFault (the log line's last part)."""
 

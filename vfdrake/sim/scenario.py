@@ -26,6 +26,7 @@ from vfdrake.config import (
 from vfdrake.config.checked import field_path
 from vfdrake.config.faults import SensorFaultParams
 from vfdrake.config.guidance import PathParams, RegionParams
+from vfdrake.config.hardware import HardwareParams
 from vfdrake.config.limits import MAX_DURATION, MAX_POSITION, MAX_SEED
 from vfdrake.config.loading import load_config, load_config_file
 from vfdrake.config.model_error import KinematicModelErrorParams
@@ -95,6 +96,9 @@ class Scenario(Checked):
             rotations kept free only (no ``linear`` units), ``X_WT`` the orientation target.
         region: RegionParams, a region fixture (none by default): free inside, guided back
             in from outside; ``fixture`` as with a path. Not both a path and a region.
+        hardware: HardwareParams, the real arm's LCM driver and F/T sensor for ``vfdrake run
+            --hardware`` (and the robot side ``vfdrake rehearse`` plays); unused in
+            simulation (``vfdrake.hardware.station``).
     """
 
     name: str = "scenario"
@@ -116,6 +120,7 @@ class Scenario(Checked):
     log_period: float = 0.01
     model_error: KinematicModelErrorParams = dataclasses.field(
         default_factory=KinematicModelErrorParams)
+    hardware: HardwareParams = dataclasses.field(default_factory=HardwareParams)
     path: PathParams = dataclasses.field(default_factory=PathParams)
     region: RegionParams = dataclasses.field(default_factory=RegionParams)
 

@@ -1,0 +1,165 @@
+"""Real time, measured: a rehearsal of the hardware station (``vfdrake rehearse`` as the robot
+side, ``vfdrake run --hardware --armed`` as the controller, LCM over tcpq://127.0.0.1 through
+the project's relay, the Net F/T over UDP on 127.0.0.1), the controller's figures per session:
+tick-to-command latency (the command on the wire minus the tick's due time) and period jitter
+(p50, p99, max, ms), ticks past the 5 ms period, lost robot status and F/T records.
+
+Each session is printed once with the garbage collector frozen and disabled in the loop (the
+default) and once with it left on (``--keep-gc``), so the two can be compared. Three processes
+on the machine's cores (the relay, the robot side, the controller) beside whatever else runs:
+the load average is printed before each session. Not a test.
+
+    /work/venv/bin/python benchmarks/bench_hardware.py [--duration 60] [--gc both|off|on]
+        [--held] [--arm iiwa|panda]
+"""
+
+import argparse
+import json
+import os
+import pathlib
+import socket
+import subprocess
+import sys
+import tempfile
+
+from vfdrake.hardware.tcpq_relay import TcpqRelay
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+ARM7 = (ROOT / "models/scenarios/test_arm7_translational.yaml").read_text()
+
+
+def _free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def session(duration: float, keep_gc: bool, kind: str, held: bool = False) -> dict:
+    """One rehearsed session's metrics.json (the controller's)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    mode = "velocity" if kind == "panda" else "position"
+    with TcpqRelay(max_duration=duration + 120.0) as relay, \
+            tempfile.TemporaryDirectory() as folder:
+        path = pathlib.Path(folder) / "scenario.yaml"
+        # Many misses tolerated: the benchmark measures them instead of stopping at them.
+        path.write_text(ARM7.replace("duration: 12.0", f"duration: {duration}") + f"""
+hardware:
+  lcm_buses: {{default: {{lcm_url: "{relay.url}"}}}}
+  arm_driver: {{kind: {kind}, control_mode: {mode}, status_timeout: 1.0}}
+  ft: {{netft: {{address: 127.0.0.1, port: {_free_udp_port()}, stale_timeout: 0.5}}}}
+  realtime: {{max_consecutive_misses: 1000, startup_timeout: 30.0}}
+""")
+        # The robot side runs 30 s longer: the controller's session time falls behind the
+        # wall clock by each overrun it re-anchors on, the rehearsal's does not.
+        robot = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", "rehearse", str(path),
+                                  "--duration", str(duration + 30.0)],
+                                 env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            command = ([sys.executable, "-m", "vfdrake.cli", "run", str(path), "--hardware",
+                        "--out", folder] + ([] if held else ["--armed"])
+                       + (["--keep-gc"] if keep_gc else []))
+            run = subprocess.run(command, env=env, capture_output=True, text=True,
+                                 timeout=duration + 180.0)
+            if run.returncode not in (0, 3):
+                raise RuntimeError(run.stderr.strip().splitlines()[-1])
+            return json.loads((pathlib.Path(folder) / "metrics.json").read_text())
+        finally:
+            robot.terminate()
+            robot.wait(timeout=30)
+
+
+def tick_costs(ticks: int, keep_gc: bool) -> dict:
+    """The controller's tick alone, in this process over memq:// (no pacing, no other
+    process): a status and an F/T message published, then the station advanced through the
+    tick and its command's publication; wall ms per tick, p50 / p99 / max."""
+    import gc
+    import time
+
+    import numpy as np
+    from drake import lcmt_force_torque, lcmt_iiwa_status
+    from pydrake.lcm import DrakeLcm
+    from pydrake.systems.analysis import Simulator
+
+    from vfdrake.hardware.station import MakeHardwareStation
+    from vfdrake.sim.scenario import ParseScenario
+
+    scenario = ParseScenario(ARM7 + """
+hardware:
+  arm_driver: {kind: iiwa}
+  ft: {kind: lcm, netft: {stale_timeout: 10.0}}
+""")
+    lcm = DrakeLcm("memq://")
+    station = MakeHardwareStation(scenario, {"default": lcm})
+    status, wrench = lcmt_iiwa_status(), lcmt_force_torque()
+    status.num_joints = 7
+    status.joint_position_measured = [0.0, 0.8, 0.0, 1.5, 0.0, 0.84, 0.0]
+    for name in ("joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
+                 "joint_torque_measured", "joint_torque_commanded", "joint_torque_external"):
+        setattr(status, name, [0.0] * 7)
+    simulator = Simulator(station)
+    station.GetInputPort("hold").FixValue(simulator.get_mutable_context(), [1.0])
+    costs = np.zeros(ticks)
+    gc.collect()
+    if not keep_gc:
+        gc.freeze()
+        gc.disable()
+    try:
+        for k in range(ticks):
+            start = time.perf_counter()
+            status.utime = wrench.timestamp = 5000 * k
+            lcm.Publish("IIWA_STATUS", status.encode())
+            lcm.Publish("FT_SENSOR", wrench.encode())
+            simulator.AdvanceTo(k * 0.005 + 2e-4)
+            costs[k] = time.perf_counter() - start
+    finally:
+        gc.unfreeze()
+        gc.enable()
+    costs = costs[20:] * 1e3  # after the first ticks' warm-up
+    p50, p99 = np.percentile(costs, [50, 99])
+    return {"p50": p50, "p99": p99, "max": costs.max()}
+
+
+def _row(label, metrics):
+    realtime = metrics["realtime"]
+    latency, jitter = realtime["latency_ms"], realtime["jitter_ms"]
+    records = metrics["ft_records"]
+    return (f"| {label} | {realtime['ticks']} | {latency['p50']:.2f} | {latency['p99']:.2f} | "
+            f"{latency['max']:.1f} | {jitter['p50']:.2f} | {jitter['p99']:.2f} | "
+            f"{jitter['max']:.1f} | {realtime['deadline_misses']} | {metrics['lost_status']} | "
+            f"{records['lost']} | {metrics['fault_name']} |")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=60.0, help="s per session")
+    parser.add_argument("--gc", choices=("both", "off", "on"), default="both",
+                        help="the garbage collector in the loop: off (frozen, disabled), on")
+    parser.add_argument("--arm", choices=("iiwa", "panda"), default="iiwa")
+    parser.add_argument("--ticks", type=int, default=4000,
+                        help="ticks of the in-process tick-cost measurement (0: skip)")
+    parser.add_argument("--held", action="store_true",
+                        help="never arm: the controller ticks and the arm is held (the loop's "
+                             "figures without the hand's physics, which a late loop can make "
+                             "latch a wrench fault)")
+    args = parser.parse_args()
+    if args.ticks:
+        print(f"the controller's tick in this process over memq:// ({args.ticks} ticks, "
+              f"load {os.getloadavg()[0]:.1f}), wall ms per tick:")
+        for keep_gc in (False, True):
+            cost = tick_costs(args.ticks, keep_gc)
+            print(f"  gc {'on ' if keep_gc else 'off'}: p50 {cost['p50']:.3f}, "
+                  f"p99 {cost['p99']:.3f}, max {cost['max']:.2f}", flush=True)
+    print(f"rehearsal of {args.duration:g} s, {args.arm} (the 7-DOF test arm), "
+          f"{'held' if args.held else 'armed'}, {os.cpu_count()} CPUs")
+    print("| gc in loop | ticks | latency p50 | p99 | max (ms) | jitter p50 | p99 | max (ms) "
+          "| ticks past 5 ms | lost status | lost F/T | fault |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for keep_gc in {"both": (False, True), "off": (False,), "on": (True,)}[args.gc]:
+        load = os.getloadavg()[0]
+        metrics = session(args.duration, keep_gc, args.arm, args.held)
+        label = f"{'on' if keep_gc else 'off'} (load {load:.1f})"
+        print(_row(label, metrics), flush=True)
+
+
+if __name__ == "__main__":
+    main()
