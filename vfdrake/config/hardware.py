@@ -80,8 +80,10 @@ class ArmDriverParams(Checked):
             200 Hz), "panda" (Drake's Franka bridge, lcmt_panda_status / lcmt_panda_command),
             or "" (the default: none; ``--hardware`` then refuses the scenario).
         lcm_bus: the name of the bus in ``hardware.lcm_buses`` the driver is on.
-        status_channel, command_channel: LCM channels; "" (default): Drake's defaults,
-            IIWA_STATUS / IIWA_COMMAND or PANDA_STATUS / PANDA_COMMAND.
+        status_channel: the LCM channel of the arm's status; "" (default): Drake's,
+            IIWA_STATUS or PANDA_STATUS.
+        command_channel: the LCM channel of the commands; "" (default): Drake's,
+            IIWA_COMMAND or PANDA_COMMAND.
         control_mode: "position" (the default; the joint velocity command integrated into
             a position command each tick, never farther than ``max_position_step`` from the
             measured position) or "velocity" (the Panda only: joint velocities sent as

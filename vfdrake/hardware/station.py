@@ -74,23 +74,26 @@ class HardwareStation(Diagram):
     """The hands-on station of a Scenario on a real arm and sensor, over LCM and UDP.
 
     Output ports (as SimulationStation's; Drake order, SI units, in W):
-        robot_state (2n): the arm's measured [q (rad); v (rad/s)] from its status.
-        e (6), e_V (6), V_WC_command (6), V_WC_limited (6), v_command (n), fault (1): the
-            controller's (see AddCooperativeController).
-        wrench (6), status (1): the F/T chain's [tau; f] at C in W (N*m, N) and its
-            WrenchStatus (the worst of the receiver's and the preprocessing's).
-        ft_records (5): the F/T receiver's [received, lost, out of order, invalid, age (s)]
-            (zeros with the observer).
-        X_WT, X_WC (abstract RigidTransform): the target and the controller's TCP pose.
-    Input ports:
-        hold (1): > 0.5 holds the arm (position = measured, or zero velocity): the
-            session starts held until armed, and holds on any fault or exit.
-        rearm (1): the controller's re-arm (a rising edge above 0.5).
 
-    Attributes:
-        scenario, plant (the controller's model, finalized), model (RobotModel), arm (the
-        ArmInterface), arm_ports (ArmPorts), lcm (bus name -> DrakeLcm), ft_receiver (the
-        NetFTReceiver / LcmForceTorqueReceiver, or None with the observer).
+    - ``robot_state`` (2n): the arm's measured [q (rad); v (rad/s)] from its status.
+    - ``e`` (6), ``e_V`` (6), ``V_WC_command`` (6), ``V_WC_limited`` (6), ``v_command``
+      (n), ``fault`` (1): the controller's (see AddCooperativeController).
+    - ``wrench`` (6), ``status`` (1): the F/T chain's [tau; f] at C in W (N*m, N) and its
+      WrenchStatus (the worst of the receiver's and the preprocessing's).
+    - ``ft_records`` (5): the F/T receiver's [received, lost, out of order, invalid, age
+      (s)] (zeros with the observer).
+    - ``X_WT``, ``X_WC`` (abstract RigidTransform): the target and the controller's TCP pose.
+
+    Input ports:
+
+    - ``hold`` (1): > 0.5 holds the arm (position = measured, or zero velocity): the
+      session starts held until armed, and holds on any fault or exit.
+    - ``rearm`` (1): the controller's re-arm (a rising edge above 0.5).
+
+    Attributes: ``scenario``, ``plant`` (the controller's model, finalized), ``model``
+    (RobotModel), ``arm`` (the ArmInterface), ``arm_ports`` (ArmPorts), ``lcm`` (bus name
+    -> DrakeLcm), ``ft_receiver`` (the NetFTReceiver / LcmForceTorqueReceiver, or None with
+    the observer).
 
     Args:
         scenario: the Scenario (its ``hardware:`` names the driver, buses and sensor).
@@ -212,5 +215,10 @@ class HardwareStation(Diagram):
 
 
 def MakeHardwareStation(scenario: Scenario, lcm: dict | None = None) -> HardwareStation:
-    """Returns the HardwareStation Diagram of ``scenario`` (see HardwareStation)."""
+    """Returns the HardwareStation Diagram of ``scenario`` (see HardwareStation).
+
+    Args:
+        scenario: the Scenario (its ``hardware:`` names the driver, buses and sensor).
+        lcm: bus name -> DrakeLcmInterface; None makes them from ``hardware.lcm_buses``.
+    """
     return HardwareStation(scenario, lcm)
