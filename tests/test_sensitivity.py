@@ -113,6 +113,24 @@ def test_hypotheses_report_every_table_figure_and_each_fit(monkeypatch, tmp_path
     assert hypotheses.table_trials(quick=True, seeds=1)[0].group == "translational"
 
 
+def test_hypotheses_keep_the_finished_trials_when_one_fails(monkeypatch, tmp_path):
+    def failing_once(scenario):
+        if scenario.name == "translational_none_seed0_c_pure_pi":
+            raise RuntimeError("diverged")
+        return _paper_like(scenario)
+
+    monkeypatch.setattr(sensitivity, "_run", failing_once)
+    assert main(["hypotheses", "--quick", "--seeds", "1", "--workers", "1",
+                 "--out", str(tmp_path)]) == 1
+    report = json.loads((tmp_path / "hypotheses.json").read_text())
+    assert report["meta"]["failed"] == {
+        "translational_none_seed0_c_pure_pi": "RuntimeError: diverged"}
+    assert report["meta"]["complete"] is False
+    assert "translational_none_seed0_a_servo_leak" in report["trials"]
+    assert "translational_none_seed0_c_pure_pi" not in report["trials"]
+    assert not (tmp_path / "hypotheses.md").exists()
+
+
 def test_a_varied_trial_that_failed_leaves_its_row_out_not_the_nominal_one(monkeypatch,
                                                                           tmp_path):
     def failing_at_the_high_end(scenario):

@@ -128,7 +128,8 @@ def hypotheses(out_dir, quick: bool = False, seeds: int | None = None,
 
     Raises:
         ValueError: a bad option (before anything runs).
-        RuntimeError: some trials failed (named; nothing is written).
+        RuntimeError: some trials failed (named): hypotheses.json then holds the finished
+            trials' metrics by name and ``meta`` (``failed``, ``worker_deaths``), no fits.
     """
     from vfdrake.experiments.executors import WorkerDeaths, check_executor_options
 
@@ -140,9 +141,15 @@ def hypotheses(out_dir, quick: bool = False, seeds: int | None = None,
     start = time.perf_counter()
     deaths = WorkerDeaths()
     metrics, failed = run_scenarios(scenarios, workers, dask_address, progress, deaths)
-    if failed:
+    if failed:  # no fit without every trial: keep the finished ones' metrics, then say so
+        partial = {"trials": {scenarios[k].name: m for k, m in sorted(metrics.items())},
+                   "meta": {"quick": quick, "complete": False, "failed": failed,
+                            "worker_deaths": deaths.record(),
+                            "wall_seconds": time.perf_counter() - start}}
+        write_atomically(out_dir / "hypotheses.json", json.dumps(partial, indent=2))
         raise RuntimeError(f"{len(failed)} of {len(scenarios)} trials failed (first: "
-                           f"{next(iter(failed.items()))})")
+                           f"{next(iter(failed.items()))}); the {len(metrics)} finished are "
+                           f"in {out_dir / 'hypotheses.json'}")
     report = build_report(trials, metrics, quick, time.perf_counter() - start)
     report["meta"]["latched"] = {scenarios[k].name: {f: m.get(f) for f in FAULT_FIELDS}
                                  for k, m in sorted(metrics.items()) if m.get("fault_code")}
