@@ -16,17 +16,9 @@ import argparse
 import itertools
 
 import numpy as np
-from pydrake.math import RigidTransform
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
-from vfdrake.config import AdmittanceParams, PlaneWall, SafetyParams
-from vfdrake.core.fixtures import VirtualFixture
-from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
-from vfdrake.testing import Q_START, IdealKinematicRobot, MakeTestArm
+from vfdrake.testing import Q_START, MakeTestArm, push_into_a_wall
 
-FREE_TRANSLATION = VirtualFixture(linear=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
 NORMALS = [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1],
            [1, 1, 0], [0, -1, 1], [-1, 1, 1]]
 # (elbow joint, wrist joint) set near zero for the near-singular starts
@@ -44,40 +36,6 @@ def starts(dof):
     return configurations
 
 
-def penetration(dof, q0, normal, compensation, seconds=1.5, force=10.0):
-    """The largest distance (m) of the TCP beyond the wall over the run (<= 0: never)."""
-    plant, tcp = MakeTestArm(dof)
-    plant_context = plant.CreateDefaultContext()
-    plant.SetPositions(plant_context, q0)
-    X_WC0 = tcp.CalcPoseInWorld(plant_context)
-    n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
-    along = np.cross(n, [0.3, 0.5, 0.8])
-    along /= np.linalg.norm(along)
-    wall = X_WC0.translation() + 0.001 * n
-    params = AdmittanceParams(safety=SafetyParams(planes=[
-        PlaneWall(point=wall.tolist(), normal=n.tolist())]))
-    builder = DiagramBuilder()
-    robot = builder.AddSystem(IdealKinematicRobot(q0))
-    controller = AddCooperativeController(builder, plant, tcp, FREE_TRANSLATION, compensation,
-                                          params)
-    builder.Connect(robot.get_output_port(), controller.GetInputPort("estimated_state"))
-    builder.Connect(controller.GetOutputPort("v_command"), robot.get_input_port())
-    log = LogVectorOutput(robot.get_output_port(), builder, 0.001)
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    context = controller.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    controller.GetInputPort("X_WT").FixValue(context, RigidTransform(X_WC0))
-    controller.GetInputPort("status").FixValue(context, [0.0])
-    controller.GetInputPort("rearm").FixValue(context, [0.0])
-    controller.GetInputPort("wrench").FixValue(context, np.r_[0, 0, 0, force * (n + 3 * along)])
-    simulator.AdvanceTo(seconds)
-    deepest = -np.inf
-    for x in log.FindLog(simulator.get_context()).data().T:
-        plant.SetPositions(plant_context, x[:dof])
-        deepest = max(deepest, n @ (tcp.CalcPoseInWorld(plant_context).translation() - wall))
-    return deepest
-
-
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="the 7-DOF arm, 3 normals only")
@@ -88,7 +46,8 @@ def main():
         for (label, q0), normal, compensation in itertools.product(
                 zip(("regular", "elbow", "wrist"), starts(dof)), normals,
                 ("none", "autonomous")):
-            rows.append((dof, label, compensation, penetration(dof, q0, normal, compensation)))
+            depth, _ = push_into_a_wall(*MakeTestArm(dof), q0, normal, compensation)
+            rows.append((dof, label, compensation, depth))
     depths = np.array([row[3] for row in rows])
     for tolerance in (1e-4, 1e-5, 1e-6):
         print(f"runs beyond the wall by more than {1e3 * tolerance:g} mm: "

@@ -24,13 +24,12 @@ from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from vfdrake.config import AdmittanceParams, BoxWall, PlaneWall, SafetyParams
-from vfdrake.core.fixtures import VirtualFixture
+from vfdrake.config import BoxWall, PlaneWall, SafetyParams
 from vfdrake.core.safety import ControllerFault
 from vfdrake.core.status import WrenchStatus
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.controller.diff_ik import DifferentialIK
-from vfdrake.testing import Q_START, MakeTestArm
+from vfdrake.testing import FREE_TRANSLATION, Q_START, MakeTestArm, push_into_a_wall
 
 PERIOD = 0.005
 DEFAULTS = SafetyParams()
@@ -212,7 +211,6 @@ def test_the_sent_command_never_crosses_a_wall_nor_breaks_a_limit(
 
 # --- End to end, as the issue tried it ---
 
-FREE_TRANSLATION = VirtualFixture(linear=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
 # The test arms' regular start (s_min 0.15 / 0.18) and two near-singular ones (elbow nearly
 # straight: 3.2e-3; wrist: 6.5e-3 on the 6-DOF, elbow closer still: 8.0e-4 on the 7-DOF), as
 # in benchmarks/wall_overshoot.py (which runs all 108 cases and prints the figures).
@@ -229,49 +227,13 @@ change from one tick to the next: 2.6 um at most over the 108 runs of the benchm
 tick's bend is allowed."""
 
 
-def pushed_into_the_wall(dof, q0, normal, compensation, seconds=1.5):
-    """The deepest the TCP gets beyond a plane 1 mm ahead (m; <= 0: never reached), the
-    hand pushing 10 N into it and 30 N along it; the ideal robot integrates v_command."""
-    from pydrake.systems.primitives import LogVectorOutput
-
-    from vfdrake.testing import IdealKinematicRobot
-    plant, tcp = ARMS[dof]
-    plant_context = plant.CreateDefaultContext()
-    plant.SetPositions(plant_context, q0)
-    X_WC0 = tcp.CalcPoseInWorld(plant_context)
-    n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
-    along = np.cross(n, [0.3, 0.5, 0.8])
-    along /= np.linalg.norm(along)
-    wall = X_WC0.translation() + 0.001 * n
-    params = AdmittanceParams(safety=SafetyParams(planes=[
-        PlaneWall(point=wall.tolist(), normal=n.tolist())]))
-    builder = DiagramBuilder()
-    robot = builder.AddSystem(IdealKinematicRobot(q0))
-    controller = AddCooperativeController(builder, plant, tcp, FREE_TRANSLATION, compensation,
-                                          params)
-    builder.Connect(robot.get_output_port(), controller.GetInputPort("estimated_state"))
-    builder.Connect(controller.GetOutputPort("v_command"), robot.get_input_port())
-    log = LogVectorOutput(robot.get_output_port(), builder, 0.001)
-    simulator = Simulator(builder.Build())
-    context = controller.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    controller.GetInputPort("X_WT").FixValue(context, X_WC0)
-    controller.GetInputPort("status").FixValue(context, [float(WrenchStatus.OK)])
-    controller.GetInputPort("wrench").FixValue(context, np.r_[0, 0, 0, 10.0 * (n + 3 * along)])
-    simulator.AdvanceTo(seconds)
-    assert controller.GetOutputPort("fault").Eval(context)[0] == ControllerFault.OK
-    depths = []
-    for x in log.FindLog(simulator.get_context()).data().T:
-        plant.SetPositions(plant_context, x[:dof])
-        depths.append(n @ (tcp.CalcPoseInWorld(plant_context).translation() - wall))
-    return max(depths)
-
-
 @pytest.mark.parametrize("dof, start", [(dof, start) for dof in (6, 7) for start in range(3)])
 @pytest.mark.parametrize("normal, compensation", [
     ([0, 0, -1], "autonomous"), ([1, 1, 0], "none"), ([-1, 1, 1], "none")])
 def test_a_tcp_pushed_into_and_along_a_wall_never_gets_beyond_it(dof, start, normal,
                                                                  compensation):
-    depth = pushed_into_the_wall(dof, STARTS[dof][start], normal, compensation)
+    depth, fault = push_into_a_wall(*ARMS[dof], STARTS[dof][start], normal, compensation)
+    assert fault == ControllerFault.OK
     assert depth <= ONE_TICK_OF_BEND
     assert depth > -1e-3  # it did reach the wall (the push is into it)
 

@@ -14,6 +14,7 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 
 from vfdrake.config import CONTROLLER_PERIOD
 from vfdrake.config.robot import RobotParams
+from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.core.status import WrenchStatus
 from vfdrake.resources import MODELS_DIR
 from vfdrake.robots.arm import DRAKE_MODELS_ENV
@@ -138,6 +139,53 @@ class ControllerLoop:
 
     def q(self):
         return self.context.get_discrete_state(0).get_value().copy()
+
+
+FREE_TRANSLATION = VirtualFixture(linear=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
+"""Every translation preferred, no rotation: a fixture that lets walls alone stop the TCP."""
+
+
+def push_into_a_wall(plant, tcp, q0, normal, compensation: str, seconds: float = 1.5,
+                     force: float = 10.0) -> tuple[float, int]:
+    """The hand pushing ``force`` (N) into a plane wall 1 mm ahead of the TCP (its
+    ``normal`` toward the forbidden side) and three times that along it, for ``seconds``;
+    the ideal robot integrates the sent ``v_command`` from ``q0``.
+
+    Returns:
+        (the deepest the TCP gets beyond the wall over the run, m (<= 0: never reached),
+        the controller's fault code at the end).
+    """
+    from pydrake.systems.primitives import LogVectorOutput
+
+    from vfdrake.config import AdmittanceParams, PlaneWall, SafetyParams
+
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, q0)
+    X_WC0 = tcp.CalcPoseInWorld(plant_context)
+    n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
+    along = np.cross(n, [0.3, 0.5, 0.8])
+    along /= np.linalg.norm(along)
+    wall = X_WC0.translation() + 0.001 * n
+    params = AdmittanceParams(safety=SafetyParams(planes=[
+        PlaneWall(point=wall.tolist(), normal=n.tolist())]))
+    builder = DiagramBuilder()
+    robot = builder.AddSystem(IdealKinematicRobot(q0))
+    controller = AddCooperativeController(builder, plant, tcp, FREE_TRANSLATION, compensation,
+                                          params)
+    builder.Connect(robot.get_output_port(), controller.GetInputPort("estimated_state"))
+    builder.Connect(controller.GetOutputPort("v_command"), robot.get_input_port())
+    log = LogVectorOutput(robot.get_output_port(), builder, 0.001)
+    simulator = Simulator(builder.Build())
+    context = controller.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    controller.GetInputPort("X_WT").FixValue(context, X_WC0)
+    controller.GetInputPort("status").FixValue(context, [float(WrenchStatus.OK)])
+    controller.GetInputPort("wrench").FixValue(context, np.r_[0, 0, 0, force * (n + 3 * along)])
+    simulator.AdvanceTo(seconds)
+    deepest = -np.inf
+    for x in log.FindLog(simulator.get_context()).data().T:
+        plant.SetPositions(plant_context, x[:plant.num_positions()])
+        deepest = max(deepest, n @ (tcp.CalcPoseInWorld(plant_context).translation() - wall))
+    return float(deepest), int(controller.GetOutputPort("fault").Eval(context)[0])
 
 
 ALONG_Y_SCENARIO = """\

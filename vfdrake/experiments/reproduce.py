@@ -94,7 +94,7 @@ def reproduce(out_dir, quick: bool = False, workers: int | None = 2, replay: boo
         lambda *run: _results(trials, *run, quick),
         {"tables.md": report.format_tables, "claims.md": claims.format_claims},
         replay=replay, workers=workers, dask_address=dask_address, progress=progress)
-    figures.write_reproduction_figures(out_dir, _by_row(trials, outcomes))
+    figures.write_reproduction_figures(out_dir, by_row(trials, outcomes))
     return results
 
 
@@ -205,7 +205,7 @@ class ProgressBar:
         self._open = done != total
 
 
-def _by_row(trials, outcomes):
+def by_row(trials, outcomes) -> dict:
     """(group, label) -> the finished TrialResults of that row, in seed order."""
     rows = {}
     for i in sorted(outcomes, key=lambda i: trials[i].seed):

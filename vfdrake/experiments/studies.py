@@ -27,7 +27,7 @@ from vfdrake.experiments.claims import Claim, Verdict
 from vfdrake.experiments.executors import check_executor_options
 from vfdrake.experiments.protocols import SCENARIO_DIR, Trial, check_seeds, time_scaled
 from vfdrake.experiments.report import cell
-from vfdrake.experiments.reproduce import reproduction_meta, run_seeded_trials
+from vfdrake.experiments.reproduce import by_row, reproduction_meta, run_seeded_trials
 from vfdrake.experiments.spread import aggregate, seed_view
 
 C_V_VALUES = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -128,7 +128,7 @@ def studies(out_dir, quick: bool = False, workers: int | None = 2, replay: bool 
         trials, out_dir, _simulate, lambda *run: _results(trials, *run, quick),
         {"tables.md": format_tables, "claims.md": format_claims},
         replay=replay, workers=workers, dask_address=dask_address, progress=progress)
-    write_figures(out_dir, _by_row(trials, outcomes))
+    write_figures(out_dir, by_row(trials, outcomes))
     return results
 
 
@@ -138,13 +138,6 @@ def _simulate(scenario, replay_path):
     if scenario.compensation == "hybrid":
         result.metrics["switch_time_s"] = switch_time(result, scenario)
     return result
-
-
-def _by_row(trials, outcomes):
-    rows = {}
-    for i in sorted(outcomes, key=lambda i: trials[i].seed):
-        rows.setdefault(trials[i][:2], []).append(outcomes[i])
-    return rows
 
 
 def _results(trials, outcomes, failed, started, wall_seconds, quick):
