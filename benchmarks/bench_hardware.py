@@ -10,7 +10,7 @@ on the machine's cores (the relay, the robot side, the controller) beside whatev
 the load average is printed before each session. Not a test.
 
     /work/venv/bin/python benchmarks/bench_hardware.py [--duration 60] [--gc both|off|on]
-        [--held] [--arm iiwa|panda]
+        [--held] [--arm iiwa|panda] [--pin]
 """
 
 import argparse
@@ -34,9 +34,20 @@ def _free_udp_port():
         return probe.getsockname()[1]
 
 
-def session(duration: float, keep_gc: bool, kind: str, held: bool = False) -> dict:
-    """One rehearsed session's metrics.json (the controller's)."""
+def _on_cpus(cpus):
+    """A Popen preexec_fn running the child on ``cpus`` only (None: wherever)."""
+    return None if cpus is None else (lambda: os.sched_setaffinity(0, cpus))
+
+
+def session(duration: float, keep_gc: bool, kind: str, held: bool = False,
+            pin: bool = False) -> dict:
+    """One rehearsed session's metrics.json (the controller's). ``pin``: the controller on
+    CPU 0, the relay and the robot side on CPU 1 (the issue's "robot side on the other
+    core"); else the scheduler places all three."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
+    controller_cpus, robot_cpus = ({0}, {1}) if pin else (None, None)
+    if pin:  # this process, and so the relay it starts, on the robot side's core
+        os.sched_setaffinity(0, robot_cpus)
     mode = "velocity" if kind == "panda" else "position"
     with TcpqRelay(max_duration=duration + 120.0) as relay, \
             tempfile.TemporaryDirectory() as folder:
@@ -53,13 +64,14 @@ hardware:
         # wall clock by each overrun it re-anchors on, the rehearsal's does not.
         robot = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", "rehearse", str(path),
                                   "--duration", str(duration + 30.0)],
-                                 env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                 env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                 preexec_fn=_on_cpus(robot_cpus))
         try:
             command = ([sys.executable, "-m", "vfdrake.cli", "run", str(path), "--hardware",
                         "--out", folder] + ([] if held else ["--armed"])
                        + (["--keep-gc"] if keep_gc else []))
             run = subprocess.run(command, env=env, capture_output=True, text=True,
-                                 timeout=duration + 180.0)
+                                 timeout=duration + 180.0, preexec_fn=_on_cpus(controller_cpus))
             if run.returncode not in (0, 3):
                 raise RuntimeError(run.stderr.strip().splitlines()[-1])
             return json.loads((pathlib.Path(folder) / "metrics.json").read_text())
@@ -141,7 +153,11 @@ def main():
                         help="never arm: the controller ticks and the arm is held (the loop's "
                              "figures without the hand's physics, which a late loop can make "
                              "latch a wrench fault)")
+    parser.add_argument("--pin", action="store_true",
+                        help="the controller on CPU 0, the relay and the robot side on CPU 1")
     args = parser.parse_args()
+    if args.pin and len(os.sched_getaffinity(0)) < 2:
+        parser.error("--pin needs two CPUs")
     if args.ticks:
         print(f"the controller's tick in this process over memq:// ({args.ticks} ticks, "
               f"load {os.getloadavg()[0]:.1f}), wall ms per tick:")
@@ -150,13 +166,14 @@ def main():
             print(f"  gc {'on ' if keep_gc else 'off'}: p50 {cost['p50']:.3f}, "
                   f"p99 {cost['p99']:.3f}, max {cost['max']:.2f}", flush=True)
     print(f"rehearsal of {args.duration:g} s, {args.arm} (the 7-DOF test arm), "
-          f"{'held' if args.held else 'armed'}, {os.cpu_count()} CPUs")
+          f"{'held' if args.held else 'armed'}, {os.cpu_count()} CPUs"
+          f"{', pinned: controller CPU 0, robot side and relay CPU 1' if args.pin else ''}")
     print("| gc in loop | ticks | latency p50 | p99 | max (ms) | jitter p50 | p99 | max (ms) "
           "| ticks past 5 ms | lost status | lost F/T | fault |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for keep_gc in {"both": (False, True), "off": (False,), "on": (True,)}[args.gc]:
         load = os.getloadavg()[0]
-        metrics = session(args.duration, keep_gc, args.arm, args.held)
+        metrics = session(args.duration, keep_gc, args.arm, args.held, args.pin)
         label = f"{'on' if keep_gc else 'off'} (load {load:.1f})"
         print(_row(label, metrics), flush=True)
 
