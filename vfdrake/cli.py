@@ -98,17 +98,23 @@ def _add_reproduce(commands):
                     "(unless --quick) one Meshcat replay per trial of the first seed.")
     _add_trial_options(parser, "vfdrake-results", "short trials, 3 seeds",
                        "default: 10, --quick: 3")
+    _add_replay_options(parser)
+    parser.set_defaults(func=_reproduce)
+
+
+def _add_replay_options(parser):
+    """--replay / --no-replay of the commands whose trials write replays (reproduce,
+    studies): ``args.replay`` None means "unless --quick"."""
     replay = parser.add_mutually_exclusive_group()
     replay.add_argument("--replay", dest="replay", action="store_true", default=None,
                         help="write a Meshcat replay HTML per trial (default unless --quick)")
     replay.add_argument("--no-replay", dest="replay", action="store_false",
                         help="write no replay (default with --quick)")
-    parser.set_defaults(func=_reproduce)
 
 
 def _add_trial_options(parser, out, quick_help, seeds_default):
     """--out, --quick, --seeds, --workers and --dask of the commands that run the paper's
-    trials over seeds (reproduce, sensitivity, hypotheses)."""
+    trials over seeds (reproduce, sensitivity, hypotheses, studies)."""
     parser.add_argument("--out", metavar="DIR", default=out,
                         help="output directory (default: %(default)s)")
     parser.add_argument("--quick", action="store_true", help=quick_help)
@@ -249,10 +255,7 @@ def _add_studies(commands):
                     "results.json, tables.md, claims.md, figures and replays.")
     _add_trial_options(parser, "vfdrake-studies", "short trials, 2 seeds",
                        "default: 10, --quick: 2")
-    replay = parser.add_mutually_exclusive_group()
-    replay.add_argument("--replay", dest="replay", action="store_true", default=None,
-                        help="write a Meshcat replay HTML per trial (default unless --quick)")
-    replay.add_argument("--no-replay", dest="replay", action="store_false")
+    _add_replay_options(parser)
     parser.set_defaults(func=_studies)
 
 
