@@ -610,9 +610,9 @@ def test_the_server_streams_on_start_and_stops_on_stop(client):
 
 
 def test_the_server_only_binds_loopback_and_stops_by_itself():
-    with pytest.raises(ValueError, match="RdtServer.host: expected a loopback address"):
+    with pytest.raises(ValueError, match="RdtServer.host: expected a loopback IPv4 address"):
         RdtServer(host="0.0.0.0")
-    with pytest.raises(ValueError, match="RdtServer.host: expected a loopback address"):
+    with pytest.raises(ValueError, match="RdtServer.host: expected a loopback IPv4 address"):
         RdtServer(host="localhost")
     server = RdtServer(max_duration=0.2).start()
     server._thread.join(timeout=2.0)

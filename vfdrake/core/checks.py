@@ -33,6 +33,18 @@ def require(condition, field, expected, value):
         raise ValueError(f"{field}: expected {expected}, got {quote(value)}")
 
 
+def require_loopback(field, host):
+    """Raises ``'<field>: expected a loopback IPv4 address such as 127.0.0.1, got <host>'``
+    unless ``host`` is one (127.0.0.0/8): what the project's own servers may bind."""
+    import ipaddress
+
+    try:
+        loopback = ipaddress.IPv4Address(host).is_loopback
+    except ValueError:
+        loopback = False
+    require(loopback, field, "a loopback IPv4 address such as 127.0.0.1", host)
+
+
 def is_real(value):
     """An int or float (numpy's too), not a bool: finite or not."""
     return (isinstance(value, (int, float, np.integer, np.floating))

@@ -6,7 +6,6 @@ bias), streams records at a fixed rate from a wrench callback, and injects the f
 """
 
 import heapq
-import ipaddress
 import random
 import select
 import socket
@@ -16,6 +15,7 @@ from collections.abc import Callable, Sequence
 
 from vfdrake.config.checked import validated
 from vfdrake.config.netft import RdtFaultParams
+from vfdrake.core.checks import require_loopback
 from vfdrake.hardware import rdt
 
 _INT32_MIN, _INT32_MAX = -rdt.INT32_MAX - 1, rdt.INT32_MAX
@@ -46,13 +46,7 @@ class RdtServer:
                  counts_per_force: float = 1e6, counts_per_torque: float = 1e6,
                  faults: Sequence[RdtFaultParams] = (), max_duration: float = 600.0,
                  seed: int = 0):
-        try:
-            loopback = ipaddress.IPv4Address(host).is_loopback
-        except ValueError:
-            loopback = False
-        if not loopback:
-            raise ValueError(f"RdtServer.host: expected a loopback address such as "
-                             f"127.0.0.1, got {host!r}")
+        require_loopback("RdtServer.host", host)
         if not 0 < rate <= 10000:
             raise ValueError(f"RdtServer.rate: expected a number in (0, 10000] Hz, got {rate!r}")
         if not 0 < max_duration <= 3600:

@@ -16,7 +16,6 @@ itself. From a shell: ``python -m vfdrake.hardware.tcpq_relay --port 7700 --dura
 """
 
 import argparse
-import ipaddress
 import re
 import select
 import selectors
@@ -27,6 +26,8 @@ import subprocess
 import sys
 import threading
 import time
+
+from vfdrake.core.checks import require_loopback
 
 CLIENT_MAGIC = 0x287617FB
 SERVER_MAGIC = 0x287617FA
@@ -72,7 +73,7 @@ class TcpqRelayServer:
     """
 
     def __init__(self, host: str = "127.0.0.1", port: int = 0, max_duration: float = 3600.0):
-        _check_loopback(host)
+        require_loopback("TcpqRelay.host", host)
         _check_duration(max_duration)
         self._listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self._listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -289,7 +290,7 @@ class TcpqRelay:
 
     def __init__(self, host: str = "127.0.0.1", port: int = 0, max_duration: float = 3600.0,
                  start_timeout: float = 20.0):
-        _check_loopback(host)
+        require_loopback("TcpqRelay.host", host)
         _check_duration(max_duration)
         self._process = subprocess.Popen(
             [sys.executable, "-m", "vfdrake.hardware.tcpq_relay", "--host", host,
@@ -329,16 +330,6 @@ class TcpqRelay:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-
-def _check_loopback(host: str) -> None:
-    try:
-        loopback = ipaddress.IPv4Address(host).is_loopback
-    except ValueError:
-        loopback = False
-    if not loopback:
-        raise ValueError(f"TcpqRelay.host: expected a loopback IPv4 address such as "
-                         f"127.0.0.1, got {host!r}")
 
 
 def _check_duration(max_duration: float) -> None:
