@@ -13,6 +13,7 @@ import dataclasses
 import numpy as np
 from pydrake.lcm import DrakeLcmInterface
 from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort, System
+from pydrake.systems.lcm import LcmPublisherSystem
 from pydrake.systems.primitives import Multiplexer
 
 from vfdrake.config.timing import CONTROLLER_PERIOD
@@ -116,7 +117,13 @@ class ArmInterface(abc.ABC):
         """(utime in us, q (n) rad, v (n) rad/s) of an encoded status message."""
 
 
-def publish_period_offset() -> tuple[float, float]:
-    """(period, offset) s of the command publishers: the controller's period, after the
-    integrator's tick."""
-    return CONTROLLER_PERIOD, 2 * COMMAND_OFFSET
+def AddCommandPublisher(builder: DiagramBuilder, lcm: DrakeLcmInterface, channel: str,
+                        message_type, sender: System) -> System:
+    """Adds the LcmPublisherSystem of an arm's commands, fed by ``sender``'s output (the
+    encoded ``message_type``), publishing on ``channel`` every controller period, after the
+    integrator's tick; returns it."""
+    publisher = builder.AddNamedSystem("arm_command_publisher", LcmPublisherSystem.Make(
+        channel, message_type, lcm, publish_period=CONTROLLER_PERIOD,
+        publish_offset=2 * COMMAND_OFFSET, use_cpp_serializer=True))
+    builder.Connect(sender.get_output_port(), publisher.get_input_port())
+    return publisher

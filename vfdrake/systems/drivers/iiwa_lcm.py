@@ -4,9 +4,9 @@ IiwaStatusReceiver and IiwaCommandSender."""
 import numpy as np
 from drake import lcmt_iiwa_command, lcmt_iiwa_status
 from pydrake.manipulation import IiwaCommandSender, IiwaControlMode, IiwaStatusReceiver
-from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
+from pydrake.systems.lcm import LcmSubscriberSystem
 
-from vfdrake.systems.drivers.arm_interface import ArmInterface, publish_period_offset
+from vfdrake.systems.drivers.arm_interface import AddCommandPublisher, ArmInterface
 
 
 class IiwaLcmInterface(ArmInterface):
@@ -38,12 +38,7 @@ class IiwaLcmInterface(ArmInterface):
         builder.Connect(command, sender.GetInputPort("position"))
         builder.Connect(self._receiver.GetOutputPort("time_measured"),
                         sender.GetInputPort("time"))
-        period, offset = publish_period_offset()
-        publisher = builder.AddNamedSystem("arm_command_publisher", LcmPublisherSystem.Make(
-            self.command_channel, lcmt_iiwa_command, lcm, publish_period=period,
-            publish_offset=offset, use_cpp_serializer=True))
-        builder.Connect(sender.get_output_port(), publisher.get_input_port())
-        return publisher
+        return AddCommandPublisher(builder, lcm, self.command_channel, lcmt_iiwa_command, sender)
 
     def hold_message(self, position_measured, utime=0):
         message = lcmt_iiwa_command()

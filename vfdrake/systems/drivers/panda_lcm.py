@@ -4,9 +4,9 @@ franka-driver bridge), with Drake's own PandaStatusReceiver and PandaCommandSend
 import numpy as np
 from drake import lcmt_panda_command, lcmt_panda_status
 from pydrake.manipulation import PandaCommandSender, PandaControlMode, PandaStatusReceiver
-from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
+from pydrake.systems.lcm import LcmSubscriberSystem
 
-from vfdrake.systems.drivers.arm_interface import ArmInterface, publish_period_offset
+from vfdrake.systems.drivers.arm_interface import AddCommandPublisher, ArmInterface
 
 _MODES = {"position": PandaControlMode.kPosition, "velocity": PandaControlMode.kVelocity}
 
@@ -41,12 +41,7 @@ class PandaLcmInterface(ArmInterface):
         sender = builder.AddNamedSystem("arm_command_sender", PandaCommandSender(
             self.num_joints, _MODES[self.control_mode]))
         builder.Connect(command, sender.GetInputPort(self.control_mode))
-        period, offset = publish_period_offset()
-        publisher = builder.AddNamedSystem("arm_command_publisher", LcmPublisherSystem.Make(
-            self.command_channel, lcmt_panda_command, lcm, publish_period=period,
-            publish_offset=offset, use_cpp_serializer=True))
-        builder.Connect(sender.get_output_port(), publisher.get_input_port())
-        return publisher
+        return AddCommandPublisher(builder, lcm, self.command_channel, lcmt_panda_command, sender)
 
     def hold_message(self, position_measured, utime=0):
         n = self.num_joints
