@@ -61,8 +61,9 @@ class ExternalWrenchObserverParams(Checked):
         stale_cycles: STALE after this many consecutive output updates (``output_period``,
             the controller's 5 ms by default: 10 ms) in which no sample brought new inputs
             while the arm moves (robot_state and torque_measured bit-identical to the
-            sample before with a non-zero velocity: the robot's feed froze; an arm at rest
-            may repeat its state exactly); an integer in [0, 10000], default 2, as the F/T
+            sample before, with a velocity that moves a joint by more than 1e-9 rad per
+            sample: the robot's feed froze; an arm at rest, or settled at a discrete fixed
+            point, may repeat its state exactly); an integer in [0, 10000], default 2, as the F/T
             chain's. 0 turns the check off (inputs held fixed on purpose).
     """
 
