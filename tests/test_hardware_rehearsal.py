@@ -6,6 +6,7 @@ the project's relay; this test process listens on the same bus to see the arm he
 Real time on a shared machine: the scenario allows 20 consecutive deadline misses and
 0.2 s of robot-status age (a loaded CI box stalls a process for tens of ms)."""
 
+import dataclasses
 import json
 import os
 import pathlib
@@ -18,7 +19,7 @@ import time
 
 import numpy as np
 import pytest
-from drake import lcmt_iiwa_command, lcmt_iiwa_status
+from drake import lcmt_iiwa_command, lcmt_iiwa_status, lcmt_panda_command
 from pydrake.lcm import DrakeLcm
 
 from vfdrake.experiments.runner import simulate
@@ -116,17 +117,23 @@ class Rehearsal:
         return json.loads((self.out / "metrics.json").read_text())
 
     def assert_held(self):
-        """The controller's last commands on the bus are one hold: the arm's measured
-        position in a status it received (the command carries that status's utime), sent
-        again and again until the process ended; and the replay is written."""
+        """The controller's last commands on the bus are one hold, sent again and again
+        until the process ended: the iiwa's, the arm's measured position in a status it
+        received (the command carries that status's utime); the Panda's (velocity mode),
+        zero velocity. And the replay is written."""
         assert len(self.commands) > 10, "no commands seen on the bus"
-        last = [lcmt_iiwa_command.decode(data) for data in self.commands[-5:]]
-        for command in last:
-            assert command.joint_position == last[-1].joint_position
-        statuses = {status.utime: status for status in map(lcmt_iiwa_status.decode,
-                                                            self.status)}
-        measured = statuses[last[-1].utime].joint_position_measured
-        np.testing.assert_array_equal(last[-1].joint_position, measured)
+        if self.kind == "panda":
+            for command in map(lcmt_panda_command.decode, self.commands[-5:]):
+                assert command.num_joint_velocity > 0
+                assert list(command.joint_velocity) == [0.0] * command.num_joint_velocity
+        else:
+            last = [lcmt_iiwa_command.decode(data) for data in self.commands[-5:]]
+            for command in last:
+                assert command.joint_position == last[-1].joint_position
+            statuses = {status.utime: status for status in map(lcmt_iiwa_status.decode,
+                                                                self.status)}
+            measured = statuses[last[-1].utime].joint_position_measured
+            np.testing.assert_array_equal(last[-1].joint_position, measured)
         assert (self.out / f"{self.scenario.name}.html").stat().st_size > 10_000  # replay
 
 
@@ -135,7 +142,14 @@ def rehearsal(tmp_path):
     return lambda **kwargs: Rehearsal(tmp_path, **kwargs)
 
 
-def _simulated_mean_position_error_mm(scenario):
+def _simulated_mean_position_error_mm(scenario, kind="iiwa"):
+    """The simulated run's mean |e_V| (mm). The rehearsal plays the Panda's velocity mode
+    with the project's JointVelocityServo, so its simulated twin runs that drive (Drake's
+    Panda scenario's own, inverse dynamics, is torque-controlled: 0.00096 mm against the
+    servo's 0.0084 mm over 3 s, measured 2026-12-25)."""
+    if kind == "panda":
+        scenario = dataclasses.replace(scenario, robot=dataclasses.replace(
+            scenario.robot, driver="joint_velocity_servo"))
     return simulate(scenario).metrics["mean_position_error_mm"]
 
 
@@ -156,8 +170,9 @@ def test_the_rehearsed_iiwa_tracks_the_translational_scenario_as_the_simulation(
 def test_the_rehearsed_panda_tracks_the_translational_scenario_as_the_simulation(rehearsal):
     run = rehearsal(kind="panda").run()
     assert run.returncode == 0, run.stderr
-    simulated = _simulated_mean_position_error_mm(run.scenario)
+    simulated = _simulated_mean_position_error_mm(run.scenario, "panda")
     assert run.metrics["mean_position_error_mm"] <= 2.0 * simulated, (run.metrics, simulated)
+    run.assert_held()
 
 
 @pytest.mark.slow
@@ -175,18 +190,21 @@ def test_the_rehearsed_iiwa_without_a_wrist_sensor_tracks_through_its_external_t
 
 @pytest.mark.slow
 @pytest.mark.skipif(not have_drake_models(), reason=DRAKE_MODELS_SKIP_REASON)
-@pytest.mark.parametrize("kind, file", [("iiwa", "iiwa14_translational.yaml")])
-def test_drakes_iiwa14_model_tracks_as_in_simulation(rehearsal, kind, file):
-    """With DRAKE_MODELS: Drake's own iiwa14 in place of the test arm (its scenario's
-    observer becomes the iiwa's torque_external). Drake's Panda model carries its fingers,
-    which the hardware station does not drive (a gripper is driven apart)."""
+@pytest.mark.parametrize("kind, file", [("iiwa", "iiwa14_translational.yaml"),
+                                        ("panda", "panda_translational.yaml")])
+def test_drakes_iiwa14_and_panda_models_track_as_in_simulation(rehearsal, kind, file):
+    """With DRAKE_MODELS: Drake's own iiwa14 and Panda (with its hand) in place of the test
+    arm (each scenario's observer becomes the arm's torque_external). The Panda's finger
+    joints are not in its driver's status (a gripper is driven apart): the controller's
+    model holds them at their defaults, the rehearsal's servo holds them where they are."""
     base = (ROOT / "models/scenarios" / file).read_text()
     source = re.search(r"(?m)^  wrench_source: (\S+)", base)
     run = rehearsal(kind=kind, base=base,
                     wrench_source=source.group(1) if source else "ft_sensor").run()
     assert run.returncode == 0, run.stderr
-    simulated = _simulated_mean_position_error_mm(run.scenario)
+    simulated = _simulated_mean_position_error_mm(run.scenario, kind)
     assert run.metrics["mean_position_error_mm"] <= 2.0 * simulated, (run.metrics, simulated)
+    run.assert_held()
 
 
 FAULTS = [

@@ -372,11 +372,12 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
         PandaStatusSender,
     )
     from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
-    from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer
+    from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, MatrixGain
 
     from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
 
-    n = plant.num_positions()
+    n = len(model.joints)  # the arm's; a gripper's fingers are driven apart (held here)
+    D, _ = model.arm_state_in_plant(plant)
     status_channel, command_channel = ("PANDA_STATUS", "PANDA_COMMAND")
     subscriber = builder.AddNamedSystem("command_subscriber", LcmSubscriberSystem.Make(
         command_channel, lcmt_panda_command, internal, use_cpp_serializer=True))
@@ -388,20 +389,39 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
     builder.Connect(receiver.GetOutputPort("velocity"), servo.GetInputPort("v_command"))
     builder.Connect(plant.get_state_output_port(), servo.GetInputPort("estimated_state"))
     builder.Connect(servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    arm_state = builder.AddNamedSystem("arm_state", MatrixGain(D.T))  # the arm's [q; v]
+    builder.Connect(plant.get_state_output_port(), arm_state.get_input_port())
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
-    builder.Connect(plant.get_state_output_port(), split.get_input_port())
+    builder.Connect(arm_state.get_output_port(), split.get_input_port())
     builder.Connect(split.get_output_port(0), receiver.GetInputPort("position_measured"))
     sender = builder.AddNamedSystem("status_sender", PandaStatusSender(n))
     for name, port in (("position_measured", 0), ("position_commanded", 0),
                        ("velocity_measured", 1), ("velocity_commanded", 1)):
         builder.Connect(split.get_output_port(port), sender.GetInputPort(name))
+    arm_actuation = builder.AddNamedSystem("arm_actuation", MatrixGain(
+        _actuation_of_joints(plant, model.joints)))
+    builder.Connect(servo.GetOutputPort("actuation"), arm_actuation.get_input_port())
     for name in ("torque_commanded", "torque_measured"):
-        builder.Connect(servo.GetOutputPort("actuation"), sender.GetInputPort(name))
+        builder.Connect(arm_actuation.get_output_port(), sender.GetInputPort(name))
     zeros = builder.AddNamedSystem("zeros", ConstantVectorSource(np.zeros(n)))
     builder.Connect(zeros.get_output_port(), sender.GetInputPort("acceleration_commanded"))
-    builder.Connect(hand_torque, sender.GetInputPort("torque_external"))  # J^T F
+    arm_torque = builder.AddNamedSystem("arm_torque_external", MatrixGain(
+        D[plant.num_positions():, n:].T))
+    builder.Connect(hand_torque, arm_torque.get_input_port())  # J^T F on the arm's joints
+    builder.Connect(arm_torque.get_output_port(), sender.GetInputPort("torque_external"))
     publisher = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(
         status_channel, lcmt_panda_status, internal, publish_period=CONTROLLER_PERIOD,
         use_cpp_serializer=True))
     builder.Connect(sender.get_output_port(), publisher.get_input_port())
     return servo
+
+
+def _actuation_of_joints(plant, joints) -> np.ndarray:
+    """(n, nu): picks each of ``joints``' actuator inputs from the plant's actuation."""
+    select = np.zeros((len(joints), plant.num_actuated_dofs()))
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        for i, joint in enumerate(joints):
+            if actuator.joint().index() == joint.index():
+                select[i, actuator.input_start()] = 1.0
+    return select

@@ -18,7 +18,12 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.lcm import LcmInterfaceSystem
-from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
+from pydrake.systems.primitives import (
+    AffineSystem,
+    ConstantValueSource,
+    ConstantVectorSource,
+    MatrixGain,
+)
 
 from vfdrake.config import CONTROLLER_PERIOD, validate
 from vfdrake.config.hardware import HardwareParams
@@ -112,13 +117,15 @@ class HardwareStation(Diagram):
         hardware.require_arm_driver()
         self.lcm = MakeLcmBuses(hardware) if lcm is None else lcm
         self.plant, self.model = self._controller_model()
-        self.arm = MakeArmInterface(scenario, self.plant.num_positions())
+        self.arm = MakeArmInterface(scenario, len(self.model.joints))
         builder = DiagramBuilder()
         for name, bus in self.lcm.items():
             builder.AddNamedSystem(f"lcm_{name}", LcmInterfaceSystem(bus))
         self.arm_ports = ports = self.arm.AddToBuilder(
             builder, self.lcm[hardware.arm_driver.lcm_bus])
-        wrench_source, records = self._add_wrench_source(builder, ports)
+        self._D_arm, self._x0_arm = self.model.arm_state_in_plant(self.plant)
+        plant_state = self._add_plant_state(builder, ports.robot_state)
+        wrench_source, records = self._add_wrench_source(builder, ports, plant_state)
         target = builder.AddNamedSystem("target", ConstantValueSource(
             AbstractValue.Make(RigidTransform(scenario.X_WT.GetDeterministicValue()))))
         controller = AddCooperativeController(
@@ -128,7 +135,7 @@ class HardwareStation(Diagram):
         builder.Connect(wrench_source.wrench, controller.GetInputPort("wrench"))
         builder.Connect(wrench_source.status, controller.GetInputPort("status"))
         builder.Connect(target.get_output_port(), controller.GetInputPort("X_WT"))
-        builder.Connect(ports.robot_state, controller.GetInputPort("estimated_state"))
+        builder.Connect(plant_state, controller.GetInputPort("estimated_state"))
         builder.Connect(controller.GetOutputPort("v_command"), ports.v_command)
 
         builder.ExportOutput(ports.robot_state, "robot_state")
@@ -145,27 +152,38 @@ class HardwareStation(Diagram):
 
     def _controller_model(self):
         """(plant, RobotModel): the controller's model of the scenario's arm (nominal: a
-        real arm has no simulated twin to differ from), its tool welded: the arm's
-        joints only."""
+        real arm has no simulated twin to differ from), its tool welded; joints that are
+        not controlled (a gripper's fingers) stay at their default positions (see
+        ``_add_plant_state``)."""
         scenario = self.scenario
         X_EC = (TOOL_TIP_X_EC if scenario.tcp == "tool_tip"
                 else scenario.robot.X_EC.GetDeterministicValue())
         plant = MultibodyPlant(MakePA10PlantConfig().time_step)
         model = AddRobot(plant, scenario.robot, X_EC)
         plant.Finalize()
-        if plant.num_positions() != len(model.joints) or \
-                plant.num_velocities() != len(model.joints):
-            raise ValueError(f"robot: expected an arm whose every joint is controlled on "
-                             f"hardware ({plant.num_positions()} positions, "
-                             f"{len(model.joints)} controlled joints; a gripper is driven "
-                             f"apart)")
         return plant, model
 
-    def _add_wrench_source(self, builder, ports):
+    def _add_plant_state(self, builder, arm_state: OutputPort) -> OutputPort:
+        """The controller's model state [q; v] (nq + nv) from the arm's measured one (2n):
+        ``arm_state`` itself when the arm's joints are the whole model, else an
+        AffineSystem ("plant_state") that puts the other joints (a gripper's fingers,
+        which the arm's driver does not report: a gripper is driven apart) at their
+        default positions and at rest."""
+        D, x0 = self._D_arm, self._x0_arm
+        if D.shape[0] == D.shape[1] and np.array_equal(D, np.eye(D.shape[0])):
+            return arm_state
+        n = D.shape[1]
+        embed = builder.AddNamedSystem("plant_state", AffineSystem(
+            np.zeros((0, 0)), np.zeros((0, n)), np.zeros(0), np.zeros((D.shape[0], 0)), D,
+            x0, 0.0))
+        builder.Connect(arm_state, embed.get_input_port())
+        return embed.get_output_port()
+
+    def _add_wrench_source(self, builder, ports, plant_state):
         """(the system with ``wrench`` and ``status`` outputs, the ``ft_records`` port)."""
         scenario = self.scenario
         if scenario.robot.wrench_source == "observer":
-            return self._add_torque_wrench(builder, ports)
+            return self._add_torque_wrench(builder, ports, plant_state)
         self.ft_receiver = receiver = builder.AddNamedSystem("ft_receiver",
                                                              self._make_ft_receiver())
         preprocessing = scenario.preprocessing
@@ -176,7 +194,7 @@ class HardwareStation(Diagram):
             tool=_tool_params(self.plant, self.model), calibration=IDENTITY_CALIBRATION))
         builder.Connect(receiver.GetOutputPort("ft_samples"),
                         preprocessor.GetInputPort("ft_samples"))
-        builder.Connect(ports.robot_state, preprocessor.GetInputPort("robot_state"))
+        builder.Connect(plant_state, preprocessor.GetInputPort("robot_state"))
         worst = builder.AddNamedSystem("wrench_status", WorstStatus(num_inputs=2))
         builder.Connect(receiver.GetOutputPort("status"), worst.GetInputPort("status_0"))
         builder.Connect(preprocessor.GetOutputPort("status"), worst.GetInputPort("status_1"))
@@ -191,9 +209,10 @@ class HardwareStation(Diagram):
 
         return LcmForceTorqueReceiver(self.lcm[ft.lcm_bus], ft.netft, ft.lcm_channel)
 
-    def _add_torque_wrench(self, builder, ports):
+    def _add_torque_wrench(self, builder, ports, plant_state):
         """The observer's hardware twin: the arm's own external-torque estimate through
-        J_WC (ExternalTorqueWrench); ``ft_records`` are zeros."""
+        J_WC (ExternalTorqueWrench; zero on the joints the driver does not report);
+        ``ft_records`` are zeros."""
         if ports.torque_external is None:
             raise ValueError(f"robot.wrench_source: expected 'ft_sensor' for the "
                              f"{self.arm.name}, whose driver reports no external torque, "
@@ -201,16 +220,26 @@ class HardwareStation(Diagram):
         self.ft_receiver = None
         source = builder.AddNamedSystem("torque_wrench", ExternalTorqueWrench(
             self.plant, self.model.C, self.scenario.robot.observer, CONTROLLER_PERIOD))
-        builder.Connect(ports.robot_state, source.GetInputPort("robot_state"))
-        builder.Connect(ports.torque_external, source.GetInputPort("torque_external"))
+        builder.Connect(plant_state, source.GetInputPort("robot_state"))
+        torque = ports.torque_external
+        nv, n = self.plant.num_velocities(), len(self.model.joints)
+        if nv != n:
+            gain = builder.AddNamedSystem("plant_torque_external", MatrixGain(
+                self._D_arm[self.plant.num_positions():, n:]))
+            builder.Connect(torque, gain.get_input_port())
+            torque = gain.get_output_port()
+        builder.Connect(torque, source.GetInputPort("torque_external"))
         records = builder.AddNamedSystem("no_ft_records", ConstantVectorSource(np.zeros(5)))
         return (_WrenchSource(source.GetOutputPort("wrench"), source.GetOutputPort("status")),
                 records.get_output_port())
 
     def X_WC(self, q: np.ndarray) -> RigidTransform:
-        """The TCP pose in W at joint positions q (the controller's model)."""
+        """The TCP pose in W at the arm's joint positions q (n, rad; the controller's
+        model, any other joint at its default)."""
         context = self.plant.CreateDefaultContext()
-        self.plant.SetPositions(context, q)
+        n = len(self.model.joints)
+        state = self._D_arm @ np.concatenate([q, np.zeros(n)]) + self._x0_arm
+        self.plant.SetPositions(context, state[:self.plant.num_positions()])
         return self.model.C.CalcPoseInWorld(context)
 
 

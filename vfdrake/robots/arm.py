@@ -81,6 +81,19 @@ class RobotModel:
         """The controlled joints' indices in the plant's q (after ``plant.Finalize()``)."""
         return np.array([joint.position_start() for joint in self.joints])
 
+    def arm_state_in_plant(self, plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
+        """(D, x0): the finalized ``plant``'s state [q; v] (nq + nv) from the arm's alone
+        [q_arm; v_arm] (2n, the controlled joints in order, as an arm's driver reports them)
+        as ``D @ x_arm + x0``: every other joint (a gripper's fingers, driven apart) at its
+        default position and at rest. D is (nq + nv, 2n) of zeros and ones."""
+        nq, nv, n = plant.num_positions(), plant.num_velocities(), len(self.joints)
+        D = np.zeros((nq + nv, 2 * n))
+        D[self.position_indices(), np.arange(n)] = 1.0
+        D[nq + self.velocity_indices(), n + np.arange(n)] = 1.0
+        x0 = np.concatenate([plant.GetDefaultPositions(), np.zeros(nv)])
+        x0[self.position_indices()] = 0.0
+        return D, x0
+
 
 def ConfigureParser(parser: Parser) -> Parser:
     """Registers the packages ``vfdrake`` (this repository's models/) and, when the

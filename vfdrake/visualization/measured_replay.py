@@ -8,8 +8,9 @@ import numpy as np
 
 def export_measured_replay(scenario, times: np.ndarray, robot_state: np.ndarray,
                            path: str | os.PathLike) -> None:
-    """Writes the replay HTML of ``robot_state`` ((2n, N) measured [q; v], the logged
-    columns at ``times`` (N,) s) of ``scenario``'s arm to ``path``."""
+    """Writes the replay HTML of ``robot_state`` ((2n, N) the arm's measured [q; v], the
+    logged columns at ``times`` (N,) s; any joint the arm's driver does not report, a
+    gripper's, at its default) of ``scenario``'s arm to ``path``."""
     from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
     from pydrake.multibody.plant import AddMultibodyPlant
     from pydrake.systems.framework import DiagramBuilder
@@ -27,17 +28,19 @@ def export_measured_replay(scenario, times: np.ndarray, robot_state: np.ndarray,
     plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
     X_EC = (TOOL_TIP_X_EC if scenario.tcp == "tool_tip"
             else scenario.robot.X_EC.GetDeterministicValue())
-    AddRobot(plant, scenario.robot, X_EC)
+    model = AddRobot(plant, scenario.robot, X_EC)
     plant.Finalize()
+    D, x0 = model.arm_state_in_plant(plant)  # a gripper's fingers at their defaults
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
                                    MeshcatVisualizerParams(publish_period=1.0))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyMutableContextFromRoot(context)
+    states = D @ robot_state + x0[:, np.newaxis]
     n = plant.num_positions()
     start_replay_recording(meshcat)
     for i, t in enumerate(times):
         context.SetTime(float(t))
-        plant.SetPositions(plant_context, robot_state[:n, i])
+        plant.SetPositions(plant_context, states[:n, i])
         diagram.ForcedPublish(context)
     export_replay(meshcat, path)
