@@ -14,8 +14,10 @@ from drake import lcmt_force_torque, lcmt_iiwa_command, lcmt_iiwa_status
 from pydrake.lcm import DrakeLcm
 
 from vfdrake.cli import main
+from vfdrake.config.hardware import RealtimeParams
 from vfdrake.experiments import hardware_session as session
 from vfdrake.experiments.hardware_session import HardwareStartupError, run_session
+from vfdrake.hardware import realtime
 from vfdrake.hardware.realtime import SessionFault, StatusWatch, TickTimes
 from vfdrake.sim.scenario import ParseScenario
 
@@ -188,7 +190,45 @@ def test_tick_times_summarise_latency_jitter_and_misses():
     assert summary["ticks"] == 4 and summary["deadline_misses"] == 1
     assert summary["latency_ms"]["max"] == pytest.approx(7.0)
     assert summary["latency_ms"]["p50"] == pytest.approx(2.5)
+    assert summary["wake_ms"]["max"] == pytest.approx(0.5)
+    assert summary["advance_ms"]["p50"] == pytest.approx(2.0)
     assert summary["jitter_ms"]["max"] == pytest.approx(0.0, abs=1e-9)
+
+
+class FakeTime:
+    """A clock that moves 10 us per reading and by each sleep, and an LCM that counts
+    its pumps: what RealtimeLoop does while it waits for a tick."""
+
+    def __init__(self):
+        self.now, self.sleeps, self.pumps = 0.0, [], []
+
+    def clock(self):
+        self.now += 1e-5
+        return self.now
+
+    def sleep(self, seconds):
+        self.sleeps.append((self.now, seconds))
+        self.now += seconds
+
+    def HandleSubscriptions(self, timeout):
+        self.pumps.append(self.now)
+
+
+@pytest.mark.parametrize("spin", [0.0, 0.002, 0.005])
+def test_the_loop_sleeps_to_spin_seconds_before_a_tick_then_pumps_lcm_to_it(monkeypatch,
+                                                                             spin):
+    fake = FakeTime()
+    monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
+    loop = realtime.RealtimeLoop(None, [fake], None, RealtimeParams(spin=spin), 1.0, 0.0,
+                                 clock=fake.clock)
+    due = 0.010
+    loop._wait_until(due)
+    assert due <= fake.now < due + 1e-4
+    assert all(start + seconds <= due - spin + 1e-9 for start, seconds in fake.sleeps)
+    pumps_in_spin = [t for t in fake.pumps if t > due - spin]
+    assert len(pumps_in_spin) >= (spin / 1e-5) * 0.9  # every clock reading, busy
+    if spin == 0.0:
+        assert fake.sleeps[-1][0] + fake.sleeps[-1][1] == pytest.approx(due, abs=2e-5)
 
 
 @pytest.mark.parametrize("extra, message", [
@@ -200,6 +240,8 @@ def test_tick_times_summarise_latency_jitter_and_misses():
      "unknown provider 'udp'"),
     ("hardware: {arm_driver: {kind: iiwa, lcm_bus: lab}}",
      "hardware.arm_driver.lcm_bus: expected one of hardware.lcm_buses (default), got 'lab'"),
+    ("hardware: {arm_driver: {kind: iiwa}, realtime: {spin: 0.01}}",
+     "hardware.realtime.spin: expected a number in [0, 0.005] s"),
     ("hardware: {arm_driver: {kind: iiwa, max_position_step: 0.5}}",
      "hardware.arm_driver.max_position_step: expected a number in (0, 0.1] rad"),
 ])

@@ -13,6 +13,7 @@ import re
 from vfdrake.config.checked import Checked, field_path
 from vfdrake.config.limits import MAX_DURATION
 from vfdrake.config.netft import NetFTParams
+from vfdrake.config.timing import CONTROLLER_PERIOD
 from vfdrake.core.checks import require, require_choice, require_int, require_number
 
 LCM_SCHEMES = ("memq", "tcpq", "udpm")
@@ -168,11 +169,17 @@ class RealtimeParams(Checked):
             an integer in [1, 1000] (default 3).
         startup_timeout: s: how long to wait for the first robot status and F/T record
             before giving up (exit 1), in [0.1, 3600] s (default 5 s).
+        spin: s before each tick's due time that the loop busy-waits (pumping LCM) instead
+            of sleeping, in [0, 0.005] s (default 0: it sleeps to the tick). Spinning keeps
+            the controller's core awake and its caches warm, which shortens the tick, at
+            the cost of that share of a core (0.005: all of it); README "Real time,
+            measured" has the figures.
     """
 
     deadline: float = 0.005
     max_consecutive_misses: int = 3
     startup_timeout: float = 5.0
+    spin: float = 0.0
 
     def check(self, path):
         require_number(field_path(path, "deadline"), self.deadline, 1e-4, 0.1, "s")
@@ -180,6 +187,7 @@ class RealtimeParams(Checked):
                     1, 1000)
         require_number(field_path(path, "startup_timeout"), self.startup_timeout, 0.1,
                        MAX_DURATION, "s")
+        require_number(field_path(path, "spin"), self.spin, 0.0, CONTROLLER_PERIOD, "s")
 
 
 @dataclasses.dataclass

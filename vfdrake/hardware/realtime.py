@@ -97,13 +97,17 @@ class TickTimes:
             self.count += 1
 
     def summary(self, deadline: float) -> dict:
-        """The session's figures (ms): ``latency_ms`` (tick-to-command: end - due) and
-        ``jitter_ms`` (|start - previous start - h|), each {p50, p99, max}; ``ticks``;
-        ``deadline_misses`` (end - due > ``deadline``)."""
+        """The session's figures (ms): ``latency_ms`` (tick-to-command: end - due), its two
+        parts ``wake_ms`` (the loop's wake-up: start - due) and ``advance_ms`` (the tick's
+        work and the command's publication: end - start), and ``jitter_ms`` (|start -
+        previous start - h|), each {p50, p99, max}; ``ticks``; ``deadline_misses`` (end -
+        due > ``deadline``)."""
         due, start, end = self.times[:, :self.count]
         latency = (end - due) * 1e3
         jitter = np.abs(np.diff(start) - self.period) * 1e3
         return {"ticks": int(self.count), "latency_ms": _percentiles(latency),
+                "wake_ms": _percentiles((start - due) * 1e3),
+                "advance_ms": _percentiles((end - start) * 1e3),
                 "jitter_ms": _percentiles(jitter),
                 "deadline_misses": int(np.count_nonzero(end - due > deadline))}
 
@@ -198,15 +202,20 @@ class RealtimeLoop:
                     gc.enable()
 
     def _wait_until(self, due: float) -> None:
-        """Pumps LCM until ``due`` (s, on the clock), then sleeps the rest."""
+        """Pumps LCM until ``due`` (s, on the clock): sleeping in steps of at most 1 ms
+        until ``params.spin`` s before it, then busy-waiting (or sleeping the rest, without
+        spin)."""
+        spin = self._params.spin
         while True:
             remaining = due - self._clock()
             if remaining <= 0.0:
                 return
-            if remaining > 0.002:
+            if remaining <= spin:
                 for lcm in self._lcm:
                     lcm.HandleSubscriptions(0)
-                time.sleep(min(remaining - 0.001, 0.001))
+            elif remaining > spin + 0.002:
+                for lcm in self._lcm:
+                    lcm.HandleSubscriptions(0)
+                time.sleep(min(remaining - spin - 0.001, 0.001))
             else:
-                time.sleep(remaining)
-                return
+                time.sleep(remaining - spin)
