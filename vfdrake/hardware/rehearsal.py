@@ -253,12 +253,12 @@ def _build_robot_side(scenario, internal, server):
     # is built as this one, so the surgeon's handle body index is the same).
     twin = MakeSimulationStation(scenario)
     plant, _ = AddMultibodyPlant(MakePA10PlantConfig(), builder)
-    X_EC = twin._X_EC()
+    X_EC = scenario.X_EC()
     model = AddRobot(plant, scenario.robot, X_EC)
     plant.Finalize()
     plant.SetDefaultPositions(twin.q0)
     kind = scenario.hardware.arm_driver.kind
-    surgeon = builder.AddNamedSystem("surgeon", twin._make_surgeon())
+    surgeon = builder.AddNamedSystem("surgeon", twin.MakeSurgeon())
     frame = model.S if model.S is not None else model.E  # the grasp, as the surgeon's
     hand = builder.AddNamedSystem("hand_joint_torque", _HandJointTorque(
         plant, frame.body(), frame.GetFixedPoseInBodyFrame() @ np.array(

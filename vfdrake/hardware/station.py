@@ -30,9 +30,8 @@ from vfdrake.config.hardware import HardwareParams
 from vfdrake.hardware.netft_receiver import NetFTReceiver
 from vfdrake.hardware.wrench_receiver import IDENTITY_CALIBRATION
 from vfdrake.robots.arm import AddRobot
-from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
+from vfdrake.robots.pa10 import MakePA10PlantConfig
 from vfdrake.sim.scenario import Scenario
-from vfdrake.sim.station import _tool_params
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
 from vfdrake.systems.drivers.arm_interface import ArmInterface
 from vfdrake.systems.drivers.iiwa_lcm import IiwaLcmInterface
@@ -156,10 +155,8 @@ class HardwareStation(Diagram):
         not controlled (a gripper's fingers) stay at their default positions (see
         ``_add_plant_state``)."""
         scenario = self.scenario
-        X_EC = (TOOL_TIP_X_EC if scenario.tcp == "tool_tip"
-                else scenario.robot.X_EC.GetDeterministicValue())
         plant = MultibodyPlant(MakePA10PlantConfig().time_step)
-        model = AddRobot(plant, scenario.robot, X_EC)
+        model = AddRobot(plant, scenario.robot, scenario.X_EC())
         plant.Finalize()
         return plant, model
 
@@ -191,7 +188,7 @@ class HardwareStation(Diagram):
             preprocessing = dataclasses.replace(preprocessing, bias_time=0.0)
         preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
             self.plant, self.model.S, self.model.C, preprocessing,
-            tool=_tool_params(self.plant, self.model), calibration=IDENTITY_CALIBRATION))
+            tool=self.model.tool_params(self.plant), calibration=IDENTITY_CALIBRATION))
         builder.Connect(receiver.GetOutputPort("ft_samples"),
                         preprocessor.GetInputPort("ft_samples"))
         builder.Connect(plant_state, preprocessor.GetInputPort("robot_state"))

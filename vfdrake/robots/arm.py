@@ -27,7 +27,7 @@ from pydrake.multibody.tree import (
     WeldJoint,
 )
 
-from vfdrake.config import validated
+from vfdrake.config import ToolParams, validated
 from vfdrake.config.robot import RobotParams
 from vfdrake.core.checks import quote
 from vfdrake.resources import MODELS_DIR
@@ -80,6 +80,19 @@ class RobotModel:
     def position_indices(self) -> np.ndarray:
         """The controlled joints' indices in the plant's q (after ``plant.Finalize()``)."""
         return np.array([joint.position_start() for joint in self.joints])
+
+    def tool_params(self, plant: MultibodyPlant) -> ToolParams:
+        """The mounted tool's mass (kg) and centre of mass in S (m), from ``plant``'s tool
+        handle body (what a perfect tool identification would give); ValueError without
+        the F/T tool (``S`` None)."""
+        if self.S is None:
+            raise ValueError("RobotModel.tool_params: the arm has no F/T tool (the wrench "
+                             "source is the observer)")
+        handle = self.S.body()
+        context = plant.CreateDefaultContext()
+        p_BScm = handle.CalcCenterOfMassInBodyFrame(context)
+        return ToolParams(mass=handle.get_mass(context),
+                          p_SScm=list(self.S.GetFixedPoseInBodyFrame().inverse() @ p_BScm))
 
     def arm_state_in_plant(self, plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
         """(D, x0): the finalized ``plant``'s state [q; v] (nq + nv) from the arm's alone

@@ -12,6 +12,7 @@ import dataclasses
 import numpy as np
 from pydrake.common.schema import Transform
 from pydrake.common.yaml import yaml_dump_typed
+from pydrake.math import RigidTransform
 
 from vfdrake.config import (
     AdmittanceParams,
@@ -39,6 +40,7 @@ from vfdrake.core.checks import (
     require_number,
     require_vector,
 )
+from vfdrake.robots.pa10 import TOOL_TIP_X_EC
 from vfdrake.systems.controller.compensations import compensation_names
 
 TCP_CHOICES = ("flange", "tool_tip")
@@ -123,6 +125,13 @@ class Scenario(Checked):
     hardware: HardwareParams = dataclasses.field(default_factory=HardwareParams)
     path: PathParams = dataclasses.field(default_factory=PathParams)
     region: RegionParams = dataclasses.field(default_factory=RegionParams)
+
+    def X_EC(self) -> RigidTransform:
+        """The TCP C's pose in the flange frame E (m): the mounted tool's tip with
+        ``tcp: tool_tip``, else ``robot.X_EC``."""
+        if self.tcp == "tool_tip":
+            return TOOL_TIP_X_EC
+        return self.robot.X_EC.GetDeterministicValue()
 
     @property
     def guided(self) -> bool:

@@ -25,11 +25,11 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantValueSource, ConstantVectorSource
 
-from vfdrake.config import CONTROLLER_PERIOD, ToolParams, validate, validated
+from vfdrake.config import CONTROLLER_PERIOD, validate, validated
 from vfdrake.config.visualization import CAMERA_OFFSET, VisualizationParams
 from vfdrake.core.fixtures import VirtualFixture
 from vfdrake.robots.arm import AddRobot, SolveRobotStart
-from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
+from vfdrake.robots.pa10 import MakePA10PlantConfig
 from vfdrake.sim.clocks import check_clocks
 from vfdrake.sim.hand_motion import PathMotion, VoluntaryMotion
 from vfdrake.sim.scenario import Scenario
@@ -139,7 +139,7 @@ class SimulationStation(Diagram):
         plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(scenario.servo.period),
                                                builder)
         check_clocks(scenario, plant.time_step(), CONTROLLER_PERIOD)
-        model = AddRobot(plant, scenario.robot, self._X_EC())
+        model = AddRobot(plant, scenario.robot, self.scenario.X_EC())
         plant.Finalize()
         self.plant, self.scene_graph, self.model = plant, scene_graph, model
         self._kinematics_context = plant.CreateDefaultContext()
@@ -171,7 +171,7 @@ class SimulationStation(Diagram):
         if builder.HasSubsystemNamed("ft_sensor"):
             builder.Connect(seed.get_output_port(), builder.GetMutableSubsystemByName(
                 "ft_sensor").GetInputPort("seed"))
-        surgeon = builder.AddNamedSystem("surgeon", self._make_surgeon())
+        surgeon = builder.AddNamedSystem("surgeon", self.MakeSurgeon())
         builder.Connect(seed.get_output_port(), surgeon.GetInputPort("seed"))
         builder.Connect(plant.get_body_poses_output_port(), surgeon.GetInputPort("body_poses"))
         builder.Connect(plant.get_body_spatial_velocities_output_port(),
@@ -260,12 +260,6 @@ class SimulationStation(Diagram):
             X_WC0 = self.X_WC(q0)
         return q0, X_WC0
 
-    def _X_EC(self):
-        """The TCP's pose in the flange frame E: the tool tip's, or ``robot.X_EC``."""
-        if self.scenario.tcp == "tool_tip":
-            return TOOL_TIP_X_EC
-        return self.scenario.robot.X_EC.GetDeterministicValue()
-
     def _controller_model(self):
         """(plant, RobotModel) the controller and the F/T chain use: the simulated plant, or
         a second one with the link and tool length errors of the scenario's ``model_error``
@@ -274,7 +268,7 @@ class SimulationStation(Diagram):
         if not any(error.link_length_errors) and error.tool_length_error == 0.0:
             return self.plant, self.model
         plant = MultibodyPlant(self.plant.time_step())
-        X_EC = RigidTransform([0.0, 0.0, error.tool_length_error]) @ self._X_EC()  # along E's z
+        X_EC = RigidTransform([0.0, 0.0, error.tool_length_error]) @ scenario.X_EC()  # along E's z
         model = AddRobot(plant, scenario.robot, X_EC,
                          link_length_errors=error.link_length_errors or None)
         plant.Finalize()
@@ -321,7 +315,7 @@ class SimulationStation(Diagram):
                         sensor.GetInputPort("reaction_forces"))
         preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
             model_plant, model.S, model.C, scenario.preprocessing,
-            tool=_tool_params(plant, self.model)))
+            tool=self.model.tool_params(plant)))
         builder.Connect(sensor.GetOutputPort("ft_samples"), preprocessor.GetInputPort("ft_samples"))
         builder.Connect(state, preprocessor.GetInputPort("robot_state"))
         return preprocessor
@@ -331,10 +325,12 @@ class SimulationStation(Diagram):
         p_WC0 = self.X_WC0.translation()
         meshcat.SetCameraPose(p_WC0 + np.asarray(CAMERA_OFFSET), p_WC0)
 
-    def _make_surgeon(self):
-        """The hand, grasping the tool handle ``grasp_offset`` beyond S (without the F/T
-        tool: beyond the flange E, on the TCP's body), its target moving from the grasp pose
-        at q0 with the scenario's motion."""
+    def MakeSurgeon(self) -> SimulatedSurgeon:
+        """A new SimulatedSurgeon of the scenario: the hand grasping the tool handle
+        ``grasp_offset`` beyond S (without the F/T tool: beyond the flange E, on the TCP's
+        body), its target moving from the grasp pose at q0 with the scenario's motion. It
+        names the handle by its body index: it also drives a plant built as this station's
+        (``vfdrake rehearse`` does so)."""
         scenario, plant, model = self.scenario, self.plant, self.model
         frame = model.S if model.S is not None else model.E
         handle = frame.body()
@@ -364,17 +360,6 @@ class SimulationStation(Diagram):
                       "already starts holding the arm at q0; drop the call",
                       DeprecationWarning, stacklevel=2)
         self.servo.Hold(root_context, self.plant.GetMyContextFromRoot(root_context))
-
-
-def _tool_params(plant, model):
-    """The tool's mass and COM in S, from the plant's tool_handle body (what a perfect tool
-    identification would give)."""
-    handle = model.S.body()
-    context = plant.CreateDefaultContext()
-    X_BS = model.S.GetFixedPoseInBodyFrame()
-    p_BScm = handle.CalcCenterOfMassInBodyFrame(context)
-    return ToolParams(mass=handle.get_mass(context),
-                      p_SScm=list(X_BS.inverse() @ p_BScm))
 
 
 def MakeSimulationStation(scenario: Scenario, meshcat: Meshcat | None = None,

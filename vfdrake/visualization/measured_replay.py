@@ -16,7 +16,7 @@ def export_measured_replay(scenario, times: np.ndarray, robot_state: np.ndarray,
     from pydrake.systems.framework import DiagramBuilder
 
     from vfdrake.robots.arm import AddRobot
-    from vfdrake.robots.pa10 import TOOL_TIP_X_EC, MakePA10PlantConfig
+    from vfdrake.robots.pa10 import MakePA10PlantConfig
     from vfdrake.visualization.replay import (
         export_replay,
         replay_meshcat,
@@ -26,9 +26,7 @@ def export_measured_replay(scenario, times: np.ndarray, robot_state: np.ndarray,
     meshcat = replay_meshcat()
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MakePA10PlantConfig(), builder)
-    X_EC = (TOOL_TIP_X_EC if scenario.tcp == "tool_tip"
-            else scenario.robot.X_EC.GetDeterministicValue())
-    model = AddRobot(plant, scenario.robot, X_EC)
+    model = AddRobot(plant, scenario.robot, scenario.X_EC())
     plant.Finalize()
     D, x0 = model.arm_state_in_plant(plant)  # a gripper's fingers at their defaults
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
