@@ -270,3 +270,74 @@ hardware:
         "vfdrake run: error: no robot status on LCM channel PANDA_STATUS and no F/T record "
         "from the Net F/T at 127.0.0.1:9 within 0.2 s (hardware.realtime.startup_timeout)")
     assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_the_ft_chain_ticks_after_the_command_is_sent_and_the_loop_advances_through_it():
+    """The station's wrench source updates at FT_CHAIN_OFFSET, after the command is on the
+    wire: a record that came before a tick is not yet counted when that tick's command
+    is published, and is by TICK_SETTLED_OFFSET (where the loop advances next)."""
+    from pydrake.systems.analysis import Simulator
+
+    from vfdrake.hardware.station import (
+        FT_CHAIN_OFFSET,
+        TICK_SETTLED_OFFSET,
+        MakeHardwareStation,
+    )
+    from vfdrake.systems.drivers.arm_interface import COMMAND_OFFSET
+
+    assert FT_CHAIN_OFFSET > 2 * COMMAND_OFFSET and TICK_SETTLED_OFFSET > FT_CHAIN_OFFSET
+    lcm = DrakeLcm("memq://")
+    station = MakeHardwareStation(_scenario(), {"default": lcm})
+    commands = []
+    lcm.Subscribe("IIWA_COMMAND", commands.append)
+    simulator = Simulator(station)
+    context = station.GetMyContextFromRoot(simulator.get_context())
+    station.GetInputPort("hold").FixValue(simulator.get_mutable_context(), [1.0])
+    simulator.Initialize()
+    simulator.AdvanceTo(TICK_SETTLED_OFFSET)  # tick 0
+    lcm.HandleSubscriptions(0)
+    received = station.GetOutputPort("ft_records")
+    for k in range(1, 4):
+        sent, counted = len(commands), received.Eval(context)[0]
+        lcm.Publish("IIWA_STATUS", _status(5000 * k))
+        lcm.Publish("FT_SENSOR", _wrench(5000 * k))
+        simulator.AdvanceTo(0.005 * k + 2 * COMMAND_OFFSET)
+        lcm.HandleSubscriptions(0)
+        assert len(commands) == sent + 1  # this tick's command is out...
+        assert received.Eval(context)[0] == counted  # ... before its record is counted
+        simulator.AdvanceTo(0.005 * k + TICK_SETTLED_OFFSET)
+        assert received.Eval(context)[0] == counted + 1
+
+
+class RecordingSimulator:
+    """Records the times a RealtimeLoop advances to (on a FakeTime clock)."""
+
+    def __init__(self, fake):
+        self.fake, self.advances, self.time = fake, [], 0.0
+
+    def get_context(self):
+        return self
+
+    def get_time(self):
+        return self.time
+
+    def AdvanceTo(self, t):
+        self.advances.append((t, self.fake.now))
+        self.time = t
+        self.fake.now += 1e-4  # each advance takes 0.1 ms
+
+
+def test_the_loop_times_the_tick_to_its_command_then_advances_through_the_rest(monkeypatch):
+    fake = FakeTime()
+    monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
+    simulator = RecordingSimulator(fake)
+    watch = StatusWatch(DrakeLcm("memq://"), "S", clock=fake.clock)
+    watch.last_arrival = math.inf  # never stale
+    loop = realtime.RealtimeLoop(simulator, [fake], watch, RealtimeParams(), 1.0, 2e-4,
+                                 clock=fake.clock, settle_lag=6e-4)
+    assert loop.run(0.02) is None
+    targets = [t for t, _ in simulator.advances]
+    np.testing.assert_allclose(targets, [0.005 * k + lag for k in range(1, 5)
+                                         for lag in (2e-4, 6e-4)])
+    due, start, end = loop.times.times[:, :loop.times.count]
+    np.testing.assert_allclose(end - start, 1e-4 + 1e-5, atol=2e-6)  # the first advance only

@@ -160,7 +160,7 @@ def run_session(scenario: Scenario, duration: float | None = None, armed: bool =
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import LogVectorOutput
 
-    from vfdrake.hardware.station import MakeHardwareStation
+    from vfdrake.hardware.station import TICK_SETTLED_OFFSET, MakeHardwareStation
 
     duration = scenario.duration if duration is None else duration
     builder = DiagramBuilder()
@@ -199,7 +199,7 @@ def run_session(scenario: Scenario, duration: float | None = None, armed: bool =
 
         loop = RealtimeLoop(simulator, buses, watch, hardware.realtime,
                             hardware.arm_driver.status_timeout, 2 * COMMAND_OFFSET,
-                            disable_gc=disable_gc)
+                            disable_gc=disable_gc, settle_lag=TICK_SETTLED_OFFSET)
         loop.run(duration, stop=stop, on_tick=on_tick, armed=lambda: state["armed"])
     except BaseException as error:  # Ctrl-C, SIGTERM or a failure: held below, then results
         if simulator is None or isinstance(error, (SystemExit, GeneratorExit)):

@@ -40,13 +40,14 @@ class LcmForceTorqueReceiver(WrenchRecordReceiver):
 
     def __init__(self, lcm, params: NetFTParams | None = None,
                  channel: str = DEFAULT_CHANNEL,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic, offset: float = 0.0):
         """
         Args:
             lcm: a pydrake DrakeLcmInterface (e.g. ``DrakeLcm("tcpq://127.0.0.1:PORT")``).
             params: NetFTParams (period, stale_timeout, saturation; default NetFTParams()).
             channel: the LCM channel, a non-empty string.
             clock: monotonic seconds, for arrival times and STALE.
+            offset: s, the ticks' phase in [0, params.period).
         """
         params = validated(NetFTParams() if params is None else params, NetFTParams,
                            "LcmForceTorqueReceiver.params")
@@ -55,7 +56,7 @@ class LcmForceTorqueReceiver(WrenchRecordReceiver):
                              f"got {channel!r}")
         super().__init__(params.period, RecordHealth(
             params.period, params.stale_timeout, params.lost_window, params.max_lost_share,
-            count_lost=False), clock)
+            count_lost=False), clock, offset)
         self._lcm = lcm
         self._limits = (params.saturation_counts / params.counts_per_torque,
                         params.saturation_counts / params.counts_per_force)

@@ -45,11 +45,12 @@ class NetFTReceiver(WrenchRecordReceiver):
     """
 
     def __init__(self, params: NetFTParams,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic, offset: float = 0.0):
         """
         Args:
             params: NetFTParams (the sensor's address, calibration and health rules).
             clock: monotonic seconds, for arrival times and STALE (tests inject one).
+            offset: s, the ticks' phase in [0, params.period).
 
         Raises:
             OSError: the local address cannot be bound (one line naming it).
@@ -57,7 +58,7 @@ class NetFTReceiver(WrenchRecordReceiver):
         self._params = params = validated(params, NetFTParams, "NetFTReceiver.params")
         super().__init__(params.period, RecordHealth(
             params.period, params.stale_timeout, params.lost_window, params.max_lost_share),
-            clock)
+            clock, offset)
         self._sensor = (params.address, params.port)
         self._per_count = (1.0 / params.counts_per_force, 1.0 / params.counts_per_torque)
         self._socket = _bind_udp(params.local_bind_address(), params.local_port)

@@ -131,19 +131,24 @@ class RealtimeLoop:
         params: RealtimeParams (deadline, consecutive misses).
         status_timeout: s, robot status older than this latches STALE_ROBOT_STATUS.
         publish_lag: s after a tick's time by which its command is published (the
-            ArmInterface's publish offset): each advance goes to k h + publish_lag.
+            ArmInterface's publish offset): each tick advances to k h + publish_lag.
         disable_gc: freeze and disable the garbage collector while the loop runs.
+        settle_lag: s after a tick's time by which all of its events have run (the
+            hardware station's TICK_SETTLED_OFFSET): once the command is sent, the loop
+            advances on to k h + settle_lag (the events after the command, such as the F/T
+            chain's, outside the measured latency); at most publish_lag: none.
     """
 
     def __init__(self, simulator, lcm: list, watch: StatusWatch, params: RealtimeParams,
                  status_timeout: float, publish_lag: float, disable_gc: bool = True,
-                 clock: Callable[[], float] = time.perf_counter):
+                 clock: Callable[[], float] = time.perf_counter, settle_lag: float = 0.0):
         self._simulator = simulator
         self._lcm = lcm
         self._watch = watch
         self._params = params
         self._status_timeout = status_timeout
         self._lag = publish_lag
+        self._settle = max(settle_lag, publish_lag)
         self._disable_gc = disable_gc
         self._clock = clock
         self.fault: SessionFault | None = None
@@ -185,6 +190,7 @@ class RealtimeLoop:
                 simulator.AdvanceTo(t + self._lag)  # handles the LCM messages that came
                 end = clock()
                 times.record(due, start, end)
+                simulator.AdvanceTo(t + self._settle)
                 if self._watch.age(end) > self._status_timeout:
                     self.fault = SessionFault.STALE_ROBOT_STATUS
                     return self.fault

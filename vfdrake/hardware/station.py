@@ -33,7 +33,7 @@ from vfdrake.robots.arm import AddRobot
 from vfdrake.robots.pa10 import MakePA10PlantConfig
 from vfdrake.sim.scenario import Scenario
 from vfdrake.systems.controller.cooperative_controller import AddCooperativeController
-from vfdrake.systems.drivers.arm_interface import ArmInterface
+from vfdrake.systems.drivers.arm_interface import COMMAND_OFFSET, ArmInterface
 from vfdrake.systems.drivers.iiwa_lcm import IiwaLcmInterface
 from vfdrake.systems.drivers.panda_lcm import PandaLcmInterface
 from vfdrake.systems.sensing.external_torque_wrench import ExternalTorqueWrench
@@ -43,6 +43,15 @@ from vfdrake.systems.sensing.worst_status import WorstStatus
 ARM_INTERFACES: dict[str, type[ArmInterface]] = {
     IiwaLcmInterface.name: IiwaLcmInterface, PandaLcmInterface.name: PandaLcmInterface}
 """``hardware.arm_driver.kind`` -> its ArmInterface; a third arm registers its own here."""
+
+FT_CHAIN_OFFSET = 3 * COMMAND_OFFSET
+"""s into each controller tick: the wrench source's update (the F/T receiver's, then the
+preprocessing's COMMAND_OFFSET later; or the torque wrench's), after the command is on the
+wire (2 COMMAND_OFFSET): off the tick's path to the command, and the wrench the controller
+takes at the next tick is then this tick's newest record, not the tick before's."""
+TICK_SETTLED_OFFSET = FT_CHAIN_OFFSET + 2 * COMMAND_OFFSET
+"""s into each controller tick by which every event of the tick has run (RealtimeLoop's
+``settle_lag``)."""
 
 HARDWARE_OUTPUTS = ("robot_state", "e", "e_V", "V_WC_command", "V_WC_limited", "v_command",
                     "wrench", "status", "fault")
@@ -188,7 +197,8 @@ class HardwareStation(Diagram):
             preprocessing = dataclasses.replace(preprocessing, bias_time=0.0)
         preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
             self.plant, self.model.S, self.model.C, preprocessing,
-            tool=self.model.tool_params(self.plant), calibration=IDENTITY_CALIBRATION))
+            tool=self.model.tool_params(self.plant), calibration=IDENTITY_CALIBRATION,
+            offset=FT_CHAIN_OFFSET + COMMAND_OFFSET))  # the receiver's record of this tick
         builder.Connect(receiver.GetOutputPort("ft_samples"),
                         preprocessor.GetInputPort("ft_samples"))
         builder.Connect(plant_state, preprocessor.GetInputPort("robot_state"))
@@ -201,10 +211,11 @@ class HardwareStation(Diagram):
     def _make_ft_receiver(self):
         ft = self.scenario.hardware.ft
         if ft.kind == "netft":
-            return NetFTReceiver(ft.netft)
+            return NetFTReceiver(ft.netft, offset=FT_CHAIN_OFFSET)
         from vfdrake.hardware.lcm_force_torque import LcmForceTorqueReceiver
 
-        return LcmForceTorqueReceiver(self.lcm[ft.lcm_bus], ft.netft, ft.lcm_channel)
+        return LcmForceTorqueReceiver(self.lcm[ft.lcm_bus], ft.netft, ft.lcm_channel,
+                                      offset=FT_CHAIN_OFFSET)
 
     def _add_torque_wrench(self, builder, ports, plant_state):
         """The observer's hardware twin: the arm's own external-torque estimate through
@@ -216,7 +227,8 @@ class HardwareStation(Diagram):
                              f"got 'observer'")
         self.ft_receiver = None
         source = builder.AddNamedSystem("torque_wrench", ExternalTorqueWrench(
-            self.plant, self.model.C, self.scenario.robot.observer, CONTROLLER_PERIOD))
+            self.plant, self.model.C, self.scenario.robot.observer, CONTROLLER_PERIOD,
+            FT_CHAIN_OFFSET))
         builder.Connect(plant_state, source.GetInputPort("robot_state"))
         torque = ports.torque_external
         nv, n = self.plant.num_velocities(), len(self.model.joints)

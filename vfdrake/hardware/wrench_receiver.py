@@ -14,6 +14,7 @@ from collections.abc import Callable
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from vfdrake.core.checks import require_number
 from vfdrake.core.status import WrenchStatus
 from vfdrake.hardware.rdt import sequence_gap
 
@@ -185,8 +186,12 @@ class WrenchRecordReceiver(LeafSystem):
     """
 
     def __init__(self, period: float, health: RecordHealth,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic, offset: float = 0.0):
+        """``offset``: s, the ticks' phase in [0, period) (the hardware station ticks the
+        F/T chain after the command is sent)."""
         super().__init__()
+        require_number(f"{type(self).__name__}.offset", offset, 0.0, period, "s",
+                       open_high=True)
         self._health = health
         self._clock = clock
         self._ft_samples = self.DeclareDiscreteState(9)
@@ -198,7 +203,7 @@ class WrenchRecordReceiver(LeafSystem):
         self.DeclareStateOutputPort("status", self._status)
         self.DeclareStateOutputPort("records", self._records)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._tick)
 
     @property
     def health(self) -> RecordHealth:

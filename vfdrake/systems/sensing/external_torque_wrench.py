@@ -10,6 +10,7 @@ from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import validated
 from vfdrake.config.observer import ExternalWrenchObserverParams
+from vfdrake.core.checks import require_number
 from vfdrake.core.spatial import deadband
 from vfdrake.core.status import WrenchStatus
 from vfdrake.core.wrench_estimation import wrench_from_joint_torque
@@ -45,13 +46,14 @@ class ExternalTorqueWrench(LeafSystem):
 
     def __init__(self, plant: MultibodyPlant, tcp_frame: Frame,
                  params: ExternalWrenchObserverParams | None = None,
-                 period: float = 0.005):
+                 period: float = 0.005, offset: float = 0.0):
         """
         Args:
             plant: finalized MultibodyPlant model of the arm (nq == nv == n).
             tcp_frame: its TCP frame C.
             params: ExternalWrenchObserverParams: its deadbands and damping rule.
             period: the tick, s (the controller's).
+            offset: s, the ticks' phase in [0, period) (0: with the controller's).
         """
         super().__init__()
         if not plant.is_finalized() or plant.num_positions() != plant.num_velocities():
@@ -67,7 +69,9 @@ class ExternalTorqueWrench(LeafSystem):
         self._status = self.DeclareDiscreteState(1)
         self.DeclareStateOutputPort("wrench", self._wrench)
         self.DeclareStateOutputPort("status", self._status)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._tick)
+        require_number("ExternalTorqueWrench.offset", offset, 0.0, period, "s",
+                       open_high=True)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, offset, self._tick)
 
     def _tick(self, context, discrete_state):
         x, tau = self._state.Eval(context), self._torque.Eval(context)

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from vfdrake.config import FTPreprocessorParams, ToolParams, validated
+from vfdrake.core.checks import require_number
 from vfdrake.core.spatial import cross3_floats, deadband3
 from vfdrake.core.status import WrenchStatus
 from vfdrake.robots import mini45
@@ -62,7 +63,7 @@ class FTPreprocessor(LeafSystem):
     """
 
     def __init__(self, plant, sensor_frame, tcp_frame, params=None, tool=None,
-                 calibration=None):
+                 calibration=None, offset: float = 0.0):
         """
         Args:
             plant: finalized MultibodyPlant model of the robot (kept for kinematics).
@@ -71,6 +72,7 @@ class FTPreprocessor(LeafSystem):
             params: FTPreprocessorParams.
             tool: ToolParams (e.g. from ``identify_tool``).
             calibration: 6x6 matrix C, wrench = C @ volts; default ``mini45.CALIBRATION``.
+            offset: s, the ticks' phase in [0, params.period) (0: with the controller's).
         """
         super().__init__()
         if not plant.is_finalized():
@@ -105,7 +107,8 @@ class FTPreprocessor(LeafSystem):
         self._memory = self.DeclareDiscreteState(_MEMORY_SIZE)
         self.DeclareStateOutputPort("wrench", self._wrench)
         self.DeclareStateOutputPort("status", self._status)
-        self.DeclarePeriodicDiscreteUpdateEvent(p.period, 0.0, self._tick)
+        require_number("FTPreprocessor.offset", offset, 0.0, p.period, "s", open_high=True)
+        self.DeclarePeriodicDiscreteUpdateEvent(p.period, offset, self._tick)
 
     def _set_positions(self, context, plant_context):
         """The model's q from ``robot_state``, when finite (MultibodyPlant would abort on a
