@@ -27,7 +27,7 @@ from vfdrake.config import FTPreprocessorParams, NetFTParams, RdtFaultParams, To
 from vfdrake.core.status import SEVERITY, WrenchStatus, worst_status
 from vfdrake.hardware import rdt
 from vfdrake.hardware.lcm_force_torque import LcmForceTorqueReceiver
-from vfdrake.hardware.netft_receiver import NetFTReceiver
+from vfdrake.hardware.netft_receiver import START_RETRY, NetFTReceiver
 from vfdrake.hardware.rdt_server import RdtServer
 from vfdrake.hardware.wrench_receiver import (
     IDENTITY_CALIBRATION,
@@ -356,6 +356,28 @@ def test_start_up_sends_the_start_request_and_is_stale_until_a_record(bench):
     assert b.peer.request() == (0x1234, 0x0042, 0)
     b.receiver.close()
     assert b.peer.request() == (0x1234, 0x0000, 0)
+
+
+def test_the_start_up_poll_asks_again_until_a_record_comes_then_never(bench):
+    """A sensor still booting (or an RDT server not yet bound) drops the first request:
+    poll_start sends it again every START_RETRY s of the receiver's clock while nothing
+    came, and not once a record is waiting."""
+    b = bench()
+    assert not b.receiver.poll_start()
+    assert b.peer.request() == (0x1234, 0x0002, 0)
+    b.clock.now += START_RETRY / 2
+    assert not b.receiver.poll_start()  # too soon to ask again
+    b.clock.now += START_RETRY / 2
+    assert not b.receiver.poll_start()
+    assert b.peer.request() == (0x1234, 0x0002, 0)
+    b.peer.send(1)
+    b.wait()
+    b.clock.now += 2 * START_RETRY
+    assert b.receiver.poll_start()
+    b.receiver.ExecuteInitializationEvents(b.context)  # started already: no request
+    b.peer.socket.settimeout(0.1)
+    with pytest.raises(TimeoutError):
+        b.peer.request()
 
 
 def test_start_is_sent_once_when_called_before_initialization(bench):

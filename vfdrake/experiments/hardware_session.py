@@ -126,16 +126,15 @@ def wait_for_first_data(lcm_buses: list, watch: StatusWatch, ft_ready, ft_name: 
 
 
 def _ft_readiness(station):
-    """(ft_ready, ft_name) for wait_for_first_data: the Net F/T started and its socket
-    readable, or a record counted on the lcmt_force_torque channel; (None, "") with the
-    observer."""
+    """(ft_ready, ft_name) for wait_for_first_data: the Net F/T started (asked again until
+    it answers) and its socket readable, or a record counted on the lcmt_force_torque
+    channel; (None, "") with the observer."""
     receiver = getattr(station, "ft_receiver", None)
     if receiver is None:
         return None, ""
     ft = station.scenario.hardware.ft
     if ft.kind == "netft":
-        receiver.start()
-        return (lambda: receiver.wait_for_data(0.0),
+        return (receiver.poll_start,
                 f"the Net F/T at {ft.netft.address}:{ft.netft.port}")
     counter = StatusWatch(station.lcm[ft.lcm_bus], ft.lcm_channel)
     return (lambda: counter.count > 0), f"LCM channel {ft.lcm_channel}"

@@ -13,6 +13,8 @@ from vfdrake.config.netft import NetFTParams
 from vfdrake.hardware import rdt
 from vfdrake.hardware.wrench_receiver import RecordHealth, WrenchRecord, WrenchRecordReceiver
 
+START_RETRY = 0.5
+"""s between start requests while no record has come (NetFTReceiver.poll_start)."""
 _RECEIVE_BUFFER = 1 << 20  # bytes: ~29000 records, seconds of the fastest stream
 _TIMESPEC = struct.Struct("@qq")  # SO_TIMESTAMPNS's struct timespec (seconds, ns)
 _ANCILLARY_SIZE = socket.CMSG_SPACE(_TIMESPEC.size)
@@ -63,6 +65,7 @@ class NetFTReceiver(WrenchRecordReceiver):
         self._per_count = (1.0 / params.counts_per_force, 1.0 / params.counts_per_torque)
         self._socket = _bind_udp(params.local_bind_address(), params.local_port)
         self._started = False
+        self._start_sent = -math.inf
         self._kernel_times = hasattr(socket, "SO_TIMESTAMPNS")
         if self._kernel_times:
             self._socket.setsockopt(socket.SOL_SOCKET, socket.SO_TIMESTAMPNS, 1)
@@ -99,6 +102,20 @@ class NetFTReceiver(WrenchRecordReceiver):
         if not self._started:
             self.send(rdt.START_REALTIME)
             self._started = True
+            self._start_sent = self._clock()
+
+    def poll_start(self) -> bool:
+        """For a start-up wait: :meth:`start`, then whether a datagram is waiting (nothing
+        is read); while none is, the start request again every START_RETRY s (a sensor
+        still booting, or an RDT server not yet bound, drops the first one; before any
+        record, restarting the stream loses nothing)."""
+        self.start()
+        if self.wait_for_data(0.0):
+            return True
+        if self._clock() - self._start_sent >= START_RETRY:
+            self.send(rdt.START_REALTIME)
+            self._start_sent = self._clock()
+        return False
 
     def close(self) -> None:
         """Sends the stop request (best effort) and closes the socket; idempotent."""
