@@ -10,7 +10,7 @@ on the machine's cores (the relay, the robot side, the controller) beside whatev
 the load average is printed before each session. Not a test.
 
     /work/venv/bin/python benchmarks/bench_hardware.py [--duration 60] [--gc both|off|on]
-        [--held] [--arm iiwa|panda] [--pin] [--spin S]
+        [--held] [--arm iiwa|panda] [--pin] [--spin S] [--fifo PRIORITY]
 """
 
 import argparse
@@ -34,16 +34,26 @@ def _free_udp_port():
         return probe.getsockname()[1]
 
 
-def _on_cpus(cpus):
-    """A Popen preexec_fn running the child on ``cpus`` only (None: wherever)."""
-    return None if cpus is None else (lambda: os.sched_setaffinity(0, cpus))
+def _child_setup(cpus, fifo: int = 0):
+    """A Popen preexec_fn running the child on ``cpus`` only (None: wherever) and, with
+    ``fifo`` > 0, at that SCHED_FIFO priority (as ``chrt -f FIFO`` would; None: neither)."""
+    if cpus is None and not fifo:
+        return None
+
+    def setup():
+        if cpus is not None:
+            os.sched_setaffinity(0, cpus)
+        if fifo:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo))
+    return setup
 
 
 def session(duration: float, keep_gc: bool, kind: str, held: bool = False,
-            pin: bool = False, spin: float = 0.0) -> dict:
+            pin: bool = False, spin: float = 0.0, fifo: int = 0) -> dict:
     """One rehearsed session's metrics.json (the controller's). ``pin``: the controller on
     CPU 0, the relay and the robot side on CPU 1 (the issue's "robot side on the other
-    core"); else the scheduler places all three. ``spin``: hardware.realtime.spin (s)."""
+    core"); else the scheduler places all three. ``spin``: hardware.realtime.spin (s).
+    ``fifo``: the controller's SCHED_FIFO priority (0: the normal scheduler)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     controller_cpus, robot_cpus = ({0}, {1}) if pin else (None, None)
     if pin:  # this process, and so the relay it starts, on the robot side's core
@@ -65,13 +75,14 @@ hardware:
         robot = subprocess.Popen([sys.executable, "-m", "vfdrake.cli", "rehearse", str(path),
                                   "--duration", str(duration + 30.0)],
                                  env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                 preexec_fn=_on_cpus(robot_cpus))
+                                 preexec_fn=_child_setup(robot_cpus))
         try:
             command = ([sys.executable, "-m", "vfdrake.cli", "run", str(path), "--hardware",
                         "--out", folder] + ([] if held else ["--armed"])
                        + (["--keep-gc"] if keep_gc else []))
             run = subprocess.run(command, env=env, capture_output=True, text=True,
-                                 timeout=duration + 180.0, preexec_fn=_on_cpus(controller_cpus))
+                                 timeout=duration + 180.0,
+                                 preexec_fn=_child_setup(controller_cpus, fifo))
             if run.returncode not in (0, 3):
                 raise RuntimeError(run.stderr.strip().splitlines()[-1])
             return json.loads((pathlib.Path(folder) / "metrics.json").read_text())
@@ -157,12 +168,18 @@ def main():
                              "latch a wrench fault)")
     parser.add_argument("--pin", action="store_true",
                         help="the controller on CPU 0, the relay and the robot side on CPU 1")
+    parser.add_argument("--fifo", type=int, default=0,
+                        help="the controller at this SCHED_FIFO priority, 1-99 (as chrt -f; "
+                             "needs CAP_SYS_NICE; 0: the normal scheduler)")
     parser.add_argument("--spin", type=float, default=0.0,
                         help="s the controller busy-waits before each tick "
                              "(hardware.realtime.spin; 0.005: always)")
     args = parser.parse_args()
     if args.pin and len(os.sched_getaffinity(0)) < 2:
         parser.error("--pin needs two CPUs")
+    if not 0 <= args.fifo <= 99:
+        parser.error(f"--fifo: expected a SCHED_FIFO priority in [1, 99] (0: none), "
+                     f"got {args.fifo}")
     if args.ticks:
         print(f"the controller's tick in this process over memq:// ({args.ticks} ticks, "
               f"load {os.getloadavg()[0]:.1f}), wall ms per tick:")
@@ -173,14 +190,16 @@ def main():
     print(f"rehearsal of {args.duration:g} s, {args.arm} (the 7-DOF test arm), "
           f"{'held' if args.held else 'armed'}, {os.cpu_count()} CPUs"
           f"{', pinned: controller CPU 0, robot side and relay CPU 1' if args.pin else ''}"
-          f", spin {args.spin * 1e3:g} ms")
+          f", spin {args.spin * 1e3:g} ms"
+          f"{f', controller SCHED_FIFO {args.fifo}' if args.fifo else ''}")
     print("| gc in loop | ticks | latency p50 | p99 | max (ms) | jitter p50 | p99 | max (ms) "
           "| ticks past 5 ms | lost status | lost F/T | fault | wake p50 / p99 "
           "| advance p50 / p99 (ms) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for keep_gc in {"both": (False, True), "off": (False,), "on": (True,)}[args.gc]:
         load = os.getloadavg()[0]
-        metrics = session(args.duration, keep_gc, args.arm, args.held, args.pin, args.spin)
+        metrics = session(args.duration, keep_gc, args.arm, args.held, args.pin, args.spin,
+                          args.fifo)
         label = f"{'on' if keep_gc else 'off'} (load {load:.1f})"
         print(_row(label, metrics), flush=True)
 
