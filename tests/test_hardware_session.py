@@ -341,3 +341,37 @@ def test_the_loop_times_the_tick_to_its_command_then_advances_through_the_rest(m
                                          for lag in (2e-4, 6e-4)])
     due, start, end = loop.times.times[:, :loop.times.count]
     np.testing.assert_allclose(end - start, 1e-4 + 1e-5, atol=2e-6)  # the first advance only
+
+
+def test_the_meshcat_arm_button_arms_a_held_session(publish_at_startup, monkeypatch, capsys):
+    """``run --hardware --meshcat``: the session stays held until the "Arm (R)" button is
+    clicked (as the Meshcat page sends it), then arms."""
+    import msgpack
+
+    from vfdrake import cli
+    from vfdrake.visualization.replay import quiet_meshcat
+
+    meshcats = []
+    monkeypatch.setattr("pydrake.geometry.Meshcat",
+                        lambda: meshcats.append(quiet_meshcat()) or meshcats[-1])
+    request = cli._meshcat_arm_button()
+    assert "(held until you press Arm or R)" in capsys.readouterr().out
+    lcm = DrakeLcm("memq://")
+    robot = FakeRobot(lcm)
+    publish_at_startup.append(robot.publish)
+    armed_at = []
+
+    def arm_request():
+        robot()
+        if robot.ticks == 30:  # the user clicks
+            meshcats[0]._InjectWebsocketMessage(
+                msgpack.packb({"type": "button", "name": "Arm (R)"}))
+        if request():
+            armed_at.append(robot.ticks)
+        return request()
+
+    result = run_session(_scenario(), arm_request=arm_request, lcm={"default": lcm})
+    result.hold.stop()
+    meshcats[0].DeleteAddedControls()
+    assert armed_at[0] == 30  # not before the click
+    assert result.metrics["armed"] is True
