@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 import pytest
-from drake import lcmt_iiwa_command, lcmt_iiwa_status, lcmt_panda_command
+from drake import lcmt_iiwa_command, lcmt_iiwa_status, lcmt_panda_command, lcmt_panda_status
 from pydrake.lcm import DrakeLcm
 
 from vfdrake.experiments.runner import simulate
@@ -38,8 +38,9 @@ def _free_udp_port():
         return probe.getsockname()[1]
 
 
-def _scenario_text(url, kind="iiwa", duration=3.0, wrench_source="ft_sensor", base=ARM7):
-    mode = "velocity" if kind == "panda" else "position"
+def _scenario_text(url, kind="iiwa", duration=3.0, wrench_source="ft_sensor", base=ARM7,
+                   mode=None):
+    mode = mode or ("velocity" if kind == "panda" else "position")
     text = re.sub(r"(?m)^duration: .*$", f"duration: {duration}", base)
     text = re.sub(r"(?m)^  wrench_source: .*$", f"  wrench_source: {wrench_source}", text)
     return text + f"""
@@ -56,8 +57,8 @@ class Rehearsal:
     arm's channels; ``run()`` returns the controller's CompletedProcess-like result."""
 
     def __init__(self, tmp_path, kind="iiwa", duration=3.0, faults=(),
-                 wrench_source="ft_sensor", base=ARM7):
-        self.tmp_path, self.kind, self.faults = tmp_path, kind, faults
+                 wrench_source="ft_sensor", base=ARM7, mode=None):
+        self.tmp_path, self.kind, self.faults, self.mode = tmp_path, kind, faults, mode
         self.wrench_source, self.base = wrench_source, base
         self.duration = duration
         self.out = tmp_path / "out"
@@ -66,7 +67,7 @@ class Rehearsal:
     def run(self, signal_after=None):
         with TcpqRelay(max_duration=300.0) as relay:
             text = _scenario_text(relay.url, self.kind, self.duration, self.wrench_source,
-                                  self.base)
+                                  self.base, self.mode)
             self.scenario = ParseScenario(text)
             path = self.tmp_path / "scenario.yaml"
             path.write_text(text)
@@ -118,14 +119,22 @@ class Rehearsal:
 
     def assert_held(self):
         """The controller's last commands on the bus are one hold, sent again and again
-        until the process ended: the iiwa's, the arm's measured position in a status it
-        received (the command carries that status's utime); the Panda's (velocity mode),
-        zero velocity. And the replay is written."""
+        until the process ended: the iiwa's and the Panda's in position mode, the arm's
+        measured position in a status it received (the command carries that status's
+        utime); the Panda's in velocity mode, zero velocity. And the replay is written."""
         assert len(self.commands) > 10, "no commands seen on the bus"
-        if self.kind == "panda":
+        if self.kind == "panda" and self.mode != "position":
             for command in map(lcmt_panda_command.decode, self.commands[-5:]):
                 assert command.num_joint_velocity > 0
                 assert list(command.joint_velocity) == [0.0] * command.num_joint_velocity
+        elif self.kind == "panda":
+            last = [lcmt_panda_command.decode(data) for data in self.commands[-5:]]
+            for command in last:
+                assert command.joint_position == last[-1].joint_position
+            statuses = {status.utime: status for status in map(lcmt_panda_status.decode,
+                                                                self.status)}
+            measured = statuses[last[-1].utime].joint_position
+            np.testing.assert_array_equal(last[-1].joint_position, measured)
         else:
             last = [lcmt_iiwa_command.decode(data) for data in self.commands[-5:]]
             for command in last:
@@ -176,6 +185,17 @@ def test_the_rehearsed_panda_tracks_the_translational_scenario_as_the_simulation
 
 
 @pytest.mark.slow
+def test_the_rehearsed_panda_in_position_mode_tracks_as_the_simulation(rehearsal):
+    """The Panda's position mode: JointCommandIntegrator's bounded positions, followed by the
+    rehearsal's position loop around its velocity servo; the hold is the measured position."""
+    run = rehearsal(kind="panda", mode="position").run()
+    assert run.returncode == 0, run.stderr
+    simulated = _simulated_mean_position_error_mm(run.scenario, "panda")
+    assert run.metrics["mean_position_error_mm"] <= 2.0 * simulated, (run.metrics, simulated)
+    run.assert_held()
+
+
+@pytest.mark.slow
 def test_the_rehearsed_iiwa_without_a_wrist_sensor_tracks_through_its_external_torque(
         rehearsal):
     """robot.wrench_source: observer on hardware: the hand's wrench from the iiwa's
@@ -190,16 +210,17 @@ def test_the_rehearsed_iiwa_without_a_wrist_sensor_tracks_through_its_external_t
 
 @pytest.mark.slow
 @pytest.mark.skipif(not have_drake_models(), reason=DRAKE_MODELS_SKIP_REASON)
-@pytest.mark.parametrize("kind, file", [("iiwa", "iiwa14_translational.yaml"),
-                                        ("panda", "panda_translational.yaml")])
-def test_drakes_iiwa14_and_panda_models_track_as_in_simulation(rehearsal, kind, file):
+@pytest.mark.parametrize("kind, file, mode", [
+    ("iiwa", "iiwa14_translational.yaml", None), ("panda", "panda_translational.yaml", None),
+    ("panda", "panda_translational.yaml", "position")])
+def test_drakes_iiwa14_and_panda_models_track_as_in_simulation(rehearsal, kind, file, mode):
     """With DRAKE_MODELS: Drake's own iiwa14 and Panda (with its hand) in place of the test
     arm (each scenario's observer becomes the arm's torque_external). The Panda's finger
     joints are not in its driver's status (a gripper is driven apart): the controller's
     model holds them at their defaults, the rehearsal's servo holds them where they are."""
     base = (ROOT / "models/scenarios" / file).read_text()
     source = re.search(r"(?m)^  wrench_source: (\S+)", base)
-    run = rehearsal(kind=kind, base=base,
+    run = rehearsal(kind=kind, base=base, mode=mode,
                     wrench_source=source.group(1) if source else "ft_sensor").run()
     assert run.returncode == 0, run.stderr
     simulated = _simulated_mean_position_error_mm(run.scenario, kind)

@@ -5,7 +5,8 @@ It plays what the lab would have: the scenario's arm (the simulated plant) behin
 driver (the iiwa: Drake's own SimIiwaDriver, position mode, wired as Drake's kuka
 simulation's ``BuildIiwaControl``, its status's external torque with the hand's push J^T F
 added, as joint torque sensors would report it; the Panda: Drake's PandaCommandReceiver /
-PandaStatusSender around the project's JointVelocityServo, velocity mode), the simulated
+PandaStatusSender around the project's JointVelocityServo, in velocity mode or, in
+position mode, with a position loop around it), the simulated
 mini45 on its handle served as a Net F/T (``RdtServer``), and the simulated surgeon. The
 driver talks on an internal ``memq://`` bus; a relay forwards commands in and status out on
 the scenario's bus, which is where late or missing status is injected (``StatusFault``); the
@@ -37,6 +38,10 @@ IIWA_KP = (2 * np.pi * 40.0) ** 2
 """1/s^2: the simulated iiwa's position gains (SimIiwaDriver's inverse dynamics: a 20 Hz
 joint loop (40 Hz), critically damped, whatever the arm's inertia; Drake's iiwa defaults, 100-2000,
 let the light test arm give way to the hand by degrees; est)."""
+PANDA_POSITION_GAIN = 2 * np.pi * 5.0
+"""1/s: the rehearsed Panda in position mode follows q_c with a 5 Hz position loop around
+the project's velocity servo, v = K (q_c - q) (est: Franka's own joint impedance loop is not
+modelled; the command's bounded steps keep q_c within max_position_step of q)."""
 CONNECT_TIMEOUT = 60.0
 """s the rehearsal waits for the controller's first command before it gives up."""
 
@@ -381,12 +386,12 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
     status_channel, command_channel = ("PANDA_STATUS", "PANDA_COMMAND")
     subscriber = builder.AddNamedSystem("command_subscriber", LcmSubscriberSystem.Make(
         command_channel, lcmt_panda_command, internal, use_cpp_serializer=True))
+    mode = scenario.hardware.arm_driver.control_mode
     receiver = builder.AddNamedSystem("command_receiver", PandaCommandReceiver(
-        n, PandaControlMode.kVelocity))
+        n, PandaControlMode.kPosition if mode == "position" else PandaControlMode.kVelocity))
     builder.Connect(subscriber.get_output_port(), receiver.GetInputPort("lcmt_panda_command"))
     servo = builder.AddNamedSystem("servo", JointVelocityServo(plant, scenario.servo,
                                                                joints=model.joints))
-    builder.Connect(receiver.GetOutputPort("velocity"), servo.GetInputPort("v_command"))
     builder.Connect(plant.get_state_output_port(), servo.GetInputPort("estimated_state"))
     builder.Connect(servo.GetOutputPort("actuation"), plant.get_actuation_input_port())
     arm_state = builder.AddNamedSystem("arm_state", MatrixGain(D.T))  # the arm's [q; v]
@@ -394,6 +399,12 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
     split = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
     builder.Connect(arm_state.get_output_port(), split.get_input_port())
     builder.Connect(split.get_output_port(0), receiver.GetInputPort("position_measured"))
+    if mode == "position":  # the servo follows K (q_c - q)
+        builder.Connect(_position_loop(builder, receiver.GetOutputPort("position"),
+                                       split.get_output_port(0), n),
+                        servo.GetInputPort("v_command"))
+    else:
+        builder.Connect(receiver.GetOutputPort("velocity"), servo.GetInputPort("v_command"))
     sender = builder.AddNamedSystem("status_sender", PandaStatusSender(n))
     for name, port in (("position_measured", 0), ("position_commanded", 0),
                        ("velocity_measured", 1), ("velocity_commanded", 1)):
@@ -414,6 +425,20 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
         use_cpp_serializer=True))
     builder.Connect(sender.get_output_port(), publisher.get_input_port())
     return servo
+
+
+def _position_loop(builder, position_commanded, position_measured, n):
+    """The Panda's position mode played on the velocity servo: the joint velocity command
+    PANDA_POSITION_GAIN (q_c - q) (rad/s) from q_c and q (n each, rad)."""
+    from pydrake.systems.primitives import MatrixGain, Multiplexer
+
+    both = builder.AddNamedSystem("position_error", Multiplexer([n, n]))
+    builder.Connect(position_commanded, both.get_input_port(0))
+    builder.Connect(position_measured, both.get_input_port(1))
+    gain = builder.AddNamedSystem("position_gain", MatrixGain(
+        PANDA_POSITION_GAIN * np.hstack([np.eye(n), -np.eye(n)])))
+    builder.Connect(both.get_output_port(), gain.get_input_port())
+    return gain.get_output_port()
 
 
 def _actuation_of_joints(plant, joints) -> np.ndarray:
