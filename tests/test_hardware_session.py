@@ -27,8 +27,9 @@ Q0 = [0.0, 0.8, 0.0, 1.5, 0.0, 0.84, 0.0]
 
 
 def _scenario(ft="{kind: lcm, netft: {stale_timeout: 0.5}}",
-              realtime="{startup_timeout: 0.2, max_consecutive_misses: 1000}", duration=0.3):
-    return ParseScenario(ARM7.replace("duration: 12.0", f"duration: {duration}") + f"""
+              realtime="{startup_timeout: 0.2, max_consecutive_misses: 1000}", duration=0.3,
+              base=ARM7):
+    return ParseScenario(base.replace("duration: 12.0", f"duration: {duration}") + f"""
 hardware:
   lcm_buses: {{default: {{lcm_url: "memq://"}}}}
   arm_driver: {{kind: iiwa, status_timeout: 0.2}}
@@ -375,3 +376,28 @@ def test_the_meshcat_arm_button_arms_a_held_session(publish_at_startup, monkeypa
     meshcats[0].DeleteAddedControls()
     assert armed_at[0] == 30  # not before the click
     assert result.metrics["armed"] is True
+
+
+def test_an_arm_model_with_a_gripper_runs_its_fingers_at_their_defaults(publish_at_startup):
+    """A robot model with joints beyond the arm's (the test arm with its one-finger gripper,
+    Drake's Panda with its hand): the driver reports the arm's seven joints, the controller's
+    model holds the finger at its default position, at rest."""
+    from vfdrake.hardware.station import MakeHardwareStation
+
+    finger_arm = ("model: package://vfdrake/test_arms/test_arm7_finger.dmd.yaml\n"
+                  "  model_instance: test_arm7")
+    scenario = _scenario(base=ARM7.replace(
+        "model: package://vfdrake/test_arms/test_arm7.urdf", finger_arm))
+    station = MakeHardwareStation(scenario, {"default": DrakeLcm("memq://")})
+    assert station.plant.num_positions() == 8 and len(station.model.joints) == 7
+    D, x0 = station.model.arm_state_in_plant(station.plant)
+    state = D @ np.arange(1.0, 15.0) + x0  # the arm's q = 1..7, v = 8..14
+    finger = station.plant.GetJointByName("finger_joint")
+    assert state[finger.position_start()] == 0.0 and state[8 + finger.velocity_start()] == 0.0
+    arm_q = [state[joint.position_start()] for joint in station.model.joints]
+    arm_v = [state[8 + joint.velocity_start()] for joint in station.model.joints]
+    assert arm_q == list(range(1, 8)) and arm_v == list(range(8, 15))
+    result, _ = _session(publish_at_startup, scenario)
+    assert result.metrics["fault_code"] == 0 and result.metrics["realtime"]["ticks"] == 60
+    assert result.robot_state.shape[0] == 14  # the arm's measured [q; v]
+    _held_at_measured(result)
