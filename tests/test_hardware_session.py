@@ -401,3 +401,14 @@ def test_an_arm_model_with_a_gripper_runs_its_fingers_at_their_defaults(publish_
     assert result.metrics["fault_code"] == 0 and result.metrics["realtime"]["ticks"] == 60
     assert result.robot_state.shape[0] == 14  # the arm's measured [q; v]
     _held_at_measured(result)
+
+
+def test_the_ft_chain_takes_off_the_identified_tools_weight_or_the_models():
+    from vfdrake.config import ToolParams
+    from vfdrake.hardware.station import MakeHardwareStation
+
+    identified = ToolParams(mass=0.3, p_SScm=[0.0, 0.01, 0.05])
+    given = _scenario(ft="{kind: lcm, tool: {mass: 0.3, p_SScm: [0.0, 0.01, 0.05]}}")
+    assert MakeHardwareStation(given, {"default": DrakeLcm("memq://")}).tool == identified
+    station = MakeHardwareStation(_scenario(), {"default": DrakeLcm("memq://")})
+    assert station.tool == station.model.tool_params(station.plant) != identified

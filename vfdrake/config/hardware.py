@@ -9,10 +9,12 @@ real-time section gives the loop's budget and the ages that latch a fault.
 
 import dataclasses
 import re
+import typing
 
 from vfdrake.config.checked import Checked, field_path
 from vfdrake.config.limits import MAX_DURATION
 from vfdrake.config.netft import NetFTParams
+from vfdrake.config.sensing import ToolParams
 from vfdrake.config.timing import CONTROLLER_PERIOD
 from vfdrake.core.checks import require, require_choice, require_int, require_number
 
@@ -140,6 +142,10 @@ class FTSourceParams(Checked):
         keep_sensor_bias: False (the default): bias the reading at rest at start-up
             (``preprocessing.bias_time``); True: keep the sensor's own bias (no start-up
             bias).
+        tool: the identified tool beyond the sensor (ToolParams: mass, kg, and centre of
+            mass in S, m; from ``vfdrake.identify_tool`` on your handle), whose weight the
+            preprocessing takes off at each orientation; null (the default): the scenario
+            model's tool (``RobotModel.tool_params``).
     """
 
     kind: str = "netft"
@@ -147,6 +153,7 @@ class FTSourceParams(Checked):
     lcm_bus: str = "default"
     lcm_channel: str = "FT_SENSOR"
     keep_sensor_bias: bool = False
+    tool: typing.Optional[ToolParams] = None  # Optional, not "| None": the YAML loader reads it
 
     def check(self, path):
         require_choice(field_path(path, "kind"), self.kind, FT_SOURCES)

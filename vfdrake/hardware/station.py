@@ -106,7 +106,8 @@ class HardwareStation(Diagram):
     Attributes: ``scenario``, ``plant`` (the controller's model, finalized), ``model``
     (RobotModel), ``arm`` (the ArmInterface), ``arm_ports`` (ArmPorts), ``lcm`` (bus name
     -> DrakeLcm), ``ft_receiver`` (the NetFTReceiver / LcmForceTorqueReceiver, or None with
-    the observer).
+    the observer), ``tool`` (the ToolParams whose weight the F/T chain takes off:
+    ``hardware.ft.tool``, else the model's; None with the observer).
 
     Args:
         scenario: the Scenario (its ``hardware:`` names the driver, buses and sensor).
@@ -190,6 +191,7 @@ class HardwareStation(Diagram):
         scenario = self.scenario
         if scenario.robot.wrench_source == "observer":
             return self._add_torque_wrench(builder, ports, plant_state)
+        self.tool = scenario.hardware.ft.tool or self.model.tool_params(self.plant)
         self.ft_receiver = receiver = builder.AddNamedSystem("ft_receiver",
                                                              self._make_ft_receiver())
         preprocessing = scenario.preprocessing
@@ -197,7 +199,7 @@ class HardwareStation(Diagram):
             preprocessing = dataclasses.replace(preprocessing, bias_time=0.0)
         preprocessor = builder.AddNamedSystem("ft_preprocessor", FTPreprocessor(
             self.plant, self.model.S, self.model.C, preprocessing,
-            tool=self.model.tool_params(self.plant), calibration=IDENTITY_CALIBRATION,
+            tool=self.tool, calibration=IDENTITY_CALIBRATION,
             offset=FT_CHAIN_OFFSET + COMMAND_OFFSET))  # the receiver's record of this tick
         builder.Connect(receiver.GetOutputPort("ft_samples"),
                         preprocessor.GetInputPort("ft_samples"))
@@ -225,7 +227,7 @@ class HardwareStation(Diagram):
             raise ValueError(f"robot.wrench_source: expected 'ft_sensor' for the "
                              f"{self.arm.name}, whose driver reports no external torque, "
                              f"got 'observer'")
-        self.ft_receiver = None
+        self.ft_receiver = self.tool = None
         source = builder.AddNamedSystem("torque_wrench", ExternalTorqueWrench(
             self.plant, self.model.C, self.scenario.robot.observer, CONTROLLER_PERIOD,
             FT_CHAIN_OFFSET))
