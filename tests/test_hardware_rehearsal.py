@@ -96,6 +96,16 @@ class Rehearsal:
                 robot.wait(timeout=30)
         return self
 
+    def _assert_position_hold(self, command_type, status_type, measured_field):
+        """The last commands are one position, a received status's ``measured_field``,
+        the command's utime that status's."""
+        last = [command_type.decode(data) for data in self.commands[-5:]]
+        for command in last:
+            assert command.joint_position == last[-1].joint_position
+        statuses = {status.utime: status for status in map(status_type.decode, self.status)}
+        measured = getattr(statuses[last[-1].utime], measured_field)
+        np.testing.assert_array_equal(last[-1].joint_position, measured)
+
     def _pump(self, controller, signal_after):
         """Listens on the bus until the controller exits (at most 120 s)."""
         start = time.monotonic()
@@ -128,21 +138,10 @@ class Rehearsal:
                 assert command.num_joint_velocity > 0
                 assert list(command.joint_velocity) == [0.0] * command.num_joint_velocity
         elif self.kind == "panda":
-            last = [lcmt_panda_command.decode(data) for data in self.commands[-5:]]
-            for command in last:
-                assert command.joint_position == last[-1].joint_position
-            statuses = {status.utime: status for status in map(lcmt_panda_status.decode,
-                                                                self.status)}
-            measured = statuses[last[-1].utime].joint_position
-            np.testing.assert_array_equal(last[-1].joint_position, measured)
+            self._assert_position_hold(lcmt_panda_command, lcmt_panda_status, "joint_position")
         else:
-            last = [lcmt_iiwa_command.decode(data) for data in self.commands[-5:]]
-            for command in last:
-                assert command.joint_position == last[-1].joint_position
-            statuses = {status.utime: status for status in map(lcmt_iiwa_status.decode,
-                                                                self.status)}
-            measured = statuses[last[-1].utime].joint_position_measured
-            np.testing.assert_array_equal(last[-1].joint_position, measured)
+            self._assert_position_hold(lcmt_iiwa_command, lcmt_iiwa_status,
+                                       "joint_position_measured")
         assert (self.out / f"{self.scenario.name}.html").stat().st_size > 10_000  # replay
 
 
