@@ -2,8 +2,10 @@
 
 ``RealtimeLoop`` paces a Simulator of the hardware station by the wall clock (its own loop, not
 the Simulator's realtime rate: each tick is due at ``t0 + k h``; the loop sleeps to it, pumping
-LCM, then advances the diagram through the tick and its command's publication, which is then on
-the wire). Per tick it records the due, start and end times; ``TickTimes.summary`` gives the
+LCM, busy-waiting its last ``RealtimeParams.spin`` s, then advances the diagram through the tick
+and its command's publication, which is then on the wire, and then through the tick's events
+after the command, such as the F/T chain's, ``settle_lag``). Per tick it records the due, start
+and end (the command sent) times; ``TickTimes.summary`` gives the
 session's tick-to-command latency (end minus due), the period jitter (start minus the previous
 start, minus h), and the deadline misses (ticks that end later than ``deadline`` after their due
 time). Several consecutive misses, or robot status older than ``status_timeout``, latch a
