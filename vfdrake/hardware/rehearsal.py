@@ -379,7 +379,11 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
     from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
     from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, MatrixGain
 
-    from vfdrake.systems.drivers.joint_velocity_servo import JointVelocityServo
+    from vfdrake.systems.drivers.joint_velocity_servo import (
+        JointVelocityServo,
+        actuated_velocities,
+        command_selection,
+    )
 
     n = len(model.joints)  # the arm's; a gripper's fingers are driven apart (held here)
     D, _ = model.arm_state_in_plant(plant)
@@ -409,8 +413,8 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
     for name, port in (("position_measured", 0), ("position_commanded", 0),
                        ("velocity_measured", 1), ("velocity_commanded", 1)):
         builder.Connect(split.get_output_port(port), sender.GetInputPort(name))
-    arm_actuation = builder.AddNamedSystem("arm_actuation", MatrixGain(
-        _actuation_of_joints(plant, model.joints)))
+    arm_actuation = builder.AddNamedSystem("arm_actuation", MatrixGain(  # each joint's own
+        command_selection(actuated_velocities(plant), model.joints).T))
     builder.Connect(servo.GetOutputPort("actuation"), arm_actuation.get_input_port())
     for name in ("torque_commanded", "torque_measured"):
         builder.Connect(arm_actuation.get_output_port(), sender.GetInputPort(name))
@@ -439,14 +443,3 @@ def _position_loop(builder, position_commanded, position_measured, n):
         PANDA_POSITION_GAIN * np.hstack([np.eye(n), -np.eye(n)])))
     builder.Connect(both.get_output_port(), gain.get_input_port())
     return gain.get_output_port()
-
-
-def _actuation_of_joints(plant, joints) -> np.ndarray:
-    """(n, nu): picks each of ``joints``' actuator inputs from the plant's actuation."""
-    select = np.zeros((len(joints), plant.num_actuated_dofs()))
-    for index in plant.GetJointActuatorIndices():
-        actuator = plant.get_joint_actuator(index)
-        for i, joint in enumerate(joints):
-            if actuator.joint().index() == joint.index():
-                select[i, actuator.input_start()] = 1.0
-    return select
