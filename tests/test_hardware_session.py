@@ -124,6 +124,18 @@ def test_a_session_that_runs_its_duration_held_ends_ok_and_holds(publish_at_star
     _held_at_measured(result)
 
 
+def test_a_session_with_a_warm_twin_ticks_it_between_its_own_ticks(publish_at_startup):
+    result, robot = _session(publish_at_startup, _scenario(
+        realtime="{startup_timeout: 0.2, max_consecutive_misses: 1000, spin: 0.005, "
+                 "warm_period: 0.0005}"))
+    realtime_figures = result.metrics["realtime"]
+    assert result.metrics["fault_code"] == 0 and realtime_figures["ticks"] == 60
+    assert realtime_figures["warm_ticks"] >= realtime_figures["ticks"]
+    # One command a tick and the hold's: the twin's own (as many again) stay on its bus.
+    assert 50 <= len(robot.commands) <= realtime_figures["ticks"] + 3
+    _held_at_measured(result)
+
+
 def test_silent_robot_status_latches_stale_robot_status_and_holds(publish_at_startup):
     result, _ = _session(publish_at_startup, _scenario(duration=2.0), {"silent_after": 20})
     assert result.metrics["fault_name"] == "STALE_ROBOT_STATUS"
@@ -232,6 +244,48 @@ def test_the_loop_sleeps_to_spin_seconds_before_a_tick_then_pumps_lcm_to_it(monk
         assert fake.sleeps[-1][0] + fake.sleeps[-1][1] == pytest.approx(due, abs=2e-5)
 
 
+class FakeTwin:
+    """A warm twin whose tick takes ``cost`` s of the FakeTime clock."""
+
+    def __init__(self, fake, cost=3e-4):
+        self.fake, self.cost, self.ticks = fake, cost, []
+
+    def tick(self, status):
+        self.ticks.append((self.fake.now, status))
+        self.fake.now += self.cost
+
+
+@pytest.mark.parametrize("spin", [0.0, 0.005])
+def test_the_loop_ticks_the_warm_twin_on_the_newest_status_until_its_guard(monkeypatch, spin):
+    fake = FakeTime()
+    monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
+    twin, watch = FakeTwin(fake), type("Watch", (), {"last_data": b"newest status"})()
+    params = RealtimeParams(spin=spin, warm_period=5e-4, warm_guard=1e-3)
+    loop = realtime.RealtimeLoop(None, [fake], watch, params, 1.0, 0.0, clock=fake.clock,
+                                 warm=twin)
+    due = 0.010
+    loop._wait_until(due)
+    assert due <= fake.now < due + 1e-4  # the twin never delays the tick
+    starts = [start for start, _ in twin.ticks]
+    assert all(status == b"newest status" for _, status in twin.ticks)
+    assert max(starts) < due - params.warm_guard
+    assert min(np.diff(starts)) >= params.warm_period
+    assert len(starts) >= 0.8 * (due - params.warm_guard) / params.warm_period
+    assert loop.warm_ticks == len(starts)
+
+
+def test_no_warm_twin_ticks_before_the_first_status_or_with_no_warm_period(monkeypatch):
+    fake = FakeTime()
+    monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
+    twin, watch = FakeTwin(fake), type("Watch", (), {"last_data": None})()
+    for params in (RealtimeParams(spin=0.005, warm_period=5e-4), RealtimeParams(spin=0.005)):
+        loop = realtime.RealtimeLoop(None, [fake], watch, params, 1.0, 0.0, clock=fake.clock,
+                                     warm=twin)
+        loop._wait_until(fake.now + 0.01)
+        watch.last_data = b"status"  # the second loop has warm_period 0: still none
+    assert twin.ticks == [] and loop.warm_ticks == 0
+
+
 @pytest.mark.parametrize("extra, message", [
     ("", "hardware.arm_driver.kind: expected 'iiwa' or 'panda' (the arm's LCM driver; "
          "--hardware needs one), got ''"),
@@ -243,6 +297,10 @@ def test_the_loop_sleeps_to_spin_seconds_before_a_tick_then_pumps_lcm_to_it(monk
      "hardware.arm_driver.lcm_bus: expected one of hardware.lcm_buses (default), got 'lab'"),
     ("hardware: {arm_driver: {kind: iiwa}, realtime: {spin: 0.01}}",
      "hardware.realtime.spin: expected a number in [0, 0.005] s"),
+    ("hardware: {arm_driver: {kind: iiwa}, realtime: {warm_period: -0.001}}",
+     "hardware.realtime.warm_period: expected a number in [0, 0.005] s"),
+    ("hardware: {arm_driver: {kind: iiwa}, realtime: {warm_guard: 0.1}}",
+     "hardware.realtime.warm_guard: expected a number in [0, 0.005] s"),
     ("hardware: {arm_driver: {kind: iiwa, max_position_step: 0.5}}",
      "hardware.arm_driver.max_position_step: expected a number in (0, 0.1] rad"),
 ])

@@ -181,12 +181,21 @@ class RealtimeParams(Checked):
             the controller's core awake and its caches warm, which shortens the tick, at
             the cost of that share of a core (0.005: all of it); README "Real time,
             measured" has the figures.
+        warm_period: s between the ticks of a warm twin (vfdrake.hardware.warm_twin: the
+            same station on a private bus, fed the arm's newest status) while the loop
+            waits for a tick, in [0, 0.005] s (default 0: no twin). Ticking it keeps the
+            controller's code in the caches that a pause loses; it costs the loop's core
+            while it waits, as spin does.
+        warm_guard: s before a tick's due time after which no twin tick starts, in [0,
+            0.005] s (default 0.001 s: more than a warm twin tick takes).
     """
 
     deadline: float = 0.005
     max_consecutive_misses: int = 3
     startup_timeout: float = 5.0
     spin: float = 0.0
+    warm_period: float = 0.0
+    warm_guard: float = 0.001
 
     def check(self, path):
         require_number(field_path(path, "deadline"), self.deadline, 1e-4, 0.1, "s")
@@ -195,6 +204,9 @@ class RealtimeParams(Checked):
         require_number(field_path(path, "startup_timeout"), self.startup_timeout, 0.1,
                        MAX_DURATION, "s")
         require_number(field_path(path, "spin"), self.spin, 0.0, CONTROLLER_PERIOD, "s")
+        for name in ("warm_period", "warm_guard"):
+            require_number(field_path(path, name), getattr(self, name), 0.0,
+                           CONTROLLER_PERIOD, "s")
 
 
 @dataclasses.dataclass

@@ -172,10 +172,11 @@ def run_session(scenario: Scenario, duration: float | None = None, armed: bool =
     watch = StatusWatch(arm_lcm, station.arm.status_channel)
     buses = list(station.lcm.values())
     ft_ready, ft_name = _ft_readiness(station)
-    hold = loop = simulator = None
+    hold = loop = simulator = twin = None
     state = {"armed": False}
     interrupted = None
     try:
+        twin = _warm_twin(scenario)
         wait_for_first_data(buses, watch, ft_ready, ft_name, hardware.realtime.startup_timeout)
         simulator = Simulator(diagram)
         context = simulator.get_mutable_context()
@@ -198,7 +199,7 @@ def run_session(scenario: Scenario, duration: float | None = None, armed: bool =
 
         loop = RealtimeLoop(simulator, buses, watch, hardware.realtime,
                             hardware.arm_driver.status_timeout, 2 * COMMAND_OFFSET,
-                            disable_gc=disable_gc, settle_lag=TICK_SETTLED_OFFSET)
+                            disable_gc=disable_gc, settle_lag=TICK_SETTLED_OFFSET, warm=twin)
         loop.run(duration, stop=stop, on_tick=on_tick, armed=lambda: state["armed"])
     except BaseException as error:  # Ctrl-C, SIGTERM or a failure: held below, then results
         if simulator is None or isinstance(error, (SystemExit, GeneratorExit)):
@@ -206,10 +207,21 @@ def run_session(scenario: Scenario, duration: float | None = None, armed: bool =
         interrupted = error
     finally:
         hold = _hold(station, arm_lcm, watch)
+        if twin is not None:
+            twin.close()
     result = _result(scenario, station, loggers, simulator.get_context(), loop, watch, hold,
                      state["armed"])
     result.interrupted = interrupted
     return result
+
+
+def _warm_twin(scenario: Scenario):
+    """The session's WarmTwin when ``hardware.realtime.warm_period`` > 0, else None."""
+    if scenario.hardware.realtime.warm_period <= 0.0:
+        return None
+    from vfdrake.hardware.warm_twin import WarmTwin
+
+    return WarmTwin(scenario)
 
 
 def write_session(result: HardwareResult, out) -> str:
@@ -271,8 +283,8 @@ def _result(scenario, station, loggers, context, loop, watch, hold, armed):
     metrics.update(fields)
     metrics.update({
         "session_seconds": float(context.get_time()), "armed": armed,
-        "realtime": (loop.times.summary(scenario.hardware.realtime.deadline)
-                     if loop is not None and loop.times is not None else None),
+        "realtime": (loop.summary(scenario.hardware.realtime.deadline)
+                     if loop is not None else None),
         "lost_status": int(watch.lost), "status_received": int(watch.count),
         "ft_records": {"received": int(records[0]), "lost": int(records[1]),
                        "out_of_order": int(records[2]), "invalid": int(records[3])},

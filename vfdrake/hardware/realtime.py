@@ -139,11 +139,15 @@ class RealtimeLoop:
             hardware station's TICK_SETTLED_OFFSET): once the command is sent, the loop
             advances on to k h + settle_lag (the events after the command, such as the F/T
             chain's, outside the measured latency); at most publish_lag: none.
+        warm: a WarmTwin (``tick(status)``) that the loop ticks on the arm's newest status
+            every ``params.warm_period`` s while it waits, until ``params.warm_guard`` s
+            before a tick's due time; None, or a warm_period of 0: none.
     """
 
     def __init__(self, simulator, lcm: list, watch: StatusWatch, params: RealtimeParams,
                  status_timeout: float, publish_lag: float, disable_gc: bool = True,
-                 clock: Callable[[], float] = time.perf_counter, settle_lag: float = 0.0):
+                 clock: Callable[[], float] = time.perf_counter, settle_lag: float = 0.0,
+                 warm=None):
         self._simulator = simulator
         self._lcm = lcm
         self._watch = watch
@@ -153,8 +157,18 @@ class RealtimeLoop:
         self._settle = max(settle_lag, publish_lag)
         self._disable_gc = disable_gc
         self._clock = clock
+        self._warm = warm if params.warm_period > 0.0 else None
+        self._next_warm = -math.inf
+        self.warm_ticks = 0
         self.fault: SessionFault | None = None
         self.times: TickTimes | None = None
+
+    def summary(self, deadline: float) -> dict | None:
+        """The session's TickTimes.summary and ``warm_ticks`` (the warm twin's ticks); None
+        before :meth:`run`."""
+        if self.times is None:
+            return None
+        return {**self.times.summary(deadline), "warm_ticks": self.warm_ticks}
 
     def run(self, duration: float, stop: Callable[[float], bool] | None = None,
             on_tick: Callable[[float], None] | None = None,
@@ -212,18 +226,34 @@ class RealtimeLoop:
     def _wait_until(self, due: float) -> None:
         """Pumps LCM until ``due`` (s, on the clock): sleeping in steps of at most 1 ms
         until ``params.spin`` s before it, then busy-waiting (or sleeping the rest, without
-        spin)."""
-        spin = self._params.spin
+        spin); with a warm twin, ticking it every ``params.warm_period`` s (no sleep lasts
+        past its next tick) while more than ``params.warm_guard`` s remain."""
+        spin, guard = self._params.spin, self._params.warm_guard
         while True:
-            remaining = due - self._clock()
+            now = self._clock()
+            remaining = due - now
             if remaining <= 0.0:
                 return
+            warming = self._warm is not None and remaining > guard
+            if warming and now >= self._next_warm:
+                self._warm_tick(now)
+                continue
             if remaining <= spin:
                 for lcm in self._lcm:
                     lcm.HandleSubscriptions(0)
-            elif remaining > spin + 0.002:
+                continue
+            if remaining > spin + 0.002:
                 for lcm in self._lcm:
                     lcm.HandleSubscriptions(0)
-                time.sleep(min(remaining - spin - 0.001, 0.001))
+                nap = min(remaining - spin - 0.001, 0.001)
             else:
-                time.sleep(remaining - spin)
+                nap = remaining - spin
+            time.sleep(min(nap, self._next_warm - now) if warming else nap)
+
+    def _warm_tick(self, now: float) -> None:
+        """One tick of the warm twin on the arm's newest status (none before the first)."""
+        self._next_warm = now + self._params.warm_period
+        status = self._watch.last_data
+        if status is not None:
+            self._warm.tick(status)
+            self.warm_ticks += 1
