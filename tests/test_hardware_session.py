@@ -255,8 +255,8 @@ class FakeTwin:
         self.fake.now += self.cost
 
 
-@pytest.mark.parametrize("spin", [0.0, 0.005])
-def test_the_loop_ticks_the_warm_twin_on_the_newest_status_until_its_guard(monkeypatch, spin):
+@pytest.mark.parametrize("spin", [0.0025, 0.005])
+def test_the_loop_ticks_the_warm_twin_as_it_spins_until_its_guard(monkeypatch, spin):
     fake = FakeTime()
     monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
     twin, watch = FakeTwin(fake), type("Watch", (), {"last_data": b"newest status"})()
@@ -268,9 +268,10 @@ def test_the_loop_ticks_the_warm_twin_on_the_newest_status_until_its_guard(monke
     assert due <= fake.now < due + 1e-4  # the twin never delays the tick
     starts = [start for start, _ in twin.ticks]
     assert all(status == b"newest status" for _, status in twin.ticks)
-    assert max(starts) < due - params.warm_guard
+    assert due - spin <= min(starts) and max(starts) < due - params.warm_guard
     assert min(np.diff(starts)) >= params.warm_period
-    assert len(starts) >= 0.8 * (due - params.warm_guard) / params.warm_period
+    assert len(starts) >= 0.8 * (spin - params.warm_guard) / params.warm_period
+    assert all(start + seconds <= due - spin + 1e-9 for start, seconds in fake.sleeps)
     assert loop.warm_ticks == len(starts)
 
 
@@ -301,6 +302,8 @@ def test_no_warm_twin_ticks_before_the_first_status_or_with_no_warm_period(monke
      "hardware.realtime.warm_period: expected a number in [0, 0.005] s"),
     ("hardware: {arm_driver: {kind: iiwa}, realtime: {warm_guard: 0.1}}",
      "hardware.realtime.warm_guard: expected a number in [0, 0.005] s"),
+    ("hardware: {arm_driver: {kind: iiwa}, realtime: {warm_period: 0.0005, spin: 0.001}}",
+     "hardware.realtime.warm_period: expected 0, or spin greater than warm_guard (0.001 s"),
     ("hardware: {arm_driver: {kind: iiwa, max_position_step: 0.5}}",
      "hardware.arm_driver.max_position_step: expected a number in (0, 0.1] rad"),
 ])
@@ -400,6 +403,34 @@ def test_the_loop_times_the_tick_to_its_command_then_advances_through_the_rest(m
                                          for lag in (2e-4, 6e-4)])
     due, start, end = loop.times.times[:, :loop.times.count]
     np.testing.assert_allclose(end - start, 1e-4 + 1e-5, atol=2e-6)  # the first advance only
+
+
+class StallingSimulator(RecordingSimulator):
+    """A RecordingSimulator whose fourth advance stalls 12 ms (the host taking the core)."""
+
+    def AdvanceTo(self, t):
+        super().AdvanceTo(t)
+        if len(self.advances) == 4:
+            self.fake.now += 0.012
+
+
+def test_a_tick_that_starts_late_counts_its_lateness_then_the_schedule_moves(monkeypatch):
+    fake = FakeTime()
+    monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
+    watch = StatusWatch(DrakeLcm("memq://"), "S", clock=fake.clock)
+    watch.last_arrival = math.inf  # never stale
+    loop = realtime.RealtimeLoop(StallingSimulator(fake), [fake], watch,
+                                 RealtimeParams(max_consecutive_misses=1000), 1.0, 2e-4,
+                                 clock=fake.clock, settle_lag=6e-4)
+    assert loop.run(0.03) is None
+    due, start, end = loop.times.times[:, :loop.times.count]
+    late = end - due
+    assert late[2] > 0.007  # due at 15 ms, started after the 12 ms stall: a miss, not hidden
+    assert loop.times.summary(0.005)["deadline_misses"] == 1
+    assert loop.times.summary(0.005)["latency_ms"]["max"] > 5.0
+    assert due[3] - start[2] == pytest.approx(0.005, abs=1e-4)  # due from the late start on
+    np.testing.assert_allclose(np.diff(due[3:]), 0.005, atol=1e-9)
+    np.testing.assert_array_less(late[3:], 0.001)
 
 
 def test_the_meshcat_arm_button_arms_a_held_session(publish_at_startup, monkeypatch, capsys):

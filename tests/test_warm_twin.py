@@ -45,7 +45,7 @@ def twin(sensor):
 hardware:
   arm_driver: {{kind: iiwa}}
   ft: {{netft: {{address: 127.0.0.1, port: {sensor.getsockname()[1]}}}}}
-  realtime: {{warm_period: 0.0005}}
+  realtime: {{spin: 0.005, warm_period: 0.0005}}
 """)
     twin = WarmTwin(scenario)
     yield twin
@@ -54,14 +54,14 @@ hardware:
 
 def _fault(twin):
     return ControllerFault(int(twin.station.GetOutputPort("fault").Eval(
-        twin._simulator.get_context())[0]))
+        twin.context)[0]))
 
 
 def test_the_twin_ticks_armed_on_the_status_it_is_given(twin):
     q = np.array(Q0) + 0.01
     for _ in range(40):
         twin.tick(_status(q))
-    context = twin._simulator.get_context()
+    context = twin.context
     assert twin.ticks == 40
     assert context.get_time() == pytest.approx(40 * 0.005, abs=1e-3)
     assert _fault(twin) == ControllerFault.OK  # re-armed after its F/T's start-up STALE
@@ -88,9 +88,6 @@ def test_the_twins_latches_are_not_logged_and_it_rearms(twin, caplog):
         twin.tick(_status(Q0))
     assert _fault(twin) == ControllerFault.OK
     assert not [r for r in caplog.records if str(r.msg).startswith(TWIN_NAME)]
-    drake_logger = logging.getLogger("drake")
-    assert twin._filter in drake_logger.filters
     twin.close()
-    assert twin._filter not in drake_logger.filters
     twin.tick(_status([np.nan] * 7))  # closed: its latch is logged again, as any system's
     assert [r for r in caplog.records if str(r.msg).startswith(TWIN_NAME)]

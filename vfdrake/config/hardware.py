@@ -183,9 +183,9 @@ class RealtimeParams(Checked):
             measured" has the figures.
         warm_period: s between the ticks of a warm twin (vfdrake.hardware.warm_twin: the
             same station on a private bus, fed the arm's newest status) while the loop
-            waits for a tick, in [0, 0.005] s (default 0: no twin). Ticking it keeps the
-            controller's code in the caches that a pause loses; it costs the loop's core
-            while it waits, as spin does.
+            spins before a tick, in [0, 0.005] s (default 0: no twin); it needs ``spin``
+            greater than ``warm_guard``. Ticking it keeps the controller's code in the
+            caches that a pause loses.
         warm_guard: s before a tick's due time after which no twin tick starts, in [0,
             0.005] s (default 0.001 s: more than a warm twin tick takes).
     """
@@ -207,6 +207,10 @@ class RealtimeParams(Checked):
         for name in ("warm_period", "warm_guard"):
             require_number(field_path(path, name), getattr(self, name), 0.0,
                            CONTROLLER_PERIOD, "s")
+        require(self.warm_period == 0.0 or self.spin > self.warm_guard,
+                field_path(path, "warm_period"),
+                f"0, or spin greater than warm_guard ({self.warm_guard:g} s: the warm twin "
+                "ticks while the loop spins)", self.warm_period)
 
 
 @dataclasses.dataclass

@@ -2,12 +2,14 @@
 
 ``RealtimeLoop`` paces a Simulator of the hardware station by the wall clock (its own loop, not
 the Simulator's realtime rate: each tick is due at ``t0 + k h``; the loop sleeps to it, pumping
-LCM, busy-waiting its last ``RealtimeParams.spin`` s, then advances the diagram through the tick
-and its command's publication, which is then on the wire, and then through the tick's events
-after the command, such as the F/T chain's, ``settle_lag``). Per tick it records the due, start
-and end (the command sent) times; ``TickTimes.summary`` gives the
-session's tick-to-command latency (end minus due), the period jitter (start minus the previous
-start, minus h), and the deadline misses (ticks that end later than ``deadline`` after their due
+LCM, busy-waiting its last ``RealtimeParams.spin`` s and, with a warm twin
+(vfdrake.hardware.warm_twin, ``RealtimeParams.warm_period``), ticking that copy of the station
+as it spins so that the tick's code is still cached; then it advances the diagram through
+the tick and its command's publication, which is then on the wire, and then through the tick's
+events after the command, such as the F/T chain's, ``settle_lag``). Per tick it records the due,
+start and end (the command sent) times; ``TickTimes.summary`` gives the session's
+tick-to-command latency (end minus due), the period jitter (start minus the previous start,
+minus h), and the deadline misses (ticks that end later than ``deadline`` after their due
 time). Several consecutive misses, or robot status older than ``status_timeout``, latch a
 SessionFault; the caller then holds the arm.
 
@@ -140,8 +142,9 @@ class RealtimeLoop:
             advances on to k h + settle_lag (the events after the command, such as the F/T
             chain's, outside the measured latency); at most publish_lag: none.
         warm: a WarmTwin (``tick(status)``) that the loop ticks on the arm's newest status
-            every ``params.warm_period`` s while it waits, until ``params.warm_guard`` s
-            before a tick's due time; None, or a warm_period of 0: none.
+            every ``params.warm_period`` s while it spins (the last ``params.spin`` s before a
+            tick), until ``params.warm_guard`` s before the tick; None, or a warm_period of
+            0: none.
     """
 
     def __init__(self, simulator, lcm: list, watch: StatusWatch, params: RealtimeParams,
@@ -176,8 +179,9 @@ class RealtimeLoop:
         """Runs ticks until ``duration`` s of session time, ``stop(t)`` is true (checked
         each tick) or a SessionFault latches (returned; None otherwise). ``on_tick(t)``
         runs before each tick's advance (e.g. to arm or hold the station). A tick that
-        starts more than a period late moves the clock's anchor to itself (the ticks after
-        it are due a period apart again, not run back to back to catch up). Deadline misses
+        starts more than a period late is timed from its own due time (its lateness is in
+        the latency and the misses) and moves the clock's anchor to its start (the ticks
+        after it are due a period apart again, not run back to back to catch up). Deadline misses
         latch only after ``armed()`` is true (while the arm is held a late tick sends a
         late hold); they are counted from the start."""
         period = CONTROLLER_PERIOD
@@ -198,9 +202,8 @@ class RealtimeLoop:
                 due = t0 + t
                 self._wait_until(due)
                 start = clock()
-                if start - due > period:  # overrun: re-anchor on this tick
+                if start - due > period:  # overrun: the ticks after it are due from here
                     t0 += start - due
-                    due = start
                 if on_tick is not None:
                     on_tick(t)
                 simulator.AdvanceTo(t + self._lag)  # handles the LCM messages that came
@@ -226,29 +229,25 @@ class RealtimeLoop:
     def _wait_until(self, due: float) -> None:
         """Pumps LCM until ``due`` (s, on the clock): sleeping in steps of at most 1 ms
         until ``params.spin`` s before it, then busy-waiting (or sleeping the rest, without
-        spin); with a warm twin, ticking it every ``params.warm_period`` s (no sleep lasts
-        past its next tick) while more than ``params.warm_guard`` s remain."""
+        spin); with a warm twin, the busy wait ticks it every ``params.warm_period`` s while
+        more than ``params.warm_guard`` s remain."""
         spin, guard = self._params.spin, self._params.warm_guard
         while True:
             now = self._clock()
             remaining = due - now
             if remaining <= 0.0:
                 return
-            warming = self._warm is not None and remaining > guard
-            if warming and now >= self._next_warm:
-                self._warm_tick(now)
-                continue
             if remaining <= spin:
+                if self._warm is not None and remaining > guard and now >= self._next_warm:
+                    self._warm_tick(now)
                 for lcm in self._lcm:
                     lcm.HandleSubscriptions(0)
-                continue
-            if remaining > spin + 0.002:
+            elif remaining > spin + 0.002:
                 for lcm in self._lcm:
                     lcm.HandleSubscriptions(0)
-                nap = min(remaining - spin - 0.001, 0.001)
+                time.sleep(min(remaining - spin - 0.001, 0.001))
             else:
-                nap = remaining - spin
-            time.sleep(min(nap, self._next_warm - now) if warming else nap)
+                time.sleep(remaining - spin)
 
     def _warm_tick(self, now: float) -> None:
         """One tick of the warm twin on the arm's newest status (none before the first)."""

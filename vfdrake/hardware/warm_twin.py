@@ -13,6 +13,7 @@ sensor's socket), and its log lines are dropped (its faults are not the session'
 itself after each, e.g. the F/T's STALE before its first record).
 """
 
+import dataclasses
 import logging
 
 import numpy as np
@@ -37,8 +38,6 @@ class _DropTwinRecords(logging.Filter):
 def twin_scenario(scenario: Scenario) -> Scenario:
     """``scenario`` with its F/T source an ``lcmt_force_torque`` channel on the arm's bus (the
     twin reads no real sensor); everything else, the controller's blocks included, as it is."""
-    import dataclasses
-
     hardware = scenario.hardware
     ft = dataclasses.replace(hardware.ft, kind="lcm", lcm_bus=hardware.arm_driver.lcm_bus)
     return dataclasses.replace(scenario, hardware=dataclasses.replace(hardware, ft=ft))
@@ -47,6 +46,9 @@ def twin_scenario(scenario: Scenario) -> Scenario:
 class WarmTwin:
     """A HardwareStation of ``scenario`` on a private ``memq://`` bus, armed, that
     :meth:`tick` advances by one controller tick on the given arm status.
+
+    Attributes: ``station`` (the twin's HardwareStation, named ``TWIN_NAME``), ``context``
+    (its Simulator's Context), ``ticks`` (how many :meth:`tick` ran).
 
     Args:
         scenario: the session's Scenario (``hardware.arm_driver`` set).
@@ -65,7 +67,7 @@ class WarmTwin:
         self._wrench = lcmt_force_torque()
         self._settle = TICK_SETTLED_OFFSET
         self._simulator = Simulator(station)
-        self._context = context = self._simulator.get_mutable_context()
+        self.context = context = self._simulator.get_mutable_context()
         station.GetInputPort("hold").FixValue(context, [0.0])
         self._rearm = station.GetInputPort("rearm").FixValue(context, [0.0])
         self._rearm_level = 0.0
@@ -81,7 +83,7 @@ class WarmTwin:
         twin through one controller tick and its events; latched, it re-arms (a rising edge
         of its ``rearm`` at one tick, released at the next)."""
         self._set_rearm(1.0 if self._rearm_level == 0.0
-                        and self._fault.Eval(self._context)[0] != 0.0 else 0.0)
+                        and self._fault.Eval(self.context)[0] != 0.0 else 0.0)
         self.ticks += 1
         wrench = self._wrench
         wrench.timestamp = self.ticks
