@@ -179,8 +179,8 @@ def main():
                         help="s the controller busy-waits before each tick "
                              "(hardware.realtime.spin; 0.005: always)")
     parser.add_argument("--warm", type=float, default=0.0,
-                        help="s between the warm twin's ticks while the controller waits "
-                             "(hardware.realtime.warm_period; 0: no twin)")
+                        help="s between the warm twin's ticks while the controller spins "
+                             "(hardware.realtime.warm_period, with --spin; 0: no twin)")
     parser.add_argument("--warm-guard", type=float, default=0.001,
                         help="s before a tick after which no twin tick starts "
                              "(hardware.realtime.warm_guard)")
