@@ -181,8 +181,8 @@ class RealtimeLoop:
         runs before each tick's advance (e.g. to arm or hold the station). A tick that
         starts more than a period late is timed from its own due time (its lateness is in
         the latency and the misses) and moves the clock's anchor to its start (the ticks
-        after it are due a period apart again, not run back to back to catch up). Deadline misses
-        latch only after ``armed()`` is true (while the arm is held a late tick sends a
+        after it are due a period apart again, not run back to back to catch up). Deadline
+        misses latch only after ``armed()`` is true (while the arm is held a late tick sends a
         late hold); they are counted from the start."""
         period = CONTROLLER_PERIOD
         ticks = int(math.floor(duration / period + 1e-9))

@@ -1,11 +1,11 @@
 """WarmTwin: a second hardware station of the same scenario, ticked while the real-time loop
-waits, so that the controller's code is still in the CPU's caches when the real tick comes.
+spins, so that the controller's code is still in the CPU's caches when the real tick comes.
 
 On a shared host the caches that the controller tick's code and data live in are taken by
 other work within milliseconds, even while the loop busy-waits: the same tick took 0.33 ms
 (p50) right after another and 0.80 ms after a 5 ms pause (docs/guides/real_robot.md, "Real
 time, measured"). Ticking an identical station on the same code, fed the arm's newest status,
-every ``hardware.realtime.warm_period`` s while the loop waits keeps that code warm (the
+every ``hardware.realtime.warm_period`` s while the loop spins keeps that code warm (the
 technique low-latency systems call warming the hot path). The twin is isolated: its LCM is its
 own ``memq://`` (nothing it publishes leaves the process), its F/T source is an
 ``lcmt_force_torque`` channel on that bus fed a small alternating test wrench (never the real
