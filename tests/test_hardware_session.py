@@ -486,6 +486,8 @@ def test_an_arm_model_with_a_gripper_runs_its_fingers_at_their_defaults(publish_
     arm_q = [state[joint.position_start()] for joint in station.model.joints]
     arm_v = [state[8 + joint.velocity_start()] for joint in station.model.joints]
     assert arm_q == list(range(1, 8)) and arm_v == list(range(8, 15))
+    torques = station.model.arm_velocities_in_plant(station.plant).T @ np.arange(1.0, 9.0)
+    assert torques.tolist() == [1.0 + joint.velocity_start() for joint in station.model.joints]
     result, _ = _session(publish_at_startup, scenario)
     assert result.metrics["fault_code"] == 0 and result.metrics["realtime"]["ticks"] == 60
     assert result.robot_state.shape[0] == 14  # the arm's measured [q; v]

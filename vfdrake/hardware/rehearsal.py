@@ -421,7 +421,7 @@ def _add_panda(builder, internal, plant, model, scenario, hand_torque):
     zeros = builder.AddNamedSystem("zeros", ConstantVectorSource(np.zeros(n)))
     builder.Connect(zeros.get_output_port(), sender.GetInputPort("acceleration_commanded"))
     arm_torque = builder.AddNamedSystem("arm_torque_external", MatrixGain(
-        D[plant.num_positions():, n:].T))
+        model.arm_velocities_in_plant(plant).T))
     builder.Connect(hand_torque, arm_torque.get_input_port())  # J^T F on the arm's joints
     builder.Connect(arm_torque.get_output_port(), sender.GetInputPort("torque_external"))
     publisher = builder.AddNamedSystem("status_publisher", LcmPublisherSystem.Make(

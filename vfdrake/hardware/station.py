@@ -236,7 +236,7 @@ class HardwareStation(Diagram):
         nv, n = self.plant.num_velocities(), len(self.model.joints)
         if nv != n:
             gain = builder.AddNamedSystem("plant_torque_external", MatrixGain(
-                self._D_arm[self.plant.num_positions():, n:]))
+                self.model.arm_velocities_in_plant(self.plant)))
             builder.Connect(torque, gain.get_input_port())
             torque = gain.get_output_port()
         builder.Connect(torque, source.GetInputPort("torque_external"))

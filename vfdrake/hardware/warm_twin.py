@@ -22,6 +22,7 @@ from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
 from vfdrake.config.timing import CONTROLLER_PERIOD
+from vfdrake.hardware.station import TICK_SETTLED_OFFSET, MakeHardwareStation
 from vfdrake.sim.scenario import Scenario
 
 TWIN_NAME = "warm_twin"
@@ -55,8 +56,6 @@ class WarmTwin:
     """
 
     def __init__(self, scenario: Scenario):
-        from vfdrake.hardware.station import TICK_SETTLED_OFFSET, MakeHardwareStation
-
         scenario = twin_scenario(scenario)
         self._lcm = DrakeLcm("memq://")
         buses = {name: self._lcm for name in scenario.hardware.lcm_buses}

@@ -94,6 +94,14 @@ class RobotModel:
         return ToolParams(mass=handle.get_mass(context),
                           p_SScm=list(self.S.GetFixedPoseInBodyFrame().inverse() @ p_BScm))
 
+    def arm_velocities_in_plant(self, plant: MultibodyPlant) -> np.ndarray:
+        """(nv, n): the finalized ``plant``'s v from the arm's v_arm (the controlled joints in
+        order), 1 where velocity i is controlled joint j's; its transpose takes a per-velocity
+        quantity of the plant (a joint torque) to the arm's joints."""
+        selection = np.zeros((plant.num_velocities(), len(self.joints)))
+        selection[self.velocity_indices(), np.arange(len(self.joints))] = 1.0
+        return selection
+
     def arm_state_in_plant(self, plant: MultibodyPlant) -> tuple[np.ndarray, np.ndarray]:
         """(D, x0): the finalized ``plant``'s state [q; v] (nq + nv) from the arm's alone
         [q_arm; v_arm] (2n, the controlled joints in order, as an arm's driver reports them)
@@ -102,7 +110,7 @@ class RobotModel:
         nq, nv, n = plant.num_positions(), plant.num_velocities(), len(self.joints)
         D = np.zeros((nq + nv, 2 * n))
         D[self.position_indices(), np.arange(n)] = 1.0
-        D[nq + self.velocity_indices(), n + np.arange(n)] = 1.0
+        D[nq:, n:] = self.arm_velocities_in_plant(plant)
         x0 = np.concatenate([plant.GetDefaultPositions(), np.zeros(nv)])
         x0[self.position_indices()] = 0.0
         return D, x0
