@@ -10,7 +10,7 @@ on the machine's cores (the relay, the robot side, the controller) beside whatev
 the load average is printed before each session. Not a test.
 
     /work/venv/bin/python benchmarks/bench_hardware.py [--duration 60] [--gc both|off|on]
-        [--held] [--arm iiwa|panda] [--pin] [--spin S] [--warm S] [--warm-guard S]
+        [--held] [--arm iiwa|panda] [--pin] [--spin S] [--warm S] [--warm-guard S] [--prime S]
         [--fifo PRIORITY]
 """
 
@@ -50,12 +50,11 @@ def _child_setup(cpus, fifo: int = 0):
 
 
 def session(duration: float, keep_gc: bool, kind: str, held: bool = False,
-            pin: bool = False, spin: float = 0.0, fifo: int = 0, warm: float = 0.0,
-            warm_guard: float = 0.001) -> dict:
+            pin: bool = False, fifo: int = 0, realtime: dict | None = None) -> dict:
     """One rehearsed session's metrics.json (the controller's). ``pin``: the controller on
     CPU 0, the relay and the robot side on CPU 1 (the issue's "robot side on the other
-    core"); else the scheduler places all three. ``spin``: hardware.realtime.spin (s);
-    ``warm``, ``warm_guard``: hardware.realtime.warm_period and warm_guard (s).
+    core"); else the scheduler places all three. ``realtime``: hardware.realtime's fields
+    (spin, warm_period, warm_guard, prime_lead; s) beside the benchmark's own.
     ``fifo``: the controller's SCHED_FIFO priority (0: the normal scheduler)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     controller_cpus, robot_cpus = ({0}, {1}) if pin else (None, None)
@@ -71,8 +70,8 @@ hardware:
   lcm_buses: {{default: {{lcm_url: "{relay.url}"}}}}
   arm_driver: {{kind: {kind}, control_mode: {mode}, status_timeout: 1.0}}
   ft: {{netft: {{address: 127.0.0.1, port: {_free_udp_port()}, stale_timeout: 0.5}}}}
-  realtime: {{max_consecutive_misses: 1000, startup_timeout: 30.0, spin: {spin},
-              warm_period: {warm}, warm_guard: {warm_guard}}}
+  realtime: {json.dumps(dict(max_consecutive_misses=1000, startup_timeout=30.0,
+                             **(realtime or {})))}
 """)
         # The robot side runs 30 s longer: the controller's session time falls behind the
         # wall clock by each overrun it re-anchors on, the rehearsal's does not.
@@ -155,7 +154,8 @@ def _row(label, metrics):
             f"{latency['max']:.1f} | {jitter['p50']:.2f} | {jitter['p99']:.2f} | "
             f"{jitter['max']:.1f} | {realtime['deadline_misses']} | {metrics['lost_status']} | "
             f"{records['lost']} | {metrics['fault_name']} | {wake['p50']:.2f} / {wake['p99']:.2f} "
-            f"| {advance['p50']:.2f} / {advance['p99']:.2f} | {realtime['warm_ticks']} |")
+            f"| {advance['p50']:.2f} / {advance['p99']:.2f} | {realtime['warm_ticks']} "
+            f"| {realtime['primes']} |")
 
 
 def main():
@@ -184,6 +184,9 @@ def main():
     parser.add_argument("--warm-guard", type=float, default=0.001,
                         help="s before a tick after which no twin tick starts "
                              "(hardware.realtime.warm_guard)")
+    parser.add_argument("--prime", type=float, default=0.0,
+                        help="s before a tick at which the controller computes it once ahead "
+                             "of time (hardware.realtime.prime_lead, with --spin; 0: never)")
     args = parser.parse_args()
     if args.pin and len(os.sched_getaffinity(0)) < 2:
         parser.error("--pin needs two CPUs")
@@ -201,16 +204,17 @@ def main():
           f"{'held' if args.held else 'armed'}, {os.cpu_count()} CPUs"
           f"{', pinned: controller CPU 0, robot side and relay CPU 1' if args.pin else ''}"
           f", spin {args.spin * 1e3:g} ms, warm twin every {args.warm * 1e3:g} ms"
-          f" (guard {args.warm_guard * 1e3:g} ms)"
+          f" (guard {args.warm_guard * 1e3:g} ms), prime {args.prime * 1e3:g} ms before"
           f"{f', controller SCHED_FIFO {args.fifo}' if args.fifo else ''}")
     print("| gc in loop | ticks | latency p50 | p99 | max (ms) | jitter p50 | p99 | max (ms) "
           "| ticks past 5 ms | lost status | lost F/T | fault | wake p50 / p99 "
-          "| advance p50 / p99 (ms) | warm twin ticks |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| advance p50 / p99 (ms) | warm twin ticks | primes |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for keep_gc in {"both": (False, True), "off": (False,), "on": (True,)}[args.gc]:
         load = os.getloadavg()[0]
-        metrics = session(args.duration, keep_gc, args.arm, args.held, args.pin, args.spin,
-                          args.fifo, args.warm, args.warm_guard)
+        metrics = session(args.duration, keep_gc, args.arm, args.held, args.pin, args.fifo,
+                          {"spin": args.spin, "warm_period": args.warm,
+                           "warm_guard": args.warm_guard, "prime_lead": args.prime})
         label = f"{'on' if keep_gc else 'off'} (load {load:.1f})"
         print(_row(label, metrics), flush=True)
 

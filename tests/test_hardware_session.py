@@ -136,6 +136,17 @@ def test_a_session_with_a_warm_twin_ticks_it_between_its_own_ticks(publish_at_st
     _held_at_measured(result)
 
 
+def test_a_primed_session_primes_before_each_tick(publish_at_startup):
+    result, robot = _session(publish_at_startup, _scenario(
+        realtime="{startup_timeout: 0.2, max_consecutive_misses: 1000, spin: 0.005, "
+                 "warm_period: 0.0005, prime_lead: 0.0007}"))
+    figures = result.metrics["realtime"]
+    assert result.metrics["fault_code"] == 0 and figures["ticks"] == 60
+    assert figures["ticks"] - 1 <= figures["primes"] <= figures["ticks"]
+    assert 50 <= len(robot.commands) <= figures["ticks"] + 3  # priming sends nothing
+    _held_at_measured(result)
+
+
 def test_silent_robot_status_latches_stale_robot_status_and_holds(publish_at_startup):
     result, _ = _session(publish_at_startup, _scenario(duration=2.0), {"silent_after": 20})
     assert result.metrics["fault_name"] == "STALE_ROBOT_STATUS"
@@ -275,6 +286,33 @@ def test_the_loop_ticks_the_warm_twin_as_it_spins_until_its_guard(monkeypatch, s
     assert loop.warm_ticks == len(starts)
 
 
+def test_the_loop_primes_once_a_tick_after_the_twin_within_its_lead(monkeypatch):
+    fake = FakeTime()
+    monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
+    twin, watch = FakeTwin(fake), type("Watch", (), {"last_data": b"newest status"})()
+    primes = []
+
+    def prime():
+        primes.append(fake.now)
+        fake.now += 2e-4
+
+    params = RealtimeParams(spin=0.005, warm_period=5e-4, warm_guard=1e-3, prime_lead=7e-4)
+    loop = realtime.RealtimeLoop(None, [fake], watch, params, 1.0, 0.0, clock=fake.clock,
+                                 warm=twin, prime=prime)
+    for due in (0.010, 0.015):
+        loop._wait_until(due)
+        assert due <= fake.now < due + 1e-4
+    assert len(primes) == loop.primes == 2
+    for due, primed in zip((0.010, 0.015), primes):
+        assert due - params.prime_lead <= primed < due
+        last_twin_tick = max(start for start, _ in twin.ticks if start < due)
+        assert last_twin_tick + twin.cost <= primed  # the prime comes after the twin
+    unprimed = realtime.RealtimeLoop(None, [fake], watch, RealtimeParams(spin=0.005), 1.0, 0.0,
+                                     clock=fake.clock, prime=prime)
+    unprimed._wait_until(fake.now + 0.005)  # prime_lead 0: never
+    assert len(primes) == 2 and unprimed.primes == 0
+
+
 def test_no_warm_twin_ticks_before_the_first_status_or_with_no_warm_period(monkeypatch):
     fake = FakeTime()
     monkeypatch.setattr(realtime.time, "sleep", fake.sleep)
@@ -304,6 +342,13 @@ def test_no_warm_twin_ticks_before_the_first_status_or_with_no_warm_period(monke
      "hardware.realtime.warm_guard: expected a number in [0, 0.005] s"),
     ("hardware: {arm_driver: {kind: iiwa}, realtime: {warm_period: 0.0005, spin: 0.001}}",
      "hardware.realtime.warm_period: expected 0, or spin greater than warm_guard (0.001 s"),
+    ("hardware: {arm_driver: {kind: iiwa}, realtime: {prime_lead: 0.0005}}",
+     "hardware.realtime.prime_lead: expected at most spin (0 s: the loop primes while it "
+     "spins), got 0.0005"),
+    ("hardware: {arm_driver: {kind: iiwa}, realtime: {spin: 0.005, warm_period: 0.0005, "
+     "prime_lead: 0.002}}",
+     "hardware.realtime.prime_lead: expected at most warm_guard (0.001 s: the warm twin's "
+     "last tick comes before the prime), got 0.002"),
     ("hardware: {arm_driver: {kind: iiwa, max_position_step: 0.5}}",
      "hardware.arm_driver.max_position_step: expected a number in (0, 0.1] rad"),
 ])

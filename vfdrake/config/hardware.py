@@ -188,6 +188,12 @@ class RealtimeParams(Checked):
             caches that a pause loses.
         warm_guard: s before a tick's due time after which no twin tick starts, in [0,
             0.005] s (default 0.001 s: more than a warm twin tick takes).
+        prime_lead: s before a tick's due time at which the loop computes the controller's
+            tick once ahead of time on the session's own Context (HardwareStation.Prime:
+            nothing changes, nothing is sent), so that the tick finds the controller's data
+            in the caches too, in [0, 0.005] s (default 0: never); it needs ``spin`` at
+            least as long, and with a warm twin at most ``warm_guard`` (the twin's last
+            tick comes first).
     """
 
     deadline: float = 0.005
@@ -196,6 +202,7 @@ class RealtimeParams(Checked):
     spin: float = 0.0
     warm_period: float = 0.0
     warm_guard: float = 0.001
+    prime_lead: float = 0.0
 
     def check(self, path):
         require_number(field_path(path, "deadline"), self.deadline, 1e-4, 0.1, "s")
@@ -204,13 +211,20 @@ class RealtimeParams(Checked):
         require_number(field_path(path, "startup_timeout"), self.startup_timeout, 0.1,
                        MAX_DURATION, "s")
         require_number(field_path(path, "spin"), self.spin, 0.0, CONTROLLER_PERIOD, "s")
-        for name in ("warm_period", "warm_guard"):
+        for name in ("warm_period", "warm_guard", "prime_lead"):
             require_number(field_path(path, name), getattr(self, name), 0.0,
                            CONTROLLER_PERIOD, "s")
         require(self.warm_period == 0.0 or self.spin > self.warm_guard,
                 field_path(path, "warm_period"),
                 f"0, or spin greater than warm_guard ({self.warm_guard:g} s: the warm twin "
                 "ticks while the loop spins)", self.warm_period)
+        require(self.prime_lead <= self.spin, field_path(path, "prime_lead"),
+                f"at most spin ({self.spin:g} s: the loop primes while it spins)",
+                self.prime_lead)
+        require(self.warm_period == 0.0 or self.prime_lead <= self.warm_guard,
+                field_path(path, "prime_lead"),
+                f"at most warm_guard ({self.warm_guard:g} s: the warm twin's last tick comes "
+                "before the prime)", self.prime_lead)
 
 
 @dataclasses.dataclass

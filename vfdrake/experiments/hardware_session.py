@@ -75,7 +75,8 @@ class HardwareResult:
             v_command (n, N) rad/s, the controller's.
         metrics: eq. 19's over the session from the hand's grasp time on (trial_metrics),
             the fault fields (and ``fault_reason`` when latched), ``session_seconds``,
-            ``armed``, ``realtime`` (TickTimes.summary), ``lost_status``,
+            ``armed``, ``realtime`` (RealtimeLoop.summary: TickTimes.summary's figures,
+            ``warm_ticks``, ``primes``), ``lost_status``,
             ``status_received``, ``ft_records`` (received, lost, out of order, invalid),
             ``hold_published``.
         scenario: the Scenario.
@@ -199,7 +200,8 @@ def run_session(scenario: Scenario, duration: float | None = None, armed: bool =
 
         loop = RealtimeLoop(simulator, buses, watch, hardware.realtime,
                             hardware.arm_driver.status_timeout, 2 * COMMAND_OFFSET,
-                            disable_gc=disable_gc, settle_lag=TICK_SETTLED_OFFSET, warm=twin)
+                            disable_gc=disable_gc, settle_lag=TICK_SETTLED_OFFSET, warm=twin,
+                            prime=lambda: station.Prime(station_context))
         loop.run(duration, stop=stop, on_tick=on_tick, armed=lambda: state["armed"])
     except BaseException as error:  # Ctrl-C, SIGTERM or a failure: held below, then results
         if simulator is None or isinstance(error, (SystemExit, GeneratorExit)):

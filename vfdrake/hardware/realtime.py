@@ -4,9 +4,11 @@
 the Simulator's realtime rate: each tick is due at ``t0 + k h``; the loop sleeps to it, pumping
 LCM, busy-waiting its last ``RealtimeParams.spin`` s and, with a warm twin
 (vfdrake.hardware.warm_twin, ``RealtimeParams.warm_period``), ticking that copy of the station
-as it spins so that the tick's code is still cached; then it advances the diagram through
-the tick and its command's publication, which is then on the wire, and then through the tick's
-events after the command, such as the F/T chain's, ``settle_lag``). Per tick it records the due,
+as it spins so that the tick's code is still cached, then, with ``RealtimeParams.prime_lead``,
+computing the tick once ahead of time on the session's own Context (HardwareStation.Prime) so
+that its data are cached too; then it advances the diagram through the tick and its command's
+publication, which is then on the wire, and then through the tick's events after the command,
+such as the F/T chain's, ``settle_lag``). Per tick it records the due,
 start and end (the command sent) times; ``TickTimes.summary`` gives the session's
 tick-to-command latency (end minus due), the period jitter (start minus the previous start,
 minus h), and the deadline misses (ticks that end later than ``deadline`` after their due
@@ -145,12 +147,16 @@ class RealtimeLoop:
             every ``params.warm_period`` s while it spins (the last ``params.spin`` s before a
             tick), until ``params.warm_guard`` s before the tick; None, or a warm_period of
             0: none.
+        prime: called once before each tick, once fewer than ``params.prime_lead`` s
+            remain (and after the warm twin's last tick): the station's Prime on the
+            session's Context, computing the tick ahead of time; None, or a prime_lead of
+            0: never.
     """
 
     def __init__(self, simulator, lcm: list, watch: StatusWatch, params: RealtimeParams,
                  status_timeout: float, publish_lag: float, disable_gc: bool = True,
                  clock: Callable[[], float] = time.perf_counter, settle_lag: float = 0.0,
-                 warm=None):
+                 warm=None, prime: Callable[[], None] | None = None):
         self._simulator = simulator
         self._lcm = lcm
         self._watch = watch
@@ -163,15 +169,18 @@ class RealtimeLoop:
         self._warm = warm if params.warm_period > 0.0 else None
         self._next_warm = -math.inf
         self.warm_ticks = 0
+        self._prime = prime if params.prime_lead > 0.0 else None
+        self.primes = 0
         self.fault: SessionFault | None = None
         self.times: TickTimes | None = None
 
     def summary(self, deadline: float) -> dict | None:
-        """The session's TickTimes.summary and ``warm_ticks`` (the warm twin's ticks); None
-        before :meth:`run`."""
+        """The session's TickTimes.summary, ``warm_ticks`` (the warm twin's ticks) and
+        ``primes`` (the ticks computed ahead of time); None before :meth:`run`."""
         if self.times is None:
             return None
-        return {**self.times.summary(deadline), "warm_ticks": self.warm_ticks}
+        return {**self.times.summary(deadline), "warm_ticks": self.warm_ticks,
+                "primes": self.primes}
 
     def run(self, duration: float, stop: Callable[[float], bool] | None = None,
             on_tick: Callable[[float], None] | None = None,
@@ -230,8 +239,10 @@ class RealtimeLoop:
         """Pumps LCM until ``due`` (s, on the clock): sleeping in steps of at most 1 ms
         until ``params.spin`` s before it, then busy-waiting (or sleeping the rest, without
         spin); with a warm twin, the busy wait ticks it every ``params.warm_period`` s while
-        more than ``params.warm_guard`` s remain."""
-        spin, guard = self._params.spin, self._params.warm_guard
+        more than ``params.warm_guard`` s remain; with a prime, it primes once when fewer
+        than ``params.prime_lead`` s remain."""
+        spin, guard, lead = self._params.spin, self._params.warm_guard, self._params.prime_lead
+        primed = self._prime is None
         while True:
             now = self._clock()
             remaining = due - now
@@ -240,6 +251,10 @@ class RealtimeLoop:
             if remaining <= spin:
                 if self._warm is not None and remaining > guard and now >= self._next_warm:
                     self._warm_tick(now)
+                elif not primed and remaining <= lead:
+                    primed = True
+                    self._prime()
+                    self.primes += 1
                 for lcm in self._lcm:
                     lcm.HandleSubscriptions(0)
             elif remaining > spin + 0.002:

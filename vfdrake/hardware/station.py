@@ -107,7 +107,8 @@ class HardwareStation(Diagram):
     (RobotModel), ``arm`` (the ArmInterface), ``arm_ports`` (ArmPorts), ``lcm`` (bus name
     -> DrakeLcm), ``ft_receiver`` (the NetFTReceiver / LcmForceTorqueReceiver, or None with
     the observer), ``tool`` (the ToolParams whose weight the F/T chain takes off:
-    ``hardware.ft.tool``, else the model's; None with the observer).
+    ``hardware.ft.tool``, else the model's; None with the observer), ``controller`` (the
+    CooperativeController).
 
     Args:
         scenario: the Scenario (its ``hardware:`` names the driver, buses and sensor).
@@ -137,7 +138,7 @@ class HardwareStation(Diagram):
         wrench_source, records = self._add_wrench_source(builder, ports, plant_state)
         target = builder.AddNamedSystem("target", ConstantValueSource(
             AbstractValue.Make(RigidTransform(scenario.X_WT.GetDeterministicValue()))))
-        controller = AddCooperativeController(
+        self.controller = controller = AddCooperativeController(
             builder, self.plant, self.model.C, scenario.fixture.to_fixture(),
             scenario.compensation, scenario.controller, period=CONTROLLER_PERIOD,
             joints=self.model.joints)
@@ -158,6 +159,13 @@ class HardwareStation(Diagram):
         builder.ExportInput(ports.hold, "hold")
         builder.ExportInput(controller.GetInputPort("rearm"), "rearm")
         builder.BuildInto(self)
+
+    def Prime(self, context) -> None:
+        """Computes the controller's next tick ahead of time on this station's ``context``
+        (CooperativeController.Prime): nothing in the context changes, nothing is sent or
+        logged; the tick that follows finds the controller's code and data in the CPU's
+        caches (RealtimeLoop, ``hardware.realtime.prime_lead``)."""
+        self.controller.Prime(self.GetSubsystemContext(self.controller, context))
 
     def _controller_model(self):
         """(plant, RobotModel): the controller's model of the scenario's arm (nominal: a

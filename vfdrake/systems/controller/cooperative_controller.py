@@ -29,6 +29,13 @@ class CooperativeController(RenamedPorts, Diagram):
         super().__init__()
         builder.BuildInto(self)
         self.set_name(name)
+        self._diff_ik = self.GetSubsystemByName("diff_ik")
+
+    def Prime(self, context) -> None:
+        """Computes the controller's next tick ahead of time on its ``context``
+        (DifferentialIK.Prime, which evaluates every stage upstream of it): into Drake's
+        cache only; no state changes, no latch is logged."""
+        self._diff_ik.Prime(self.GetSubsystemContext(self._diff_ik, context))
 
 
 def _validate(plant, tcp_frame, fixture, params, period, joints, model_instance):

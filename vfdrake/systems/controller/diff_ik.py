@@ -148,6 +148,19 @@ class DifferentialIK(LeafSystem):
         self.DeclareStateOutputPort("fault", self._fault)
         self.DeclareStateOutputPort("V_WC_limited", self._V_limited)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self._priming = False  # True only inside Prime: no latch is logged
+
+    def Prime(self, context) -> None:
+        """Computes the next tick's update on ``context`` ahead of time, into Drake's cache
+        (``EvalUniquePeriodicDiscreteUpdate``, which evaluates the whole controller upstream):
+        the context's state is not changed and no latch is logged. A real-time loop calls it
+        shortly before a tick so that the tick finds this system's (and its inputs') code
+        and data in the CPU's caches (vfdrake.hardware.realtime, ``prime_lead``)."""
+        self._priming = True
+        try:
+            self.EvalUniquePeriodicDiscreteUpdate(context)
+        finally:
+            self._priming = False
 
     def _optional(self, port, context, default):
         return port.Eval(context) if port.HasValue(context) else default
@@ -225,7 +238,7 @@ class DifferentialIK(LeafSystem):
         if self._governor.detect(memory, status, wrench, e, x) == _ARMED:
             self._command(context, memory, x[:self._nq] if self._q_indices is None
                           else [x[i] for i in self._q_indices])
-        if not was_latched and SafetyGovernor.is_latched(memory):
+        if not (was_latched or self._priming) and SafetyGovernor.is_latched(memory):
             self._log_latch(context, memory)
         self._store(memory, discrete_state)
         return EventStatus.Succeeded()
