@@ -124,26 +124,21 @@ def test_a_session_that_runs_its_duration_held_ends_ok_and_holds(publish_at_star
     _held_at_measured(result)
 
 
-def test_a_session_with_a_warm_twin_ticks_it_between_its_own_ticks(publish_at_startup):
+@pytest.mark.parametrize("prime_lead", [0.0, 0.0007])
+def test_a_session_with_a_warm_twin_ticks_it_between_its_own_ticks(publish_at_startup,
+                                                                   prime_lead):
     result, robot = _session(publish_at_startup, _scenario(
         realtime="{startup_timeout: 0.2, max_consecutive_misses: 1000, spin: 0.005, "
-                 "warm_period: 0.0005}"))
+                 f"warm_period: 0.0005, prime_lead: {prime_lead}}}"))
     realtime_figures = result.metrics["realtime"]
-    assert result.metrics["fault_code"] == 0 and realtime_figures["ticks"] == 60
-    assert realtime_figures["warm_ticks"] >= realtime_figures["ticks"]
-    # One command a tick and the hold's: the twin's own (as many again) stay on its bus.
-    assert 50 <= len(robot.commands) <= realtime_figures["ticks"] + 3
-    _held_at_measured(result)
-
-
-def test_a_primed_session_primes_before_each_tick(publish_at_startup):
-    result, robot = _session(publish_at_startup, _scenario(
-        realtime="{startup_timeout: 0.2, max_consecutive_misses: 1000, spin: 0.005, "
-                 "warm_period: 0.0005, prime_lead: 0.0007}"))
-    figures = result.metrics["realtime"]
-    assert result.metrics["fault_code"] == 0 and figures["ticks"] == 60
-    assert figures["ticks"] - 1 <= figures["primes"] <= figures["ticks"]
-    assert 50 <= len(robot.commands) <= figures["ticks"] + 3  # priming sends nothing
+    ticks = realtime_figures["ticks"]
+    assert result.metrics["fault_code"] == 0 and ticks == 60
+    assert realtime_figures["warm_ticks"] >= ticks
+    primes = realtime_figures["primes"]
+    assert ticks - 1 <= primes <= ticks if prime_lead else primes == 0
+    # One command a tick and the hold's: the twin's own (as many again) stay on its bus, and
+    # priming sends none.
+    assert 50 <= len(robot.commands) <= ticks + 3
     _held_at_measured(result)
 
 
