@@ -102,12 +102,13 @@ def tick_costs(ticks: int, keep_gc: bool) -> dict:
     import time
 
     import numpy as np
-    from drake import lcmt_force_torque, lcmt_iiwa_status
+    from drake import lcmt_force_torque
     from pydrake.lcm import DrakeLcm
     from pydrake.systems.analysis import Simulator
 
     from vfdrake.hardware.station import MakeHardwareStation
     from vfdrake.sim.scenario import ParseScenario
+    from vfdrake.testing import iiwa_status_message
 
     scenario = ParseScenario(ARM7 + """
 hardware:
@@ -116,12 +117,8 @@ hardware:
 """)
     lcm = DrakeLcm("memq://")
     station = MakeHardwareStation(scenario, {"default": lcm})
-    status, wrench = lcmt_iiwa_status(), lcmt_force_torque()
-    status.num_joints = 7
-    status.joint_position_measured = [0.0, 0.8, 0.0, 1.5, 0.0, 0.84, 0.0]
-    for name in ("joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
-                 "joint_torque_measured", "joint_torque_commanded", "joint_torque_external"):
-        setattr(status, name, [0.0] * 7)
+    status = iiwa_status_message([0.0, 0.8, 0.0, 1.5, 0.0, 0.84, 0.0])
+    wrench = lcmt_force_torque()
     simulator = Simulator(station)
     station.GetInputPort("hold").FixValue(simulator.get_mutable_context(), [1.0])
     costs = np.zeros(ticks)

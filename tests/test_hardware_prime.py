@@ -8,13 +8,14 @@ import pathlib
 
 import numpy as np
 import pytest
-from drake import lcmt_force_torque, lcmt_iiwa_status
+from drake import lcmt_force_torque
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
 from vfdrake.config.timing import CONTROLLER_PERIOD
 from vfdrake.hardware.station import TICK_SETTLED_OFFSET, MakeHardwareStation
 from vfdrake.sim.scenario import ParseScenario
+from vfdrake.testing import iiwa_status_message
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 ARM7 = (ROOT / "models/scenarios/test_arm7_translational.yaml").read_text()
@@ -39,13 +40,7 @@ hardware:
         self.context = self.simulator.get_mutable_context()
         self.station.GetInputPort("hold").FixValue(self.context, [0.0])
         self.prime, self.force, self.nan_at = prime, force, nan_at
-        self.status, self.wrench = lcmt_iiwa_status(), lcmt_force_torque()
-        self.status.num_joints = 7
-        self.status.joint_position_measured = Q0
-        for name in ("joint_velocity_estimated", "joint_position_commanded",
-                     "joint_position_ipo", "joint_torque_measured", "joint_torque_commanded",
-                     "joint_torque_external"):
-            setattr(self.status, name, [0.0] * 7)
+        self.status, self.wrench = iiwa_status_message(Q0), lcmt_force_torque()
 
     def _discrete_state(self) -> np.ndarray:
         discrete = self.context.get_discrete_state()

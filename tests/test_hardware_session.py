@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 import pytest
-from drake import lcmt_force_torque, lcmt_iiwa_command, lcmt_iiwa_status
+from drake import lcmt_force_torque, lcmt_iiwa_command
 from pydrake.lcm import DrakeLcm
 
 from vfdrake.cli import main
@@ -20,6 +20,7 @@ from vfdrake.experiments.hardware_session import HardwareStartupError, run_sessi
 from vfdrake.hardware import realtime
 from vfdrake.hardware.realtime import SessionFault, StatusWatch, TickTimes
 from vfdrake.sim.scenario import ParseScenario
+from vfdrake.testing import iiwa_status_message
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 ARM7 = (ROOT / "models/scenarios/test_arm7_translational.yaml").read_text()
@@ -39,13 +40,7 @@ hardware:
 
 
 def _status(utime, q=Q0):
-    message = lcmt_iiwa_status()
-    message.utime, message.num_joints = utime, 7
-    message.joint_position_measured = list(q)
-    for name in ("joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
-                 "joint_torque_measured", "joint_torque_commanded", "joint_torque_external"):
-        setattr(message, name, [0.0] * 7)
-    return message.encode()
+    return iiwa_status_message(q, utime).encode()
 
 
 def _wrench(utime, fz=0.0):

@@ -8,12 +8,12 @@ import socket
 
 import numpy as np
 import pytest
-from drake import lcmt_iiwa_status
 
 from vfdrake.core.safety import ControllerFault
 from vfdrake.hardware.lcm_force_torque import LcmForceTorqueReceiver
 from vfdrake.hardware.warm_twin import TWIN_NAME, WarmTwin
 from vfdrake.sim.scenario import ParseScenario
+from vfdrake.testing import iiwa_status_message
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 ARM7 = (ROOT / "models/scenarios/test_arm7_translational.yaml").read_text()
@@ -21,13 +21,7 @@ Q0 = [0.0, 0.8, 0.0, 1.5, 0.0, 0.84, 0.0]
 
 
 def _status(q):
-    message = lcmt_iiwa_status()
-    message.num_joints = 7
-    message.joint_position_measured = list(q)
-    for name in ("joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
-                 "joint_torque_measured", "joint_torque_commanded", "joint_torque_external"):
-        setattr(message, name, [0.0] * 7)
-    return message.encode()
+    return iiwa_status_message(q).encode()
 
 
 @pytest.fixture

@@ -1,9 +1,11 @@
-"""Test rigs: an ideal kinematic robot, the test arms under models/test_arms/, and
-the closed loop of both with AddCooperativeController."""
+"""Test rigs: an ideal kinematic robot, the test arms under models/test_arms/, the closed
+loop of both with AddCooperativeController, and an iiwa's status message as its driver sends
+it."""
 
 import os
 
 import numpy as np
+from drake import lcmt_iiwa_status
 from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
@@ -194,3 +196,17 @@ fixture: {linear: [[0.0, 1.0, 0.0]]}
 """
 """The YAML lines a short test scenario shares: the paper's target T (sec. 5.1) and the
 translational fixture along world y; a test adds its own keys (name, duration, motion, ...)."""
+
+
+def iiwa_status_message(q, utime: int = 0) -> lcmt_iiwa_status:
+    """An ``lcmt_iiwa_status`` as drake-iiwa-driver sends it for an arm at rest at ``q`` (n
+    joint positions, rad) at ``utime`` (us): velocities and torques zero, the commanded and
+    interpolated positions zero. Set ``utime`` and ``encode()`` it to publish."""
+    n = len(q)
+    message = lcmt_iiwa_status()
+    message.utime, message.num_joints = utime, n
+    message.joint_position_measured = list(q)
+    for name in ("joint_velocity_estimated", "joint_position_commanded", "joint_position_ipo",
+                 "joint_torque_measured", "joint_torque_commanded", "joint_torque_external"):
+        setattr(message, name, [0.0] * n)
+    return message
