@@ -23,6 +23,8 @@ import subprocess
 import sys
 import tempfile
 
+import scheduling
+
 from vfdrake.hardware.tcpq_relay import TcpqRelay
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -40,13 +42,7 @@ def _child_setup(cpus, fifo: int = 0):
     ``fifo`` > 0, at that SCHED_FIFO priority (as ``chrt -f FIFO`` would; None: neither)."""
     if cpus is None and not fifo:
         return None
-
-    def setup():
-        if cpus is not None:
-            os.sched_setaffinity(0, cpus)
-        if fifo:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(fifo))
-    return setup
+    return lambda: scheduling.place(cpus, fifo)
 
 
 def session(duration: float, keep_gc: bool, kind: str, held: bool = False,
@@ -169,9 +165,7 @@ def main():
                              "latch a wrench fault)")
     parser.add_argument("--pin", action="store_true",
                         help="the controller on CPU 0, the relay and the robot side on CPU 1")
-    parser.add_argument("--fifo", type=int, default=0,
-                        help="the controller at this SCHED_FIFO priority, 1-99 (as chrt -f; "
-                             "needs CAP_SYS_NICE; 0: the normal scheduler)")
+    scheduling.add_fifo_option(parser, 0, "the controller")
     parser.add_argument("--spin", type=float, default=0.0,
                         help="s the controller busy-waits before each tick "
                              "(hardware.realtime.spin; 0.005: always)")
@@ -187,9 +181,6 @@ def main():
     args = parser.parse_args()
     if args.pin and len(os.sched_getaffinity(0)) < 2:
         parser.error("--pin needs two CPUs")
-    if not 0 <= args.fifo <= 99:
-        parser.error(f"--fifo: expected a SCHED_FIFO priority in [1, 99] (0: none), "
-                     f"got {args.fifo}")
     if args.ticks:
         print(f"the controller's tick in this process over memq:// ({args.ticks} ticks, "
               f"load {os.getloadavg()[0]:.1f}), wall ms per tick:")

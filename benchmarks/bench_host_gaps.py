@@ -29,6 +29,8 @@ import glob
 import os
 import time
 
+import scheduling
+
 THRESHOLDS = (0.0005, 0.001, 0.002, 0.005, 0.010)  # s
 ATTRIBUTED = 0.002  # s: gaps longer than this are attributed
 SNAPSHOT_PERIOD = 0.5  # s between the attribution's readings
@@ -162,9 +164,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=600.0, help="s of busy loop")
     parser.add_argument("--cpu", type=int, default=0, help="the CPU to run on")
-    parser.add_argument("--fifo", type=int, default=50,
-                        help="SCHED_FIFO priority, 1-99 (as chrt -f; needs CAP_SYS_NICE; 0: "
-                             "the normal scheduler)")
+    scheduling.add_fifo_option(parser, 50, "the loop")
     parser.add_argument("--sleep", type=float, default=0.0,
                         help="s to sleep between clock readings (0: busy; a gap is then the "
                              "wake-up's lateness)")
@@ -178,12 +178,10 @@ def main():
     if args.who and _schedstat("/proc/thread-self") is None:
         parser.error("--no-who is needed here: /proc/thread-self/schedstat is not readable "
                      "(a kernel without CONFIG_SCHED_INFO)")
-    os.sched_setaffinity(0, {args.cpu})
-    if args.fifo:
-        try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(args.fifo))
-        except (PermissionError, OSError) as error:
-            parser.error(f"--fifo {args.fifo}: {error} (run as root, or --fifo 0)")
+    try:
+        scheduling.place({args.cpu}, args.fifo)
+    except OSError as error:
+        parser.error(f"--fifo {args.fifo}: {error} (run as root, or --fifo 0)")
     load = os.getloadavg()
     steal_before = steal_ticks(args.cpu)
     gc.disable()
