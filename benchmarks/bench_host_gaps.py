@@ -88,24 +88,23 @@ class GapAttribution:
     def __init__(self, clock=time.perf_counter):
         self._clock = clock
         self._pid = os.getpid()
-        self._take()
+        self.refresh()
 
-    def _take(self) -> None:
+    def refresh(self) -> None:
+        """Takes a new reading."""
         self._wait = _schedstat("/proc/thread-self")[1]
         self._runs = thread_run_times(self._pid)
         self.taken = self._clock()
 
     def due(self, now: float) -> bool:
+        """Whether the last reading is older than SNAPSHOT_PERIOD."""
         return now - self.taken > SNAPSHOT_PERIOD
-
-    def refresh(self) -> None:
-        self._take()
 
     def attribute(self, gap: float) -> tuple[float, str, float]:
         """(s the loop waited on the run queue, the cause, s it ran) for a gap of ``gap`` s
         that just ended; takes a new reading."""
         wait, runs = self._wait, self._runs
-        self._take()
+        self.refresh()
         waited = (self._wait - wait) * 1e-9
         if waited < gap / 2:
             return waited, HOST, 0.0
